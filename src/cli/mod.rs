@@ -1,0 +1,56 @@
+//! One file per command; each turns arguments into calls on the library and prints results.
+
+mod demo_map;
+mod plan;
+mod scen;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+use emberpath::Cell;
+
+/// Wildfire escape routes on road-condition maps.
+///
+/// Maps are rasters of good road, bad road and background: the paper's colour masks (green =
+/// good, white = bad, black = background; any common image format) or Moving AI `.map` grids
+/// (`.` `G` `S` passable). Coordinates are `X,Y` with X the column and Y the row, (0,0) top left.
+#[derive(Debug, Parser)]
+#[command(name = "emberpath", version, propagate_version = true)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    Plan(plan::PlanArgs),
+    Scen(scen::ScenArgs),
+    DemoMap(demo_map::DemoMapArgs),
+}
+
+pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
+    match cli.command {
+        Command::Plan(args) => plan::run(args),
+        Command::Scen(args) => scen::run(args),
+        Command::DemoMap(args) => demo_map::run(args),
+    }
+}
+
+/// Parses `X,Y` into a cell, for clap.
+pub fn parse_cell(text: &str) -> Result<Cell, String> {
+    let bad = || format!("expected X,Y (two non-negative integers, column then row), got {text:?}");
+    let (x, y) = text.split_once(',').ok_or_else(bad)?;
+    let x: u32 = x.trim().parse().map_err(|_| bad())?;
+    let y: u32 = y.trim().parse().map_err(|_| bad())?;
+    Ok(Cell::new(x, y))
+}
+
+/// Parses a strictly positive, finite number, for clap.
+pub fn parse_positive(text: &str) -> Result<f64, String> {
+    text.trim()
+        .parse::<f64>()
+        .ok()
+        .filter(|v| v.is_finite() && *v > 0.0)
+        .ok_or_else(|| format!("expected a positive number, got {text:?}"))
+}

@@ -1,0 +1,18 @@
+//! emberpath: wildfire escape routes on road-condition maps.
+//!
+//! The core knows nothing of GPUs, windows or recorders:
+//! - [`grid`]: the raster convention (`x` column, `y` row, (0,0) top left, row-major), `Grid<T>`,
+//!   `BitGrid` masks, the eight neighbours and the no-corner-cutting rule.
+//! - [`roads`]: road-condition maps (good, bad, background) and their loaders: the paper's colour
+//!   masks and Moving AI `.map` / `.scen` files; [`roads::demo`] draws the demo map.
+//! - [`plan`]: the `optimal`, `paper` and `paper-compat` planners over a map and a blocked mask.
+//! - [`io`]: writing files so that no half-written file is ever left under its final name.
+
+pub mod grid;
+pub mod io;
+pub mod plan;
+pub mod roads;
+
+pub use grid::{BitGrid, Cell, Grid};
+pub use plan::{CostModel, PlanError, Planner, PlannerKind, Route};
+pub use roads::{RoadClass, RoadMap};

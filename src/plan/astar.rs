@@ -1,0 +1,289 @@
+//! The optimal A* over dense arrays.
+//!
+//! The search runs over the map's road graph (road cells only, see [`RoadGraph`]). Search state
+//! is 16 bytes a road cell (exact g as f64; a stamp of generation, closed flag and the direction
+//! of the parent step) and lives across plans: a new plan bumps the generation instead of
+//! clearing the array, so a re-plan touches only the cells it reaches.
+//!
+//! The open list is a radix heap with lazy deletion (an entry for a closed cell is skipped),
+//! plus a stack of cells at the current minimum f that skip the heap: no per-node allocation
+//! and no hashing. With a consistent heuristic a closed cell's g is final. Among equal f the
+//! stack is LIFO, so the deepest cell goes first, which expands fewer cells on open road. Offers
+//! that merely tie a cell's g are dropped: on grids many paths tie, and each would cost an entry.
+
+use super::{CostModel, Found};
+use crate::grid::{BitGrid, Cell, NEIGHBOURS_8};
+use crate::roads::{RoadGraph, RoadMap};
+
+
+/// A monotone priority queue over non-negative f64 keys (a radix heap). A* with a consistent
+/// heuristic pops f in non-decreasing order, which is all a radix heap needs; non-negative
+/// floats order like their bit patterns, so keys are compared as integers. Pushing is a
+/// `leading_zeros` and a `Vec::push`; each entry moves down at most 64 buckets in its life,
+/// which beats a binary heap's sifts through a large, cache-cold array.
+#[derive(Debug)]
+struct RadixHeap {
+    /// Bucket `b > 0` holds keys whose highest bit differing from `last` is bit `b - 1`;
+    /// bucket 0 holds keys equal to `last`.
+    buckets: [Vec<(u64, u32)>; 65],
+    last: u64,
+    len: usize,
+}
+
+impl Default for RadixHeap {
+    fn default() -> Self {
+        Self {
+            buckets: std::array::from_fn(|_| Vec::new()),
+            last: 0,
+            len: 0,
+        }
+    }
+}
+
+impl RadixHeap {
+    fn clear(&mut self) {
+        self.buckets.iter_mut().for_each(Vec::clear);
+        self.last = 0;
+        self.len = 0;
+    }
+
+    #[inline]
+    fn bucket(&self, key: u64) -> usize {
+        (64 - (key ^ self.last).leading_zeros()) as usize
+    }
+
+    /// `key` must not be below the last key popped.
+    #[inline]
+    fn push(&mut self, key: f64, node: u32) {
+        let bits = key.to_bits();
+        debug_assert!(bits >= self.last, "radix heap keys must be monotone");
+        let b = self.bucket(bits);
+        self.buckets[b].push((bits, node));
+        self.len += 1;
+    }
+
+    /// The entry of smallest key, with its key.
+    fn pop(&mut self) -> Option<(f64, u32)> {
+        if self.len == 0 {
+            return None;
+        }
+        if self.buckets[0].is_empty() {
+            let b = (1..65).find(|&b| !self.buckets[b].is_empty())?;
+            let moving = std::mem::take(&mut self.buckets[b]);
+            self.last = moving.iter().map(|&(k, _)| k).min()?;
+            for &(k, n) in &moving {
+                let to = self.bucket(k);
+                self.buckets[to].push((k, n));
+            }
+            // Hand the emptied vector back so its capacity is reused.
+            let mut spare = moving;
+            spare.clear();
+            self.buckets[b] = spare;
+        }
+        let (k, n) = self.buckets[0].pop()?;
+        self.len -= 1;
+        Some((f64::from_bits(k), n))
+    }
+}
+
+const DIR_BITS: u32 = 4;
+const CLOSED: u32 = 1 << 3;
+const DIR_MASK: u32 = 7;
+
+/// The search state of one cell.
+#[derive(Clone, Copy, Debug, Default)]
+struct NodeState {
+    g: f64,
+    /// `generation << 4 | closed << 3 | direction of the step from the parent`.
+    stamp: u32,
+}
+
+/// Reusable A* buffers.
+#[derive(Debug, Default)]
+pub struct AStar {
+    nodes: Vec<NodeState>,
+    generation: u32,
+    heap: RadixHeap,
+    /// Offers whose f equals the smallest f on the open list: they are expanded next without a
+    /// trip through the heap (on open road f stays constant along the best direction).
+    ready: Vec<u32>,
+}
+
+impl AStar {
+    /// Bytes of per-cell search state.
+    pub const BYTES_PER_CELL: usize = size_of::<NodeState>();
+
+    /// Prepares the buffers for a map of `cells` cells and starts a new generation.
+    fn begin(&mut self, cells: usize) {
+        if self.nodes.len() != cells {
+            self.nodes = vec![NodeState::default(); cells];
+            self.generation = 0;
+        }
+        self.generation += 1;
+        if self.generation >= 1 << (32 - DIR_BITS) {
+            // After 2²⁸ plans the stamps could alias: clear them once and start over.
+            self.nodes.fill(NodeState::default());
+            self.generation = 1;
+        }
+        self.heap.clear();
+        self.ready.clear();
+    }
+
+    /// Minimum-cost path under `cost`, or `None` when the goal cannot be reached. The endpoints
+    /// must already be checked as traversable cells of the map.
+    pub(crate) fn search(
+        &mut self,
+        map: &RoadMap,
+        blocked: Option<&BitGrid>,
+        cost: &CostModel,
+        start: Cell,
+        goal: Cell,
+    ) -> Option<Found> {
+        let graph = map.graph();
+        let info = graph.nodes();
+        let start_n = graph.node_of_cell(map.classes().index(start) as u32)? as usize;
+        let goal_n = graph.node_of_cell(map.classes().index(goal) as u32)? as usize;
+        self.begin(graph.len());
+        let open_stamp = self.generation << DIR_BITS;
+        let cut = cost.corner_cutting;
+        let w = map.width() as isize;
+        // Row-major index offsets of the eight moves, for the blocked mask.
+        let offsets: [isize; 8] = NEIGHBOURS_8.map(|s| s.dy as isize * w + s.dx as isize);
+
+        // Heuristic weights: the cheapest straight and diagonal steps of any road class.
+        let hs = cost.straight[1].min(cost.straight[2]);
+        let hd = cost.diagonal[1].min(cost.diagonal[2]);
+        let heuristic = |x: u32, y: u32| -> f64 {
+            let dx = f64::from(x.abs_diff(goal.x));
+            let dy = f64::from(y.abs_diff(goal.y));
+            let (lo, hi) = if dx < dy { (dx, dy) } else { (dy, dx) };
+            hs * hi + (hd - hs) * lo
+        };
+
+        self.nodes[start_n] = NodeState {
+            g: 0.0,
+            stamp: open_stamp,
+        };
+        self.ready.push(start_n as u32);
+        let mut f_min = heuristic(start.x, start.y);
+
+        let mut expanded = 0usize;
+        loop {
+            let node = match self.ready.pop() {
+                Some(node) => node,
+                None => match self.heap.pop() {
+                    Some((f, node)) => {
+                        f_min = f;
+                        node
+                    }
+                    None => break,
+                },
+            };
+            let u = node as usize;
+            let state = &mut self.nodes[u];
+            if state.stamp & CLOSED != 0 {
+                continue; // stale: this cell was closed by a cheaper entry already
+            }
+            state.stamp |= CLOSED;
+            let g = state.g;
+            expanded += 1;
+            if u == goal_n {
+                return Some(Found {
+                    cells: self.trace(graph, start_n, goal_n),
+                    cost: g,
+                    expanded,
+                });
+            }
+            let here = info[u];
+            let mut moves = u32::from(if cut { here.moves_cutting } else { here.moves });
+            if let Some(b) = blocked {
+                let cell = here.cell as usize;
+                moves = drop_blocked(moves, cut, |k| b.get_index(cell.wrapping_add_signed(offsets[k])));
+            }
+            while moves != 0 {
+                let k = moves.trailing_zeros() as usize;
+                moves &= moves - 1;
+                let v = here.neighbour(node, k) as usize;
+                let state = &mut self.nodes[v];
+                let seen = state.stamp & !(CLOSED | DIR_MASK) == open_stamp;
+                if seen && state.stamp & CLOSED != 0 {
+                    continue;
+                }
+                let class = here.neighbour_class(k);
+                let g_new = g + if k >= 4 {
+                    cost.diagonal[class]
+                } else {
+                    cost.straight[class]
+                };
+                if seen && g_new >= state.g {
+                    continue;
+                }
+                *state = NodeState {
+                    g: g_new,
+                    stamp: open_stamp | k as u32,
+                };
+                let step = NEIGHBOURS_8[k];
+                let f = g_new
+                    + heuristic(
+                        here.x.wrapping_add_signed(step.dx),
+                        here.y.wrapping_add_signed(step.dy),
+                    );
+                // A consistent heuristic never lowers f below the current minimum, so an offer
+                // at that minimum can be expanded next, bypassing the heap.
+                if f <= f_min {
+                    self.ready.push(v as u32);
+                } else {
+                    self.heap.push(f, v as u32);
+                }
+            }
+        }
+        None
+    }
+
+    /// Follows the parent directions from the goal back to the start.
+    fn trace(&self, graph: &RoadGraph, start_n: usize, goal_n: usize) -> Vec<Cell> {
+        // The move that undoes each of NEIGHBOURS_8 (W↔E, S↔N, and the diagonals pairwise).
+        const OPPOSITE: [usize; 8] = [1, 0, 3, 2, 7, 6, 5, 4];
+        let mut cells = Vec::new();
+        let mut n = goal_n;
+        loop {
+            let node = graph.nodes()[n];
+            cells.push(Cell::new(node.x, node.y));
+            if n == start_n {
+                break;
+            }
+            let dir = (self.nodes[n].stamp & DIR_MASK) as usize;
+            n = graph.nodes()[n].neighbour(n as u32, OPPOSITE[dir]) as usize;
+        }
+        cells.reverse();
+        cells
+    }
+}
+
+/// Removes from a move mask the moves into blocked cells and, without corner cutting, the
+/// diagonals that pass a blocked straight neighbour. `is_blocked(k)` tests the target of move k
+/// and is only asked about moves the mask holds (their cells exist).
+#[inline]
+fn drop_blocked(moves: u32, corner_cutting: bool, mut is_blocked: impl FnMut(usize) -> bool) -> u32 {
+    let mut blocked_bits = 0u32;
+    let mut m = moves;
+    while m != 0 {
+        let k = m.trailing_zeros() as usize;
+        m &= m - 1;
+        if is_blocked(k) {
+            blocked_bits |= 1 << k;
+        }
+    }
+    if !corner_cutting {
+        // A diagonal that exists without corner cutting has both sides on road, so the sides'
+        // bits are in `moves` and were tested above. Sides of each diagonal (W=0, E=1, S=2, N=3):
+        // 4 = W+S, 5 = W+N, 6 = E+S, 7 = E+N.
+        const SIDES: [(u32, u32); 4] = [(0, 2), (0, 3), (1, 2), (1, 3)];
+        for (d, (a, b)) in SIDES.into_iter().enumerate() {
+            if blocked_bits & (1 << a | 1 << b) != 0 {
+                blocked_bits |= 1 << (d + 4);
+            }
+        }
+    }
+    moves & !blocked_bits
+}

@@ -1,0 +1,219 @@
+//! Road-condition maps: a raster of good road, bad road and background, with a cell size.
+
+pub mod demo;
+mod graph;
+pub mod mask;
+pub mod movingai;
+
+use std::collections::VecDeque;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::grid::{BitGrid, Cell, Grid, NEIGHBOURS_8, diagonal_allowed};
+
+pub use graph::{NO_NODE, RoadGraph, RoadNode};
+
+/// The condition of the road in a cell, as the paper's masks colour it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+#[repr(u8)]
+pub enum RoadClass {
+    /// Not a road (black in the paper's masks): never traversable.
+    #[default]
+    Background = 0,
+    /// Road in good condition (green): preferred.
+    Good = 1,
+    /// Road in bad condition (white): passable at a high cost.
+    Bad = 2,
+}
+
+impl RoadClass {
+    pub fn is_road(self) -> bool {
+        self != RoadClass::Background
+    }
+}
+
+/// Errors while reading or writing road maps.
+#[derive(Debug, thiserror::Error)]
+pub enum MapError {
+    #[error("cannot read {}: {source}", path.display())]
+    Read {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("cannot write {}: {source}", path.display())]
+    Write {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{} is empty", path.display())]
+    Empty { path: PathBuf },
+    #[error("{} is not a readable image: {source}", path.display())]
+    Image {
+        path: PathBuf,
+        source: image::ImageError,
+    },
+    #[error("cannot encode {}: {source}", path.display())]
+    Encode {
+        path: PathBuf,
+        source: image::ImageError,
+    },
+    #[error("{}:{line}: {message}", path.display())]
+    Parse {
+        path: PathBuf,
+        line: usize,
+        message: String,
+    },
+    #[error("{}: {message}", path.display())]
+    Invalid { path: PathBuf, message: String },
+}
+
+/// A road-condition raster with its cell size.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RoadMap {
+    classes: Grid<RoadClass>,
+    cell_size_m: f64,
+    /// The road cells as a compact graph, derived once from `classes` for the planners.
+    graph: RoadGraph,
+}
+
+impl RoadMap {
+    /// Default cell size when a map says nothing: one metre.
+    pub const DEFAULT_CELL_SIZE_M: f64 = 1.0;
+
+    pub fn new(classes: Grid<RoadClass>, cell_size_m: f64) -> Self {
+        let graph = RoadGraph::new(&classes);
+        Self {
+            classes,
+            cell_size_m,
+            graph,
+        }
+    }
+
+    /// The road cells as a graph, for searches.
+    pub fn graph(&self) -> &RoadGraph {
+        &self.graph
+    }
+
+    /// Loads a map by its extension: `.map` is a Moving AI grid, anything else an image mask.
+    pub fn load(path: &Path) -> Result<LoadedMap, MapError> {
+        let is_movingai = path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("map"));
+        if is_movingai {
+            Ok(LoadedMap {
+                map: movingai::read_map(path)?,
+                unmatched_pixels: 0,
+                first_unmatched: None,
+            })
+        } else {
+            mask::read_mask(path, mask::DEFAULT_TOLERANCE)
+        }
+    }
+
+    pub fn classes(&self) -> &Grid<RoadClass> {
+        &self.classes
+    }
+
+    pub fn width(&self) -> u32 {
+        self.classes.width()
+    }
+
+    pub fn height(&self) -> u32 {
+        self.classes.height()
+    }
+
+    pub fn cell_size_m(&self) -> f64 {
+        self.cell_size_m
+    }
+
+    pub fn set_cell_size_m(&mut self, cell_size_m: f64) {
+        self.cell_size_m = cell_size_m;
+    }
+
+    pub fn contains(&self, cell: Cell) -> bool {
+        self.classes.contains(cell)
+    }
+
+    /// The class of a cell; cells outside the map are background.
+    pub fn class(&self, cell: Cell) -> RoadClass {
+        self.classes.get(cell).copied().unwrap_or_default()
+    }
+
+    /// Road and not blocked.
+    pub fn is_traversable(&self, cell: Cell, blocked: Option<&BitGrid>) -> bool {
+        self.class(cell).is_road() && !blocked.is_some_and(|b| b.get(cell))
+    }
+
+    /// Number of cells of each class: (background, good, bad).
+    pub fn class_counts(&self) -> (usize, usize, usize) {
+        let mut counts = [0usize; 3];
+        for &c in self.classes.as_slice() {
+            counts[c as usize] += 1;
+        }
+        (counts[0], counts[1], counts[2])
+    }
+
+    /// The traversable cell nearest to `cell` (Euclidean), with its distance in cells.
+    pub fn nearest_traversable(
+        &self,
+        cell: Cell,
+        blocked: Option<&BitGrid>,
+    ) -> Option<(Cell, f64)> {
+        // A scan of the whole map: maps are at most a few million cells and this runs once per
+        // request, so simplicity wins over a spatial index.
+        let mut best: Option<(Cell, u64)> = None;
+        for (c, class) in self.classes.iter_cells() {
+            if !class.is_road() || blocked.is_some_and(|b| b.get(c)) {
+                continue;
+            }
+            let dx = i64::from(c.x) - i64::from(cell.x);
+            let dy = i64::from(c.y) - i64::from(cell.y);
+            let d2 = (dx * dx + dy * dy) as u64;
+            if best.is_none_or(|(_, b)| d2 < b) {
+                best = Some((c, d2));
+            }
+        }
+        best.map(|(c, d2)| (c, (d2 as f64).sqrt()))
+    }
+
+    /// Number of cells reachable from `start` under the planners' move rules (8 neighbours,
+    /// no corner cutting), `start` included; 0 when `start` is not traversable.
+    pub fn component_size(&self, start: Cell, blocked: Option<&BitGrid>) -> usize {
+        if !self.is_traversable(start, blocked) {
+            return 0;
+        }
+        let mut seen = BitGrid::new(self.width(), self.height());
+        let mut queue = VecDeque::from([start]);
+        seen.set(start, true);
+        let mut count = 0;
+        while let Some(cell) = queue.pop_front() {
+            count += 1;
+            for step in NEIGHBOURS_8 {
+                let Some(next) = self.classes.neighbour(cell, step) else {
+                    continue;
+                };
+                if seen.get(next) || !self.is_traversable(next, blocked) {
+                    continue;
+                }
+                if !diagonal_allowed(cell, step, |c| self.is_traversable(c, blocked)) {
+                    continue;
+                }
+                seen.set(next, true);
+                queue.push_back(next);
+            }
+        }
+        count
+    }
+}
+
+/// A map as loaded from a file, with what the loader could not classify.
+#[derive(Clone, Debug)]
+pub struct LoadedMap {
+    pub map: RoadMap,
+    /// Pixels farther than the tolerance from every palette colour; they were made background.
+    pub unmatched_pixels: usize,
+    /// The first such pixel, row by row.
+    pub first_unmatched: Option<Cell>,
+}
