@@ -16,9 +16,14 @@ use emberpath::{Cell, CostModel, Grid, Planner, PlannerKind, RoadClass, RoadMap}
 use pathfinding::num_traits::Zero;
 
 /// A total order on non-negative costs, as `pathfinding` needs `Ord + Zero`.
-#[derive(Clone, Copy, Debug, PartialEq, PartialOrd, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
 struct Cost(f64);
 impl Eq for Cost {}
+impl PartialOrd for Cost {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
 impl Ord for Cost {
     fn cmp(&self, other: &Self) -> std::cmp::Ordering {
         self.0.total_cmp(&other.0)
@@ -79,7 +84,8 @@ struct Row {
 }
 
 fn run_pairs(name: &str, map: &RoadMap, cost: CostModel, pairs: &[(Cell, Cell)]) -> Row {
-    let mut planner = Planner::with_cost_model(PlannerKind::Optimal, cost).expect("valid cost model");
+    let mut planner =
+        Planner::with_cost_model(PlannerKind::Optimal, cost).expect("valid cost model");
     let mut ours = Vec::with_capacity(pairs.len());
     let mut peer = Vec::with_capacity(pairs.len());
     for (k, &(s, g)) in pairs.iter().enumerate() {
@@ -123,8 +129,20 @@ fn synthetic_1024() -> RoadMap {
     };
     for k in 0..12u32 {
         let p = 40 + k * 84;
-        draw_line_4(&mut grid, Cell::new(0, p), Cell::new(size - 1, p), RoadClass::Good, 2);
-        draw_line_4(&mut grid, Cell::new(p, 0), Cell::new(p, size - 1), RoadClass::Good, 2);
+        draw_line_4(
+            &mut grid,
+            Cell::new(0, p),
+            Cell::new(size - 1, p),
+            RoadClass::Good,
+            2,
+        );
+        draw_line_4(
+            &mut grid,
+            Cell::new(p, 0),
+            Cell::new(p, size - 1),
+            RoadClass::Good,
+            2,
+        );
     }
     for _ in 0..220 {
         let a = Cell::new((next() % 1024) as u32, (next() % 1024) as u32);
@@ -164,14 +182,21 @@ fn main() {
                 .filter(|(k, _)| !quick || k % 10 == 0)
                 .map(|(_, p)| (p.start, p.goal))
                 .collect();
-            let name = rel.rsplit('/').next().unwrap_or(rel).trim_end_matches(".map.scen");
+            let name = rel
+                .rsplit('/')
+                .next()
+                .unwrap_or(rel)
+                .trim_end_matches(".map.scen");
             eprintln!("running {name}: {} problems…", pairs.len());
             rows.push(run_pairs(name, &map, CostModel::unit(), &pairs));
         }
     } else if std::env::var("EMBERPATH_REQUIRE_DATA").as_deref() == Ok("1") {
         panic!("{} is missing and EMBERPATH_REQUIRE_DATA=1", data.display());
     } else {
-        println!("skipped: {} not found, no Moving AI comparison", data.display());
+        println!(
+            "skipped: {} not found, no Moving AI comparison",
+            data.display()
+        );
     }
 
     let map = synthetic_1024();
@@ -185,7 +210,9 @@ fn main() {
         .collect();
     let mut seed = 7u64;
     let mut pick = || {
-        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         roads[(seed >> 33) as usize % roads.len()]
     };
     let mut planner = Planner::new(PlannerKind::Optimal, 100.0).expect("valid planner");
@@ -193,12 +220,19 @@ fn main() {
         .map(|_| (pick(), pick()))
         .filter(|&(s, g)| map.component_size(s, None) > 0 && planner.plan(&map, None, s, g).is_ok())
         .collect();
-    let row = run_pairs("synthetic 1024² (5 % road, bad ×100)", &map, CostModel::optimal(100.0), &pairs);
+    let row = run_pairs(
+        "synthetic 1024² (5 % road, bad ×100)",
+        &map,
+        CostModel::optimal(100.0),
+        &pairs,
+    );
     let replan_median_ms = row.ours_median_us / 1e3;
     rows.push(row);
 
     println!();
-    println!("| map | problems | ours total (ms) | peer total (ms) | ours median (µs) | peer median (µs) | speed-up |");
+    println!(
+        "| map | problems | ours total (ms) | peer total (ms) | ours median (µs) | peer median (µs) | speed-up |"
+    );
     println!("|---|---:|---:|---:|---:|---:|---:|");
     for r in &rows {
         println!(
@@ -217,5 +251,8 @@ fn main() {
         "synthetic map: {:.1} % road cells; full re-plan median {replan_median_ms:.3} ms (target ≤ 2 ms)",
         road_share * 100.0
     );
-    println!("search state: {} bytes per cell (target ≤ 16)", AStar::BYTES_PER_CELL);
+    println!(
+        "search state: {} bytes per cell (target ≤ 16)",
+        AStar::BYTES_PER_CELL
+    );
 }

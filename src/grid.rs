@@ -171,7 +171,8 @@ impl<T> Grid<T> {
     pub fn neighbour(&self, cell: Cell, step: Step) -> Option<Cell> {
         let x = i64::from(cell.x) + i64::from(step.dx);
         let y = i64::from(cell.y) + i64::from(step.dy);
-        self.contains_xy(x, y).then(|| Cell::new(x as u32, y as u32))
+        self.contains_xy(x, y)
+            .then(|| Cell::new(x as u32, y as u32))
     }
 
     /// Every cell with its value, row by row.
@@ -250,7 +251,10 @@ impl BitGrid {
     /// Sets the bit of a cell; cells outside the grid are ignored.
     pub fn set(&mut self, cell: Cell, value: bool) {
         if cell.x < self.width && cell.y < self.height {
-            self.set_index(cell.y as usize * self.width as usize + cell.x as usize, value);
+            self.set_index(
+                cell.y as usize * self.width as usize + cell.x as usize,
+                value,
+            );
         }
     }
 
@@ -295,8 +299,20 @@ mod tests {
     fn corner_cutting_needs_both_sides() {
         let open = |c: Cell| c != Cell::new(2, 1);
         // From (1,1) to (2,2): passes (2,1), which is closed.
-        assert!(!diagonal_allowed(Cell::new(1, 1), Step { dx: 1, dy: 1 }, open));
-        assert!(diagonal_allowed(Cell::new(1, 1), Step { dx: -1, dy: 1 }, open));
-        assert!(diagonal_allowed(Cell::new(1, 1), Step { dx: 1, dy: 0 }, open));
+        assert!(!diagonal_allowed(
+            Cell::new(1, 1),
+            Step { dx: 1, dy: 1 },
+            open
+        ));
+        assert!(diagonal_allowed(
+            Cell::new(1, 1),
+            Step { dx: -1, dy: 1 },
+            open
+        ));
+        assert!(diagonal_allowed(
+            Cell::new(1, 1),
+            Step { dx: 1, dy: 0 },
+            open
+        ));
     }
 }

@@ -38,11 +38,28 @@ const DEMO: &str = "assets/demo_roads.png";
 #[test]
 fn plan_json_has_the_documented_fields() {
     let o = emberpath(&[
-        "plan", "--map", DEMO, "--start", "17,200", "--goal", "200,17", "--cell-size-m", "5", "--json",
+        "plan",
+        "--map",
+        DEMO,
+        "--start",
+        "17,200",
+        "--goal",
+        "200,17",
+        "--cell-size-m",
+        "5",
+        "--json",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
-    for key in ["planner", "cost", "length_cells", "length_m", "expanded", "millis", "path"] {
+    for key in [
+        "planner",
+        "cost",
+        "length_cells",
+        "length_m",
+        "expanded",
+        "millis",
+        "path",
+    ] {
         assert!(v.get(key).is_some(), "missing {key}: {v}");
     }
     assert_eq!(v["planner"], "optimal");
@@ -56,14 +73,28 @@ fn plan_json_has_the_documented_fields() {
 #[test]
 fn paper_compat_reports_the_optimum_beside_it() {
     let o = emberpath(&[
-        "plan", "--map", DEMO, "--start", "17,200", "--goal", "200,17", "--planner", "paper-compat", "--json",
+        "plan",
+        "--map",
+        DEMO,
+        "--start",
+        "17,200",
+        "--goal",
+        "200,17",
+        "--planner",
+        "paper-compat",
+        "--json",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
     let cost = v["cost"].as_f64().expect("cost");
     let best = v["optimal_same_moves"]["cost"].as_f64().expect("optimum");
     assert!(cost >= best, "{cost} < {best}");
-    assert!(v["optimal_same_moves"]["excess_percent"].as_f64().expect("excess") >= 0.0);
+    assert!(
+        v["optimal_same_moves"]["excess_percent"]
+            .as_f64()
+            .expect("excess")
+            >= 0.0
+    );
 }
 
 #[test]
@@ -71,7 +102,15 @@ fn out_draws_the_route_in_the_paper_colours() {
     let dir = scratch("out");
     let out = dir.join("route.png");
     let o = emberpath(&[
-        "plan", "--map", DEMO, "--start", "17,200", "--goal", "200,17", "--out", out.to_str().expect("utf8"),
+        "plan",
+        "--map",
+        DEMO,
+        "--start",
+        "17,200",
+        "--goal",
+        "200,17",
+        "--out",
+        out.to_str().expect("utf8"),
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let img = image::open(&out).expect("PNG").into_rgb8();
@@ -84,9 +123,20 @@ fn out_draws_the_route_in_the_paper_colours() {
 #[test]
 fn snap_moves_off_road_endpoints() {
     // (20,200) is background three cells east of the west ring road (x = 16, 17).
-    let o = emberpath(&["plan", "--map", DEMO, "--start", "20,200", "--goal", "200,17"]);
-    assert_fails_with(&o, &["start (20, 200)", "nearest road cell is (17, 200)", "3.0 cells"]);
-    let o = emberpath(&["plan", "--map", DEMO, "--start", "20,200", "--goal", "200,17", "--snap", "--json"]);
+    let o = emberpath(&[
+        "plan", "--map", DEMO, "--start", "20,200", "--goal", "200,17",
+    ]);
+    assert_fails_with(
+        &o,
+        &[
+            "start (20, 200)",
+            "nearest road cell is (17, 200)",
+            "3.0 cells",
+        ],
+    );
+    let o = emberpath(&[
+        "plan", "--map", DEMO, "--start", "20,200", "--goal", "200,17", "--snap", "--json",
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stderr(&o).contains("snapped to (17, 200)"));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
@@ -96,7 +146,9 @@ fn snap_moves_off_road_endpoints() {
 #[test]
 fn unreachable_goal_names_the_component() {
     // The isolated loop (x 196..227, y 160..201) touches no other road.
-    let o = emberpath(&["plan", "--map", DEMO, "--start", "17,200", "--goal", "196,180"]);
+    let o = emberpath(&[
+        "plan", "--map", DEMO, "--start", "17,200", "--goal", "196,180",
+    ]);
     assert_fails_with(&o, &["goal not reachable from start", "component has"]);
 }
 
@@ -106,14 +158,38 @@ fn truncated_and_empty_images_are_clear_errors() {
     let bytes = std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join(DEMO)).expect("asset");
     let truncated = dir.join("truncated.png");
     std::fs::write(&truncated, &bytes[..bytes.len() / 2]).expect("write");
-    let o = emberpath(&["plan", "--map", truncated.to_str().expect("utf8"), "--start", "0,0", "--goal", "1,1"]);
+    let o = emberpath(&[
+        "plan",
+        "--map",
+        truncated.to_str().expect("utf8"),
+        "--start",
+        "0,0",
+        "--goal",
+        "1,1",
+    ]);
     assert_fails_with(&o, &["truncated.png", "not a readable image"]);
     let empty = dir.join("empty.png");
     std::fs::write(&empty, b"").expect("write");
-    let o = emberpath(&["plan", "--map", empty.to_str().expect("utf8"), "--start", "0,0", "--goal", "1,1"]);
+    let o = emberpath(&[
+        "plan",
+        "--map",
+        empty.to_str().expect("utf8"),
+        "--start",
+        "0,0",
+        "--goal",
+        "1,1",
+    ]);
     assert_fails_with(&o, &["empty.png is empty"]);
     let missing = dir.join("missing.png");
-    let o = emberpath(&["plan", "--map", missing.to_str().expect("utf8"), "--start", "0,0", "--goal", "1,1"]);
+    let o = emberpath(&[
+        "plan",
+        "--map",
+        missing.to_str().expect("utf8"),
+        "--start",
+        "0,0",
+        "--goal",
+        "1,1",
+    ]);
     assert_fails_with(&o, &["cannot read", "missing.png"]);
 }
 
@@ -121,23 +197,61 @@ fn truncated_and_empty_images_are_clear_errors() {
 fn movingai_rows_that_disagree_with_the_header() {
     let dir = scratch("movingai");
     let bad = dir.join("bad.map");
-    std::fs::write(&bad, "type octile\nheight 3\nwidth 4\nmap\n....\n...\n....\n").expect("write");
-    let o = emberpath(&["plan", "--map", bad.to_str().expect("utf8"), "--start", "0,0", "--goal", "3,2"]);
+    std::fs::write(
+        &bad,
+        "type octile\nheight 3\nwidth 4\nmap\n....\n...\n....\n",
+    )
+    .expect("write");
+    let o = emberpath(&[
+        "plan",
+        "--map",
+        bad.to_str().expect("utf8"),
+        "--start",
+        "0,0",
+        "--goal",
+        "3,2",
+    ]);
     assert_fails_with(&o, &["bad.map:6", "row 1 has 3 cells", "width 4"]);
     let few = dir.join("few.map");
-    std::fs::write(&few, "type octile\r\nheight 3\r\nwidth 4\r\nmap\r\n....\r\n....").expect("write");
-    let o = emberpath(&["plan", "--map", few.to_str().expect("utf8"), "--start", "0,0", "--goal", "3,1"]);
+    std::fs::write(
+        &few,
+        "type octile\r\nheight 3\r\nwidth 4\r\nmap\r\n....\r\n....",
+    )
+    .expect("write");
+    let o = emberpath(&[
+        "plan",
+        "--map",
+        few.to_str().expect("utf8"),
+        "--start",
+        "0,0",
+        "--goal",
+        "3,1",
+    ]);
     assert_fails_with(&o, &["few.map", "2 rows", "height 3"]);
     // CRLF and no final newline are fine when the rows agree.
     let ok = dir.join("ok.map");
-    std::fs::write(&ok, "type octile\r\nheight 2\r\nwidth 4\r\nmap\r\n....\r\n.@@.").expect("write");
-    let o = emberpath(&["plan", "--map", ok.to_str().expect("utf8"), "--start", "0,1", "--goal", "3,1"]);
+    std::fs::write(
+        &ok,
+        "type octile\r\nheight 2\r\nwidth 4\r\nmap\r\n....\r\n.@@.",
+    )
+    .expect("write");
+    let o = emberpath(&[
+        "plan",
+        "--map",
+        ok.to_str().expect("utf8"),
+        "--start",
+        "0,1",
+        "--goal",
+        "3,1",
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
 }
 
 #[test]
 fn coordinates_outside_the_map_or_not_numbers() {
-    let o = emberpath(&["plan", "--map", DEMO, "--start", "17,200", "--goal", "300,17"]);
+    let o = emberpath(&[
+        "plan", "--map", DEMO, "--start", "17,200", "--goal", "300,17",
+    ]);
     assert_fails_with(&o, &["goal (300, 17) is outside the map (256×256"]);
     let o = emberpath(&["plan", "--map", DEMO, "--start", "a,b", "--goal", "200,17"]);
     assert_fails_with(&o, &["--start", "expected X,Y", "\"a,b\""]);
@@ -145,7 +259,17 @@ fn coordinates_outside_the_map_or_not_numbers() {
     assert_fails_with(&o, &["expected X,Y"]);
     let o = emberpath(&["plan", "--map", DEMO, "--start", "-1,5", "--goal", "200,17"]);
     assert_fails_with(&o, &["expected X,Y"]);
-    let o = emberpath(&["plan", "--map", DEMO, "--start", "17,200", "--goal", "200,17", "--bad-road-cost", "-3"]);
+    let o = emberpath(&[
+        "plan",
+        "--map",
+        DEMO,
+        "--start",
+        "17,200",
+        "--goal",
+        "200,17",
+        "--bad-road-cost",
+        "-3",
+    ]);
     assert_fails_with(&o, &["positive number"]);
 }
 
@@ -154,11 +278,23 @@ fn a_failed_plan_leaves_no_output_file() {
     let dir = scratch("nooutput");
     let out = dir.join("route.png");
     let o = emberpath(&[
-        "plan", "--map", DEMO, "--start", "17,200", "--goal", "196,180", "--out", out.to_str().expect("utf8"),
+        "plan",
+        "--map",
+        DEMO,
+        "--start",
+        "17,200",
+        "--goal",
+        "196,180",
+        "--out",
+        out.to_str().expect("utf8"),
     ]);
     assert!(!o.status.success());
     assert!(!out.exists(), "no picture for a failed plan");
-    assert_eq!(std::fs::read_dir(&dir).expect("dir").count(), 0, "no partial files either");
+    assert_eq!(
+        std::fs::read_dir(&dir).expect("dir").count(),
+        0,
+        "no partial files either"
+    );
 }
 
 #[test]
@@ -167,7 +303,11 @@ fn scen_errors_and_mismatches() {
     let map = dir.join("tiny.map");
     std::fs::write(&map, "type octile\nheight 2\nwidth 3\nmap\n...\n...\n").expect("write");
     let good = dir.join("tiny.map.scen");
-    std::fs::write(&good, "version 1\n0\ttiny.map\t3\t2\t0\t0\t2\t1\t2.41421356\n").expect("write");
+    std::fs::write(
+        &good,
+        "version 1\n0\ttiny.map\t3\t2\t0\t0\t2\t1\t2.41421356\n",
+    )
+    .expect("write");
     let o = emberpath(&["scen", good.to_str().expect("utf8")]);
     assert!(o.status.success(), "{}", stderr(&o));
     let wrong = dir.join("wrong.map.scen");
@@ -190,5 +330,8 @@ fn help_explains_the_coordinates() {
     let o = emberpath(&["plan", "--help"]);
     assert!(o.status.success());
     let text = String::from_utf8_lossy(&o.stdout);
-    assert!(text.contains("X = column") && text.contains("paper-compat"), "{text}");
+    assert!(
+        text.contains("X = column") && text.contains("paper-compat"),
+        "{text}"
+    );
 }

@@ -89,7 +89,10 @@ fn assert_valid_path(
     for pair in cells.windows(2) {
         let (a, b) = (pair[0], pair[1]);
         let (dx, dy) = (a.x.abs_diff(b.x), a.y.abs_diff(b.y));
-        assert!(dx <= 1 && dy <= 1 && (dx, dy) != (0, 0), "{a} → {b} is not a step");
+        assert!(
+            dx <= 1 && dy <= 1 && (dx, dy) != (0, 0),
+            "{a} → {b} is not a step"
+        );
         if dx == 1 && dy == 1 && !cost.corner_cutting {
             assert!(
                 open(Cell::new(b.x, a.y)) && open(Cell::new(a.x, b.y)),
@@ -257,7 +260,10 @@ fn paper_compat_hand_computed_zigzag() {
     let route = p
         .plan(&map, None, Cell::new(0, 0), Cell::new(4, 1))
         .expect("route");
-    assert_eq!(route.cells, cells(&[(0, 0), (1, 1), (2, 0), (3, 0), (4, 1)]));
+    assert_eq!(
+        route.cells,
+        cells(&[(0, 0), (1, 1), (2, 0), (3, 0), (4, 1)])
+    );
     assert!((route.cost - 143.8).abs() < 1e-9, "{}", route.cost);
     assert_eq!(route.expanded, 5);
     let mut paper = Planner::new(PlannerKind::Paper, 100.0).expect("planner");
@@ -273,7 +279,9 @@ fn paper_compat_cuts_corners_and_ours_do_not() {
     let map = map_from_rows(&["G.", ".G"]);
     let (s, g) = (Cell::new(0, 0), Cell::new(1, 1));
     let mut compat = Planner::new(PlannerKind::PaperCompat, 100.0).expect("planner");
-    let route = compat.plan(&map, None, s, g).expect("compat squeezes through");
+    let route = compat
+        .plan(&map, None, s, g)
+        .expect("compat squeezes through");
     assert_eq!(route.corner_cuts, 1);
     let mut optimal = Planner::new(PlannerKind::Optimal, 100.0).expect("planner");
     assert_eq!(
@@ -290,7 +298,10 @@ fn off_road_endpoints_name_the_nearest_road() {
         .plan(&map, None, Cell::new(0, 0), Cell::new(2, 1))
         .expect_err("start is background");
     let text = err.to_string();
-    assert!(text.contains("start (0, 0)") && text.contains("(2, 1)") && text.contains("2.2 cells"), "{text}");
+    assert!(
+        text.contains("start (0, 0)") && text.contains("(2, 1)") && text.contains("2.2 cells"),
+        "{text}"
+    );
     let err = p
         .plan(&map, None, Cell::new(2, 1), Cell::new(9, 1))
         .expect_err("goal outside");
@@ -301,7 +312,9 @@ fn off_road_endpoints_name_the_nearest_road() {
 fn buffers_are_reused_across_plans_on_one_map() {
     let map = demo::demo_map();
     let mut p = Planner::new(PlannerKind::Optimal, 100.0).expect("planner");
-    let first = p.plan(&map, None, demo::DEMO_START, demo::DEMO_GOAL).expect("route");
+    let first = p
+        .plan(&map, None, demo::DEMO_START, demo::DEMO_GOAL)
+        .expect("route");
     // A blocked mask across the first route forces a detour; lifting it restores the route.
     let mut blocked = BitGrid::new(map.width(), map.height());
     let mid = first.cells[first.cells.len() / 2];
@@ -318,7 +331,9 @@ fn buffers_are_reused_across_plans_on_one_map() {
         .expect("detour");
     assert!(detour.cost > first.cost);
     assert!(!detour.cells.contains(&mid));
-    let again = p.plan(&map, None, demo::DEMO_START, demo::DEMO_GOAL).expect("route");
+    let again = p
+        .plan(&map, None, demo::DEMO_START, demo::DEMO_GOAL)
+        .expect("route");
     assert_eq!(again.cells, first.cells);
 }
 
@@ -328,7 +343,11 @@ fn demo_asset_is_what_the_generator_draws() {
     let loaded = mask::read_mask(&path, mask::DEFAULT_TOLERANCE).expect("asset loads");
     assert_eq!(loaded.unmatched_pixels, 0);
     let drawn = demo::demo_map();
-    assert_eq!(loaded.map.classes(), drawn.classes(), "regenerate with `emberpath demo-map`");
+    assert_eq!(
+        loaded.map.classes(),
+        drawn.classes(),
+        "regenerate with `emberpath demo-map`"
+    );
     let (_, good, bad) = drawn.class_counts();
     assert!(good > 0 && bad > 0);
 }
@@ -376,7 +395,11 @@ fn every_movingai_scenario_passes_scen() {
         }
     }
     files.sort();
-    assert!(files.len() >= 13, "expected the 13 scenario files, found {}", files.len());
+    assert!(
+        files.len() >= 13,
+        "expected the 13 scenario files, found {}",
+        files.len()
+    );
     for f in &files {
         let out = std::process::Command::new(env!("CARGO_BIN_EXE_emberpath"))
             .arg("scen")
@@ -385,11 +408,20 @@ fn every_movingai_scenario_passes_scen() {
             .output()
             .expect("run emberpath");
         let stdout = String::from_utf8_lossy(&out.stdout);
-        assert!(out.status.success(), "{}: {stdout} {}", f.display(), String::from_utf8_lossy(&out.stderr));
+        assert!(
+            out.status.success(),
+            "{}: {stdout} {}",
+            f.display(),
+            String::from_utf8_lossy(&out.stderr)
+        );
         let v: serde_json::Value = serde_json::from_str(&stdout).expect("JSON");
         let problems = movingai::read_scen(f).expect("scen").len();
         assert_eq!(v["problems"], problems);
         assert_eq!(v["mismatches"], 0);
-        println!("{}: {problems} problems, median {} µs", f.display(), v["median_micros"]);
+        println!(
+            "{}: {problems} problems, median {} µs",
+            f.display(),
+            v["median_micros"]
+        );
     }
 }

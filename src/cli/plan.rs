@@ -60,7 +60,9 @@ pub fn run(args: PlanArgs) -> anyhow::Result<ExitCode> {
             "warning: {} pixels of {} match no palette colour (first at {}); they were treated as background",
             loaded.unmatched_pixels,
             args.map.display(),
-            loaded.first_unmatched.map_or_else(String::new, |c| c.to_string()),
+            loaded
+                .first_unmatched
+                .map_or_else(String::new, |c| c.to_string()),
         );
     }
     let mut map = loaded.map;
@@ -69,7 +71,10 @@ pub fn run(args: PlanArgs) -> anyhow::Result<ExitCode> {
     }
 
     let (start, goal) = if args.snap {
-        (snap(&map, Endpoint::Start, args.start)?, snap(&map, Endpoint::Goal, args.goal)?)
+        (
+            snap(&map, Endpoint::Start, args.start)?,
+            snap(&map, Endpoint::Goal, args.goal)?,
+        )
     } else {
         (args.start, args.goal)
     };
@@ -125,7 +130,10 @@ pub fn run(args: PlanArgs) -> anyhow::Result<ExitCode> {
             route.length_m,
             route.cells.len()
         );
-        println!("expanded     {} cells in {:.3} ms", route.expanded, route.search_ms);
+        println!(
+            "expanded     {} cells in {:.3} ms",
+            route.expanded, route.search_ms
+        );
         if let Some(r) = &reference {
             println!(
                 "optimum      {:.3} with the same moves and the paper's costs: paper-compat is {:.2} % costlier",
@@ -157,7 +165,9 @@ fn snap(map: &RoadMap, which: Endpoint, cell: Cell) -> anyhow::Result<Cell> {
             nearest: Some((near, distance)),
             ..
         }) => {
-            eprintln!("{which} {cell} is off the road: snapped to {near}, {distance:.1} cells away");
+            eprintln!(
+                "{which} {cell} is off the road: snapped to {near}, {distance:.1} cells away"
+            );
             Ok(near)
         }
         Err(e) => Err(e.into()),

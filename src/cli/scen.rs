@@ -39,8 +39,12 @@ pub fn run(args: ScenArgs) -> anyhow::Result<ExitCode> {
         None => movingai::map_beside(&args.scen, &problems)
             .context("the scenario names no map; pass --map")?,
     };
-    let map = movingai::read_map(&map_path)
-        .with_context(|| format!("loading the map {} (pass --map to choose another)", map_path.display()))?;
+    let map = movingai::read_map(&map_path).with_context(|| {
+        format!(
+            "loading the map {} (pass --map to choose another)",
+            map_path.display()
+        )
+    })?;
     check_sizes(&map, &problems, &args.scen)?;
 
     let mut planner = Planner::with_cost_model(PlannerKind::Optimal, CostModel::unit())?;
@@ -66,7 +70,11 @@ pub fn run(args: ScenArgs) -> anyhow::Result<ExitCode> {
         }
     }
     micros.sort_by(f64::total_cmp);
-    let mean = if micros.is_empty() { 0.0 } else { micros.iter().sum::<f64>() / micros.len() as f64 };
+    let mean = if micros.is_empty() {
+        0.0
+    } else {
+        micros.iter().sum::<f64>() / micros.len() as f64
+    };
     let median = micros.get(micros.len() / 2).copied().unwrap_or(0.0);
     let mean_expanded = expanded_total as f64 / problems.len() as f64;
 
@@ -85,7 +93,11 @@ pub fn run(args: ScenArgs) -> anyhow::Result<ExitCode> {
             }))?
         );
     } else {
-        println!("scenario     {} (map {})", args.scen.display(), map_path.display());
+        println!(
+            "scenario     {} (map {})",
+            args.scen.display(),
+            map_path.display()
+        );
         println!("problems     {}", problems.len());
         println!("mismatches   {}", mismatches.len());
         println!("time         mean {mean:.1} µs, median {median:.1} µs per problem");
@@ -97,14 +109,30 @@ pub fn run(args: ScenArgs) -> anyhow::Result<ExitCode> {
             eprintln!("… and {} more mismatches", mismatches.len() - 10);
         }
     }
-    Ok(if mismatches.is_empty() { ExitCode::SUCCESS } else { ExitCode::FAILURE })
+    Ok(if mismatches.is_empty() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    })
 }
 
-fn check_sizes(map: &RoadMap, problems: &[movingai::ScenProblem], scen: &std::path::Path) -> anyhow::Result<()> {
-    if let Some(p) = problems.iter().find(|p| p.width != map.width() || p.height != map.height()) {
+fn check_sizes(
+    map: &RoadMap,
+    problems: &[movingai::ScenProblem],
+    scen: &std::path::Path,
+) -> anyhow::Result<()> {
+    if let Some(p) = problems
+        .iter()
+        .find(|p| p.width != map.width() || p.height != map.height())
+    {
         bail!(
             "{}:{}: the problem is for a {}×{} map, but the map is {}×{}",
-            scen.display(), p.line, p.width, p.height, map.width(), map.height()
+            scen.display(),
+            p.line,
+            p.width,
+            p.height,
+            map.width(),
+            map.height()
         );
     }
     Ok(())

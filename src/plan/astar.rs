@@ -15,7 +15,6 @@ use super::{CostModel, Found};
 use crate::grid::{BitGrid, Cell, NEIGHBOURS_8};
 use crate::roads::{RoadGraph, RoadMap};
 
-
 /// A monotone priority queue over non-negative f64 keys (a radix heap). A* with a consistent
 /// heuristic pops f in non-decreasing order, which is all a radix heap needs; non-negative
 /// floats order like their bit patterns, so keys are compared as integers. Pushing is a
@@ -195,15 +194,18 @@ impl AStar {
                 });
             }
             let here = info[u];
+            let around = here.neighbours(node);
             let mut moves = u32::from(if cut { here.moves_cutting } else { here.moves });
             if let Some(b) = blocked {
                 let cell = here.cell as usize;
-                moves = drop_blocked(moves, cut, |k| b.get_index(cell.wrapping_add_signed(offsets[k])));
+                moves = drop_blocked(moves, cut, |k| {
+                    b.get_index(cell.wrapping_add_signed(offsets[k]))
+                });
             }
             while moves != 0 {
                 let k = moves.trailing_zeros() as usize;
                 moves &= moves - 1;
-                let v = here.neighbour(node, k) as usize;
+                let v = around[k] as usize;
                 let state = &mut self.nodes[v];
                 let seen = state.stamp & !(CLOSED | DIR_MASK) == open_stamp;
                 if seen && state.stamp & CLOSED != 0 {
@@ -264,7 +266,11 @@ impl AStar {
 /// diagonals that pass a blocked straight neighbour. `is_blocked(k)` tests the target of move k
 /// and is only asked about moves the mask holds (their cells exist).
 #[inline]
-fn drop_blocked(moves: u32, corner_cutting: bool, mut is_blocked: impl FnMut(usize) -> bool) -> u32 {
+fn drop_blocked(
+    moves: u32,
+    corner_cutting: bool,
+    mut is_blocked: impl FnMut(usize) -> bool,
+) -> u32 {
     let mut blocked_bits = 0u32;
     let mut m = moves;
     while m != 0 {

@@ -166,7 +166,9 @@ impl fmt::Display for Endpoint {
 /// Why a plan failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum PlanError {
-    #[error("{which} {cell} is outside the map ({width}×{height}; x must be < {width}, y < {height})")]
+    #[error(
+        "{which} {cell} is outside the map ({width}×{height}; x must be < {width}, y < {height})"
+    )]
     OutOfBounds {
         which: Endpoint,
         cell: Cell,
@@ -195,7 +197,9 @@ pub enum PlanError {
 
 fn nearest_text(nearest: Option<(Cell, f64)>) -> String {
     match nearest {
-        Some((c, d)) => format!("the nearest road cell is {c}, {d:.1} cells away (--snap moves it there)"),
+        Some((c, d)) => {
+            format!("the nearest road cell is {c}, {d:.1} cells away (--snap moves it there)")
+        }
         None => "the map has no traversable road cell".into(),
     }
 }

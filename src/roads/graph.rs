@@ -54,6 +54,32 @@ impl RoadNode {
         }
     }
 
+    /// The nodes the eight moves lead to, computed without branches; entries for moves that do
+    /// not exist (bit clear in `moves_cutting`) are meaningless.
+    #[inline]
+    pub fn neighbours(&self, this: u32) -> [u32; 8] {
+        let has = |k: usize| u32::from(self.moves_cutting >> k & 1);
+        let (n, ne) = (
+            self.up.wrapping_add(has(5)),
+            self.up.wrapping_add(has(5) + has(3)),
+        );
+        let (s, se) = (
+            self.down.wrapping_add(has(4)),
+            self.down.wrapping_add(has(4) + has(2)),
+        );
+        // NEIGHBOURS_8 order: W, E, S, N, SW, NW, SE, NE.
+        [
+            this.wrapping_sub(1),
+            this.wrapping_add(1),
+            s,
+            n,
+            self.down,
+            self.up,
+            se,
+            ne,
+        ]
+    }
+
     /// The class of the cell move `k` leads to (background when there is none).
     #[inline]
     pub fn neighbour_class(&self, k: usize) -> usize {

@@ -165,7 +165,10 @@ mod tests {
         assert_eq!(classify_pixel([0, 255, 0], 100.0), Some(RoadClass::Good));
         assert_eq!(classify_pixel([20, 230, 30], 100.0), Some(RoadClass::Good));
         assert_eq!(classify_pixel([250, 250, 250], 100.0), Some(RoadClass::Bad));
-        assert_eq!(classify_pixel([10, 5, 0], 100.0), Some(RoadClass::Background));
+        assert_eq!(
+            classify_pixel([10, 5, 0], 100.0),
+            Some(RoadClass::Background)
+        );
         assert_eq!(classify_pixel([255, 0, 0], 100.0), None);
         assert_eq!(classify_pixel([128, 128, 128], 100.0), None);
         assert_eq!(classify_pixel([20, 230, 30], 10.0), None);

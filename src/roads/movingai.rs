@@ -51,7 +51,10 @@ pub fn parse_map(text: &str, path: &Path) -> Result<RoadMap, MapError> {
             (Some("type"), Some(_)) => {}
             (Some(key @ ("height" | "width")), Some(value)) => {
                 let n: u32 = value.parse().ok().filter(|&n| n > 0).ok_or_else(|| {
-                    parse_err(number, format!("{key} must be a positive integer, got {value:?}"))
+                    parse_err(
+                        number,
+                        format!("{key} must be a positive integer, got {value:?}"),
+                    )
                 })?;
                 if key == "height" {
                     height = Some(n);
@@ -94,9 +97,7 @@ pub fn parse_map(text: &str, path: &Path) -> Result<RoadMap, MapError> {
         if len != width as usize {
             return Err(parse_err(
                 number,
-                format!(
-                    "row {rows} has {len} cells, the header says width {width}"
-                ),
+                format!("row {rows} has {len} cells, the header says width {width}"),
             ));
         }
         cells.extend(line.chars().map(|ch| match ch {
@@ -159,15 +160,23 @@ pub fn parse_scen(text: &str, path: &Path) -> Result<Vec<ScenProblem>, MapError>
             )));
         }
         let int = |k: usize, name: &str| -> Result<u32, MapError> {
-            fields[k]
-                .parse()
-                .map_err(|_| err(format!("{name} must be a non-negative integer, got {:?}", fields[k])))
+            fields[k].parse().map_err(|_| {
+                err(format!(
+                    "{name} must be a non-negative integer, got {:?}",
+                    fields[k]
+                ))
+            })
         };
         let optimal_length: f64 = fields[8]
             .parse()
             .ok()
             .filter(|v: &f64| v.is_finite() && *v >= 0.0)
-            .ok_or_else(|| err(format!("optimal length must be a number, got {:?}", fields[8])))?;
+            .ok_or_else(|| {
+                err(format!(
+                    "optimal length must be a number, got {:?}",
+                    fields[8]
+                ))
+            })?;
         problems.push(ScenProblem {
             line: number,
             bucket: int(0, "bucket")?,
