@@ -1,5 +1,7 @@
 //! Planner benchmark: our A* beside the `pathfinding` crate's `astar`, side by side in one run,
 //! on the same grids and the same cost model, with the costs checked equal on every problem.
+//! Ours is timed with its landmark bounds (built once per map, time reported apart) and with the
+//! plain octile heuristic the peer uses.
 //!
 //! `cargo bench --bench planner` runs it all; `cargo bench --bench planner -- quick` runs every
 //! 10th scenario problem. Maps come from `../shared/data/movingai`; when that folder is absent the
@@ -75,6 +77,9 @@ fn median(v: &mut [f64]) -> f64 {
 }
 
 struct Row {
+    prepare_ms: f64,
+    /// Our planner without landmark bounds (the plain octile heuristic).
+    octile_ms: f64,
     name: String,
     problems: usize,
     ours_ms: f64,
@@ -86,6 +91,8 @@ struct Row {
 fn run_pairs(name: &str, map: &RoadMap, cost: CostModel, pairs: &[(Cell, Cell)]) -> Row {
     let mut planner =
         Planner::with_cost_model(PlannerKind::Optimal, cost).expect("valid cost model");
+    // Once per map, outside the per-problem timings; reported in its own column.
+    let prepare_ms = planner.prepare(map).as_secs_f64() * 1e3;
     let mut ours = Vec::with_capacity(pairs.len());
     let mut peer = Vec::with_capacity(pairs.len());
     for (k, &(s, g)) in pairs.iter().enumerate() {
@@ -105,7 +112,23 @@ fn run_pairs(name: &str, map: &RoadMap, cost: CostModel, pairs: &[(Cell, Cell)])
             (r, p) => panic!("{name} problem {k}: ours {r:?} vs peer {p:?}"),
         }
     }
+    // The same problems with the plain octile heuristic, for comparison.
+    let mut plain = Planner::with_cost_model(PlannerKind::Optimal, cost).expect("valid cost model");
+    let mut octile_s = 0.0;
+    for (k, &(s, g)) in pairs.iter().enumerate() {
+        let t = Instant::now();
+        let route = plain.plan(map, None, s, g);
+        octile_s += t.elapsed().as_secs_f64();
+        if let (Ok(a), Ok(b)) = (&route, planner.plan(map, None, s, g)) {
+            assert!(
+                (a.cost - b.cost).abs() <= 1e-9 * b.cost.max(1.0),
+                "{name} problem {k}"
+            );
+        }
+    }
     Row {
+        octile_ms: octile_s * 1e3,
+        prepare_ms,
         name: name.to_string(),
         problems: pairs.len(),
         ours_ms: ours.iter().sum::<f64>() * 1e3,
@@ -231,19 +254,22 @@ fn main() {
 
     println!();
     println!(
-        "| map | problems | ours total (ms) | peer total (ms) | ours median (µs) | peer median (µs) | speed-up |"
+        "| map | problems | landmarks, once per map (ms) | ours (ms) | ours, octile only (ms) | peer (ms) | ours median (µs) | peer median (µs) | speed-up | speed-up, octile only |"
     );
-    println!("|---|---:|---:|---:|---:|---:|---:|");
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     for r in &rows {
         println!(
-            "| {} | {} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1}× |",
+            "| {} | {} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1}× | {:.1}× |",
             r.name,
             r.problems,
+            r.prepare_ms,
             r.ours_ms,
+            r.octile_ms,
             r.peer_ms,
             r.ours_median_us,
             r.peer_median_us,
-            r.peer_ms / r.ours_ms
+            r.peer_ms / r.ours_ms,
+            r.peer_ms / r.octile_ms,
         );
     }
     println!();

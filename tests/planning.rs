@@ -142,8 +142,12 @@ proptest! {
             (PlannerKind::Optimal, CostModel::optimal(bad)),
             (PlannerKind::Paper, CostModel::paper()),
         ] {
-            let mut planner = Planner::with_cost_model(kind, cost).expect("valid model");
             let expected = dijkstra(&map, &blocked, &cost, start)[map.classes().index(goal)];
+            // Plain octile heuristic, and landmark bounds built without the blocked mask.
+            let mut plain = Planner::with_cost_model(kind, cost).expect("valid model");
+            let mut prepared = Planner::with_cost_model(kind, cost).expect("valid model");
+            prepared.prepare(&map);
+            for planner in [&mut plain, &mut prepared] {
             match planner.plan(&map, Some(&blocked), start, goal) {
                 Ok(route) => {
                     prop_assert!((route.cost - expected).abs() <= 1e-9 * expected.max(1.0),
@@ -163,6 +167,7 @@ proptest! {
                     prop_assert_eq!(component_cells, reachable);
                 }
                 Err(e) => prop_assert!(false, "{kind}: unexpected error {e}"),
+            }
             }
         }
     }

@@ -23,6 +23,9 @@ pub struct ScenArgs {
     /// Print the summary as JSON.
     #[arg(long)]
     json: bool,
+    /// Plan with the plain octile heuristic instead of precomputed landmark bounds.
+    #[arg(long)]
+    no_landmarks: bool,
 }
 
 /// Tolerance of the comparison, relative to max(1, optimum).
@@ -48,6 +51,12 @@ pub fn run(args: ScenArgs) -> anyhow::Result<ExitCode> {
     check_sizes(&map, &problems, &args.scen)?;
 
     let mut planner = Planner::with_cost_model(PlannerKind::Optimal, CostModel::unit())?;
+    // Many problems on one map: landmark bounds pay for themselves many times over.
+    let prepare_ms = if args.no_landmarks {
+        0.0
+    } else {
+        planner.prepare(&map).as_secs_f64() * 1e3
+    };
     let mut micros = Vec::with_capacity(problems.len());
     let mut expanded_total = 0usize;
     let mut mismatches = Vec::new();
@@ -89,6 +98,7 @@ pub fn run(args: ScenArgs) -> anyhow::Result<ExitCode> {
                 "mean_micros": mean,
                 "median_micros": median,
                 "mean_expanded": mean_expanded,
+                "prepare_millis": prepare_ms,
                 "mismatch_details": mismatches,
             }))?
         );
@@ -102,6 +112,9 @@ pub fn run(args: ScenArgs) -> anyhow::Result<ExitCode> {
         println!("mismatches   {}", mismatches.len());
         println!("time         mean {mean:.1} µs, median {median:.1} µs per problem");
         println!("expanded     mean {mean_expanded:.0} cells per problem");
+        if !args.no_landmarks {
+            println!("landmarks    {prepare_ms:.1} ms to prepare, once for the map");
+        }
         for m in mismatches.iter().take(10) {
             eprintln!("mismatch: {m}");
         }

@@ -1,9 +1,8 @@
 //! The optimal A* over dense arrays.
 //!
-//! The search runs over the map's road graph (road cells only, see [`RoadGraph`]). Search state
-//! is 16 bytes a road cell (exact g as f64; a stamp of generation, closed flag and the direction
-//! of the parent step) and lives across plans: a new plan bumps the generation instead of
-//! clearing the array, so a re-plan touches only the cells it reaches.
+//! The search runs over the map's road graph (road cells only, see [`RoadGraph`]), with about 9
+//! bytes of search state a road cell (exact g as f64, the parent step, a closed bit) in buffers
+//! reused from plan to plan.
 //!
 //! The open list is a radix heap with lazy deletion (an entry for a closed cell is skipped),
 //! plus a stack of cells at the current minimum f that skip the heap: no per-node allocation
@@ -11,6 +10,7 @@
 //! stack is LIFO, so the deepest cell goes first, which expands fewer cells on open road. Offers
 //! that merely tie a cell's g are dropped: on grids many paths tie, and each would cost an entry.
 
+use super::landmarks::Landmarks;
 use super::{CostModel, Found};
 use crate::grid::{BitGrid, Cell, NEIGHBOURS_8};
 use crate::roads::{RoadGraph, RoadMap};
@@ -21,7 +21,7 @@ use crate::roads::{RoadGraph, RoadMap};
 /// `leading_zeros` and a `Vec::push`; each entry moves down at most 64 buckets in its life,
 /// which beats a binary heap's sifts through a large, cache-cold array.
 #[derive(Debug)]
-struct RadixHeap {
+pub(crate) struct RadixHeap {
     /// Bucket `b > 0` holds keys whose highest bit differing from `last` is bit `b - 1`;
     /// bucket 0 holds keys equal to `last`.
     buckets: [Vec<(u64, u32)>; 65],
@@ -40,7 +40,7 @@ impl Default for RadixHeap {
 }
 
 impl RadixHeap {
-    fn clear(&mut self) {
+    pub(crate) fn clear(&mut self) {
         self.buckets.iter_mut().for_each(Vec::clear);
         self.last = 0;
         self.len = 0;
@@ -53,7 +53,7 @@ impl RadixHeap {
 
     /// `key` must not be below the last key popped.
     #[inline]
-    fn push(&mut self, key: f64, node: u32) {
+    pub(crate) fn push(&mut self, key: f64, node: u32) {
         let bits = key.to_bits();
         debug_assert!(bits >= self.last, "radix heap keys must be monotone");
         let b = self.bucket(bits);
@@ -62,7 +62,7 @@ impl RadixHeap {
     }
 
     /// The entry of smallest key, with its key.
-    fn pop(&mut self) -> Option<(f64, u32)> {
+    pub(crate) fn pop(&mut self) -> Option<(f64, u32)> {
         if self.len == 0 {
             return None;
         }
@@ -85,23 +85,15 @@ impl RadixHeap {
     }
 }
 
-const DIR_BITS: u32 = 4;
-const CLOSED: u32 = 1 << 3;
-const DIR_MASK: u32 = 7;
-
-/// The search state of one cell.
-#[derive(Clone, Copy, Debug, Default)]
-struct NodeState {
-    g: f64,
-    /// `generation << 4 | closed << 3 | direction of the step from the parent`.
-    stamp: u32,
-}
-
-/// Reusable A* buffers.
+/// Reusable A* buffers. Per road cell: g (8 bytes), the direction of the parent step (1 byte)
+/// and a closed bit, 9⅛ bytes in all, so a 512×512 map's state stays in a core's L2 cache.
 #[derive(Debug, Default)]
 pub struct AStar {
-    nodes: Vec<NodeState>,
-    generation: u32,
+    /// Best g offered so far; infinity for cells not reached in this plan.
+    g: Vec<f64>,
+    /// Index into `NEIGHBOURS_8` of the step from the parent (valid where g is finite).
+    parent_dir: Vec<u8>,
+    closed: Vec<u64>,
     heap: RadixHeap,
     /// Offers whose f equals the smallest f on the open list: they are expanded next without a
     /// trip through the heap (on open road f stays constant along the best direction).
@@ -109,21 +101,17 @@ pub struct AStar {
 }
 
 impl AStar {
-    /// Bytes of per-cell search state.
-    pub const BYTES_PER_CELL: usize = size_of::<NodeState>();
+    /// Bytes of per-cell search state (g and parent direction; the closed bit adds ⅛).
+    pub const BYTES_PER_CELL: usize = size_of::<f64>() + size_of::<u8>();
 
-    /// Prepares the buffers for a map of `cells` cells and starts a new generation.
-    fn begin(&mut self, cells: usize) {
-        if self.nodes.len() != cells {
-            self.nodes = vec![NodeState::default(); cells];
-            self.generation = 0;
-        }
-        self.generation += 1;
-        if self.generation >= 1 << (32 - DIR_BITS) {
-            // After 2²⁸ plans the stamps could alias: clear them once and start over.
-            self.nodes.fill(NodeState::default());
-            self.generation = 1;
-        }
+    /// Prepares the buffers for `nodes` road cells. Clearing g costs 8 bytes a road cell, far
+    /// less than a search over them; the other buffers keep their capacity.
+    fn begin(&mut self, nodes: usize) {
+        self.g.clear();
+        self.g.resize(nodes, f64::INFINITY);
+        self.parent_dir.resize(nodes, 0);
+        self.closed.clear();
+        self.closed.resize(nodes.div_ceil(64), 0);
         self.heap.clear();
         self.ready.clear();
     }
@@ -135,6 +123,7 @@ impl AStar {
         map: &RoadMap,
         blocked: Option<&BitGrid>,
         cost: &CostModel,
+        landmarks: Option<&Landmarks>,
         start: Cell,
         goal: Cell,
     ) -> Option<Found> {
@@ -143,7 +132,6 @@ impl AStar {
         let start_n = graph.node_of_cell(map.classes().index(start) as u32)? as usize;
         let goal_n = graph.node_of_cell(map.classes().index(goal) as u32)? as usize;
         self.begin(graph.len());
-        let open_stamp = self.generation << DIR_BITS;
         let cut = cost.corner_cutting;
         let w = map.width() as isize;
         // Row-major index offsets of the eight moves, for the blocked mask.
@@ -152,19 +140,21 @@ impl AStar {
         // Heuristic weights: the cheapest straight and diagonal steps of any road class.
         let hs = cost.straight[1].min(cost.straight[2]);
         let hd = cost.diagonal[1].min(cost.diagonal[2]);
-        let heuristic = |x: u32, y: u32| -> f64 {
+        let alt = landmarks.map(|l| (l, l.table[goal_n]));
+        let heuristic = |v: usize, x: u32, y: u32| -> f64 {
             let dx = f64::from(x.abs_diff(goal.x));
             let dy = f64::from(y.abs_diff(goal.y));
             let (lo, hi) = if dx < dy { (dx, dy) } else { (dy, dx) };
-            hs * hi + (hd - hs) * lo
+            let octile = hs * hi + (hd - hs) * lo;
+            match &alt {
+                Some((l, goal_row)) => octile.max(Landmarks::bound(&l.table[v], goal_row)),
+                None => octile,
+            }
         };
 
-        self.nodes[start_n] = NodeState {
-            g: 0.0,
-            stamp: open_stamp,
-        };
+        self.g[start_n] = 0.0;
         self.ready.push(start_n as u32);
-        let mut f_min = heuristic(start.x, start.y);
+        let mut f_min = heuristic(start_n, start.x, start.y);
 
         let mut expanded = 0usize;
         loop {
@@ -179,12 +169,12 @@ impl AStar {
                 },
             };
             let u = node as usize;
-            let state = &mut self.nodes[u];
-            if state.stamp & CLOSED != 0 {
+            let (word, bit) = (u >> 6, 1u64 << (u & 63));
+            if self.closed[word] & bit != 0 {
                 continue; // stale: this cell was closed by a cheaper entry already
             }
-            state.stamp |= CLOSED;
-            let g = state.g;
+            self.closed[word] |= bit;
+            let g = self.g[u];
             expanded += 1;
             if u == goal_n {
                 return Some(Found {
@@ -206,9 +196,7 @@ impl AStar {
                 let k = moves.trailing_zeros() as usize;
                 moves &= moves - 1;
                 let v = around[k] as usize;
-                let state = &mut self.nodes[v];
-                let seen = state.stamp & !(CLOSED | DIR_MASK) == open_stamp;
-                if seen && state.stamp & CLOSED != 0 {
+                if self.closed[v >> 6] & (1 << (v & 63)) != 0 {
                     continue;
                 }
                 let class = here.neighbour_class(k);
@@ -217,19 +205,21 @@ impl AStar {
                 } else {
                     cost.straight[class]
                 };
-                if seen && g_new >= state.g {
+                if g_new >= self.g[v] {
                     continue;
                 }
-                *state = NodeState {
-                    g: g_new,
-                    stamp: open_stamp | k as u32,
-                };
+                self.g[v] = g_new;
+                self.parent_dir[v] = k as u8;
                 let step = NEIGHBOURS_8[k];
                 let f = g_new
                     + heuristic(
+                        v,
                         here.x.wrapping_add_signed(step.dx),
                         here.y.wrapping_add_signed(step.dy),
                     );
+                if f == f64::INFINITY {
+                    continue; // a landmark proves the goal out of reach from v
+                }
                 // A consistent heuristic never lowers f below the current minimum, so an offer
                 // at that minimum can be expanded next, bypassing the heap.
                 if f <= f_min {
@@ -254,7 +244,7 @@ impl AStar {
             if n == start_n {
                 break;
             }
-            let dir = (self.nodes[n].stamp & DIR_MASK) as usize;
+            let dir = usize::from(self.parent_dir[n]);
             n = graph.nodes()[n].neighbour(n as u32, OPPOSITE[dir]) as usize;
         }
         cells.reverse();

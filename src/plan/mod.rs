@@ -12,6 +12,7 @@
 //!   the optimum of the same moves.
 
 mod astar;
+pub mod landmarks;
 pub mod paper_compat;
 
 use std::fmt;
@@ -258,6 +259,7 @@ pub struct Planner {
     cost: CostModel,
     astar: AStar,
     compat: paper_compat::PaperCompat,
+    landmarks: Option<landmarks::Landmarks>,
 }
 
 impl Planner {
@@ -279,6 +281,7 @@ impl Planner {
             cost,
             astar: AStar::default(),
             compat: paper_compat::PaperCompat::default(),
+            landmarks: None,
         })
     }
 
@@ -288,6 +291,22 @@ impl Planner {
 
     pub fn cost_model(&self) -> &CostModel {
         &self.cost
+    }
+
+    /// Precomputes landmark bounds for many plans on `map` (about two Dijkstra passes over the
+    /// map per landmark); later plans on that map, under any blocked mask, use them to expand
+    /// far fewer cells. Plans on other maps ignore them. `paper-compat` never uses them.
+    pub fn prepare(&mut self, map: &RoadMap) -> std::time::Duration {
+        let timer = Instant::now();
+        if self.kind != PlannerKind::PaperCompat
+            && !self
+                .landmarks
+                .as_ref()
+                .is_some_and(|l| l.fits(map, &self.cost))
+        {
+            self.landmarks = Some(landmarks::Landmarks::build(map, &self.cost));
+        }
+        timer.elapsed()
     }
 
     /// Plans from `start` to `goal` on the road cells of `map` that `blocked` leaves open.
@@ -302,7 +321,9 @@ impl Planner {
         let timer = Instant::now();
         let found = match self.kind {
             PlannerKind::Optimal | PlannerKind::Paper => {
-                self.astar.search(map, blocked, &self.cost, start, goal)
+                let landmarks = self.landmarks.as_ref().filter(|l| l.fits(map, &self.cost));
+                self.astar
+                    .search(map, blocked, &self.cost, landmarks, start, goal)
             }
             PlannerKind::PaperCompat => self.compat.search(map, blocked, start, goal),
         };

@@ -70,8 +70,11 @@ pub enum MapError {
 }
 
 /// A road-condition raster with its cell size.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct RoadMap {
+    /// Unique to each constructed map (clones share it, their content being equal): lets a
+    /// planner know that what it precomputed for a map still applies.
+    id: u64,
     classes: Grid<RoadClass>,
     cell_size_m: f64,
     /// The road cells as a compact graph, derived once from `classes` for the planners.
@@ -83,12 +86,19 @@ impl RoadMap {
     pub const DEFAULT_CELL_SIZE_M: f64 = 1.0;
 
     pub fn new(classes: Grid<RoadClass>, cell_size_m: f64) -> Self {
+        static NEXT_ID: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
         let graph = RoadGraph::new(&classes);
         Self {
+            id: NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
             classes,
             cell_size_m,
             graph,
         }
+    }
+
+    /// Identifies this map's content for caches of precomputed data.
+    pub fn id(&self) -> u64 {
+        self.id
     }
 
     /// The road cells as a graph, for searches.
@@ -205,6 +215,12 @@ impl RoadMap {
             }
         }
         count
+    }
+}
+
+impl PartialEq for RoadMap {
+    fn eq(&self, other: &Self) -> bool {
+        self.classes == other.classes && self.cell_size_m == other.cell_size_m
     }
 }
 
