@@ -6,8 +6,10 @@
 //! - [`roads`]: road-condition maps (good, bad, background) and their loaders: the paper's colour
 //!   masks and Moving AI `.map` / `.scen` files; [`roads::demo`] draws the demo map.
 //! - [`plan`]: the `optimal`, `paper` and `paper-compat` planners over a map and a blocked mask.
+//! - [`fire`]: surface fire behaviour (Rothermel 1972 with Albini 1976) and the 13 fuel models.
 //! - [`io`]: writing files so that no half-written file is ever left under its final name.
 
+pub mod fire;
 pub mod grid;
 pub mod io;
 pub mod plan;

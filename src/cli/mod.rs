@@ -1,6 +1,7 @@
 //! One file per command; each turns arguments into calls on the library and prints results.
 
 mod demo_map;
+mod fire_behavior;
 mod plan;
 mod scen;
 
@@ -27,6 +28,7 @@ enum Command {
     Plan(plan::PlanArgs),
     Scen(scen::ScenArgs),
     DemoMap(demo_map::DemoMapArgs),
+    FireBehavior(fire_behavior::FireBehaviorArgs),
 }
 
 pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
@@ -34,6 +36,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Plan(args) => plan::run(args),
         Command::Scen(args) => scen::run(args),
         Command::DemoMap(args) => demo_map::run(args),
+        Command::FireBehavior(args) => fire_behavior::run(args),
     }
 }
 

@@ -1,0 +1,168 @@
+//! Fire behaviour against published reference values (../shared/reference).
+
+use std::path::Path;
+use std::process::Command;
+
+use emberpath::fire::fuel_models;
+use emberpath::fire::rothermel::{FT_PER_MIN_PER_MPH, Moisture, surface_fire};
+
+fn reference_rows() -> Option<Vec<Vec<f64>>> {
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/reference/behave_surface_ros.csv");
+    let Ok(text) = std::fs::read_to_string(&path) else {
+        assert!(
+            std::env::var("EMBERPATH_REQUIRE_DATA").as_deref() != Ok("1"),
+            "{} is missing and EMBERPATH_REQUIRE_DATA=1",
+            path.display()
+        );
+        println!("skipped: {} not found", path.display());
+        return None;
+    };
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("fm,midflame_mph,slope_pct,ros_ch_per_h,ros_m_per_min,LW,flame_ft")
+    );
+    Some(
+        lines
+            .filter(|l| !l.trim().is_empty())
+            .map(|l| l.split(',').map(|v| v.parse().expect("number")).collect())
+            .collect(),
+    )
+}
+
+fn close(ours: f64, theirs: f64) -> bool {
+    (ours / theirs - 1.0).abs() <= 0.01
+}
+
+/// Every row of the behave reference within 1 %: head ROS (ch/h and m/min), LW and flame length.
+#[test]
+fn surface_fire_matches_behave_within_one_percent() {
+    let Some(rows) = reference_rows() else { return };
+    assert_eq!(rows.len(), 52, "13 fuel models × 2 winds × 2 slopes");
+    let mut worst = 0.0f64;
+    for r in &rows {
+        let fuel = fuel_models::standard(r[0] as u8).expect("fuel model 1-13");
+        let fire = surface_fire(
+            fuel,
+            &Moisture::REFERENCE,
+            r[1] * FT_PER_MIN_PER_MPH,
+            0.0,
+            r[2] / 100.0,
+        );
+        let pairs = [
+            (fire.head_ros_ch_per_h(), r[3]),
+            (fire.head_ros_m_per_min(), r[4]),
+            (fire.length_to_width, r[5]),
+            (fire.flame_length_ft, r[6]),
+        ];
+        for (ours, theirs) in pairs {
+            assert!(
+                close(ours, theirs),
+                "fm {} wind {} slope {}: {ours} vs {theirs}",
+                r[0],
+                r[1],
+                r[2]
+            );
+            worst = worst.max((ours / theirs - 1.0).abs());
+        }
+    }
+    println!("worst relative difference {:.3} %", worst * 100.0);
+}
+
+/// The same numbers come out of the command line.
+#[test]
+fn fire_behavior_cli_prints_the_reference_numbers() {
+    let Some(rows) = reference_rows() else { return };
+    for r in rows.iter().step_by(7) {
+        let out = Command::new(env!("CARGO_BIN_EXE_emberpath"))
+            .args([
+                "fire-behavior",
+                "--fuel-model",
+                &format!("{}", r[0]),
+                "--midflame-wind-mph",
+                &format!("{}", r[1]),
+                "--slope-percent",
+                &format!("{}", r[2]),
+                "--moisture",
+                "6,7,8,60,90",
+                "--json",
+            ])
+            .output()
+            .expect("run");
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+        for (key, want) in [
+            ("ros_ch_per_h", r[3]),
+            ("ros_m_per_min", r[4]),
+            ("length_to_width", r[5]),
+            ("flame_length_ft", r[6]),
+        ] {
+            let got = v[key].as_f64().expect(key);
+            assert!(close(got, want), "{key}: {got} vs {want}");
+        }
+    }
+}
+
+#[test]
+fn ellipse_spread_falls_from_head_to_back() {
+    let fuel = fuel_models::standard(1).expect("fm1");
+    let fire = surface_fire(
+        fuel,
+        &Moisture::REFERENCE,
+        5.0 * FT_PER_MIN_PER_MPH,
+        0.0,
+        0.0,
+    );
+    let e = fire.eccentricity();
+    let back = fire.ros_at_ft_per_min(std::f64::consts::PI);
+    assert!((back - fire.head_ros_ft_per_min * (1.0 - e) / (1.0 + e)).abs() < 1e-9);
+    assert!(fire.ros_at_ft_per_min(1.0) < fire.head_ros_ft_per_min);
+    assert!(back < fire.ros_at_ft_per_min(2.0));
+    // Wind across the slope turns the head between the two.
+    let cross = surface_fire(
+        fuel,
+        &Moisture::REFERENCE,
+        5.0 * FT_PER_MIN_PER_MPH,
+        std::f64::consts::FRAC_PI_2,
+        0.3,
+    );
+    assert!(
+        cross.head_from_upslope_rad > 0.0
+            && cross.head_from_upslope_rad < std::f64::consts::FRAC_PI_2
+    );
+}
+
+#[test]
+fn fire_behavior_rejects_bad_input() {
+    for (args, words) in [
+        (vec!["--fuel-model", "14"], "from 1 to 13"),
+        (
+            vec!["--fuel-model", "1", "--midflame-wind-mph", "-2"],
+            "0 or more",
+        ),
+        (
+            vec!["--fuel-model", "1", "--moisture", "6,7,8"],
+            "five numbers",
+        ),
+        (
+            vec!["--fuel-model", "1", "--moisture", "6,x,8,60,90"],
+            "five numbers",
+        ),
+    ] {
+        let out = Command::new(env!("CARGO_BIN_EXE_emberpath"))
+            .arg("fire-behavior")
+            .args(&args)
+            .output()
+            .expect("run");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            !out.status.success() && err.contains(words) && !err.contains("panicked"),
+            "{args:?}: {err}"
+        );
+    }
+}
