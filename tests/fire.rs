@@ -166,3 +166,74 @@ fn fire_behavior_rejects_bad_input() {
         );
     }
 }
+
+/// Largest radial error, in cells, between the arrival-time contour at `t_s` and the analytic
+/// ellipse (the elliptical wavelet from the ignition, which sits at its rear focus).
+fn contour_error_cells(
+    stencil: emberpath::fire::spread::Stencil,
+    wind_mph: f64,
+    head_cells: f64,
+) -> f64 {
+    use emberpath::fire::spread::{CellSpread, arrival_times};
+    use emberpath::{Cell, Grid};
+    let fuel = fuel_models::standard(1).expect("fm1");
+    // 5 mph wind blowing east (heading 90° clockwise from north), flat ground.
+    let fire = surface_fire(
+        fuel,
+        &Moisture::REFERENCE,
+        wind_mph * FT_PER_MIN_PER_MPH,
+        0.0,
+        0.0,
+    );
+    let cell = CellSpread {
+        head_ros_mps: fire.head_ros_m_per_min() / 60.0,
+        head_heading_rad: std::f64::consts::FRAC_PI_2,
+        eccentricity: fire.eccentricity(),
+    };
+    let grid = Grid::new(241, 161, cell);
+    let ignition = Cell::new(50, 80);
+    let t_s = head_cells / cell.head_ros_mps; // the head travels head_cells cells of 1 m
+    let arrival = arrival_times(&grid, 1.0, &[(ignition, 0.0)], stencil, 2.0 * t_s);
+    let mut worst = 0.0f64;
+    for (c, &t) in arrival.iter_cells() {
+        let dx = f64::from(c.x) - f64::from(ignition.x);
+        let dy = f64::from(c.y) - f64::from(ignition.y);
+        let d = dx.hypot(dy);
+        if d == 0.0 {
+            continue;
+        }
+        let heading = dx.atan2(-dy);
+        let radius = t_s * cell.ros_towards(heading);
+        // Burned by t_s but outside the ellipse, or not burned but inside it.
+        if t <= t_s {
+            worst = worst.max(d - radius);
+        } else {
+            worst = worst.max(radius - d);
+        }
+    }
+    worst
+}
+
+/// On flat uniform fuel under a constant wind the arrival contour is the analytic ellipse
+/// within 2 cells; an 8-neighbour stencil cannot do that (diamond-shaped fires).
+#[test]
+fn arrival_contour_matches_the_analytic_ellipse() {
+    use emberpath::fire::spread::Stencil;
+    // A 3 mph wind (length-to-width 1.37), the head 100 cells from the ignition.
+    let wide = contour_error_cells(Stencil::default(), 3.0, 100.0);
+    let sixteen = contour_error_cells(Stencil::SIXTEEN, 3.0, 100.0);
+    let eight = contour_error_cells(Stencil::EIGHT, 3.0, 100.0);
+    println!("contour error: default → {wide:.2}, 16 → {sixteen:.2}, 8 → {eight:.2} cells");
+    assert!(
+        wide <= 2.0,
+        "default stencil's contour off by {wide:.2} cells"
+    );
+    assert!(
+        sixteen > wide && eight > sixteen,
+        "wider stencils must do better"
+    );
+    assert!(
+        eight > 2.0 * 3.0,
+        "the 8-neighbour stencil should visibly miss the ellipse ({eight:.2})"
+    );
+}

@@ -3,3 +3,4 @@
 
 pub mod fuel_models;
 pub mod rothermel;
+pub mod spread;
