@@ -13,6 +13,7 @@ pub mod fire;
 pub mod grid;
 pub mod io;
 pub mod plan;
+pub mod rng;
 pub mod roads;
 
 pub use grid::{BitGrid, Cell, Grid};

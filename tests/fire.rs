@@ -237,3 +237,84 @@ fn arrival_contour_matches_the_analytic_ellipse() {
         "the 8-neighbour stencil should visibly miss the ellipse ({eight:.2})"
     );
 }
+
+mod paper_model {
+    use emberpath::fire::paper::{PaperFire, PaperFireParams, Source};
+
+    fn source(x: f64, y: f64, r: f64) -> Source {
+        Source {
+            x,
+            y,
+            radius_cells: r,
+            turn_rad: 0.0,
+            starts_in_steps: 0,
+        }
+    }
+
+    fn run(seed: u64, params: PaperFireParams, steps: usize) -> PaperFire {
+        let mut fire = PaperFire::new(
+            200,
+            200,
+            vec![source(50.0, 100.0, 2.0), source(120.0, 60.0, 4.0)],
+            params,
+            seed,
+        );
+        for _ in 0..steps {
+            // Wind blowing east, 3 cells a step.
+            fire.step(std::f64::consts::FRAC_PI_2, 3.0);
+        }
+        fire
+    }
+
+    #[test]
+    fn same_seed_same_fire() {
+        let a = run(7, PaperFireParams::default(), 20);
+        let b = run(7, PaperFireParams::default(), 20);
+        let c = run(8, PaperFireParams::default(), 20);
+        assert_eq!(a.burned(), b.burned());
+        assert_eq!(a.sources(), b.sources());
+        assert_ne!(a.burned(), c.burned());
+    }
+
+    #[test]
+    fn steady_wind_moves_sources_in_a_line_and_grows_them() {
+        let params = PaperFireParams {
+            max_turn_deg: 0.0,
+            ..PaperFireParams::default()
+        };
+        let fire = run(1, params, 10);
+        let s = fire.sources()[0];
+        assert_eq!((s.x, s.y), (80.0, 100.0), "10 steps of 3 cells east");
+        assert_eq!(s.radius_cells, 12.0);
+        // The random walk turns the heading when allowed.
+        let turned = run(1, PaperFireParams::default(), 10);
+        assert_ne!(turned.sources()[0].y, 100.0);
+    }
+
+    #[test]
+    fn about_87_percent_of_the_circle_burns_and_stays_burned() {
+        let params = PaperFireParams {
+            max_turn_deg: 0.0,
+            growth_cells_per_step: 0.0,
+            ..PaperFireParams::default()
+        };
+        let mut fire = PaperFire::new(200, 200, vec![source(100.0, 100.0, 40.0)], params, 3);
+        let caught = fire.step(0.0, 0.0);
+        let circle = (0..200u32)
+            .flat_map(|y| (0..200u32).map(move |x| (x, y)))
+            .filter(|&(x, y)| {
+                (f64::from(x) - 100.0).powi(2) + (f64::from(y) - 100.0).powi(2) <= 1600.0
+            })
+            .count();
+        let share = caught.len() as f64 / circle as f64;
+        // 1 − 0.8⁹ = 0.866: a cell burns unless all nine cells of its 3×3 block missed the mask.
+        assert!((share - 0.866).abs() < 0.03, "{share}");
+        let before = fire.burned().count_ones();
+        let again = fire.step(0.0, 0.0);
+        assert_eq!(fire.burned().count_ones(), before + again.len());
+        assert!(
+            caught.iter().all(|c| fire.burned().get(*c)),
+            "burned cells stay burned"
+        );
+    }
+}

@@ -2,5 +2,6 @@
 //! with the [`fuel_models`] of Anderson (1982).
 
 pub mod fuel_models;
+pub mod paper;
 pub mod rothermel;
 pub mod spread;
