@@ -7,6 +7,7 @@
 //!   masks and Moving AI `.map` / `.scen` files; [`roads::demo`] draws the demo map.
 //! - [`plan`]: the `optimal`, `paper` and `paper-compat` planners over a map and a blocked mask.
 //! - [`fire`]: surface fire behaviour (Rothermel 1972 with Albini 1976) and the 13 fuel models.
+//! - [`smoke`]: smoke particles carried by the wind and their concentration grid.
 //! - [`io`]: writing files so that no half-written file is ever left under its final name.
 
 pub mod fire;
@@ -15,6 +16,7 @@ pub mod io;
 pub mod plan;
 pub mod rng;
 pub mod roads;
+pub mod smoke;
 
 pub use grid::{BitGrid, Cell, Grid};
 pub use plan::{CostModel, PlanError, Planner, PlannerKind, Route};

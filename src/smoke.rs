@@ -1,0 +1,236 @@
+//! Smoke as Lagrangian particles: emitted from burning cells, carried by the wind plus a random
+//! walk (turbulent diffusion), lifted by a simple plume rise, removed after their lifetime, and
+//! gathered every step into a concentration grid (particles per cell). Cells at or above a
+//! threshold are blocked for the planner; the paper's mode blocks any smoke (threshold 1).
+
+use crate::grid::{BitGrid, Cell, Grid};
+use crate::rng::Rng;
+
+/// Parameters of the smoke model.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SmokeParams {
+    /// Standard deviation of the random walk, metres per √second.
+    pub diffusion_m_per_sqrt_s: f64,
+    /// How long a particle lives, seconds.
+    pub lifetime_s: f64,
+    /// Rise speed of fresh smoke, m/s; it slows as the particle ages.
+    pub plume_rise_mps: f64,
+    /// Particles per cell at which a cell blocks the planner.
+    pub block_threshold: f32,
+    /// Upper bound on live particles (oldest are dropped first when it is reached).
+    pub max_particles: usize,
+}
+
+impl Default for SmokeParams {
+    fn default() -> Self {
+        Self {
+            diffusion_m_per_sqrt_s: 1.5,
+            lifetime_s: 600.0,
+            plume_rise_mps: 2.0,
+            block_threshold: 3.0,
+            max_particles: 200_000,
+        }
+    }
+}
+
+/// One smoke particle, in metres from the map's top-left corner (x east, y south) and height.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Particle {
+    pub x_m: f32,
+    pub y_m: f32,
+    pub z_m: f32,
+    pub age_s: f32,
+}
+
+/// Where smoke comes from in one step: a cell and how many particles it emits.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Emitter {
+    pub cell: Cell,
+    pub particles: f64,
+}
+
+/// The smoke of a scene.
+#[derive(Clone, Debug)]
+pub struct Smoke {
+    params: SmokeParams,
+    cell_size_m: f64,
+    particles: Vec<Particle>,
+    concentration: Grid<f32>,
+    rng: Rng,
+}
+
+impl Smoke {
+    pub fn new(width: u32, height: u32, cell_size_m: f64, params: SmokeParams, seed: u64) -> Self {
+        Self {
+            params,
+            cell_size_m,
+            particles: Vec::new(),
+            concentration: Grid::new(width, height, 0.0),
+            rng: Rng::new(seed),
+        }
+    }
+
+    pub fn particles(&self) -> &[Particle] {
+        &self.particles
+    }
+
+    /// Particles per cell after the last step.
+    pub fn concentration(&self) -> &Grid<f32> {
+        &self.concentration
+    }
+
+    pub fn params(&self) -> &SmokeParams {
+        &self.params
+    }
+
+    /// A standard normal sample (Box–Muller).
+    fn normal(&mut self) -> f64 {
+        let u1 = self.rng.uniform().max(f64::MIN_POSITIVE);
+        let u2 = self.rng.uniform();
+        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+    }
+
+    /// Emits, moves, ages and gathers the particles over `dt_s` with the wind blowing towards
+    /// (`wind_east_mps`, `wind_south_mps`).
+    pub fn step(
+        &mut self,
+        dt_s: f64,
+        wind_east_mps: f64,
+        wind_south_mps: f64,
+        emitters: &[Emitter],
+    ) {
+        let cs = self.cell_size_m;
+        for e in emitters {
+            // A fractional expectation emits its whole part and the rest by chance.
+            let mut n = e.particles.floor() as usize;
+            if self.rng.uniform() < e.particles.fract() {
+                n += 1;
+            }
+            for _ in 0..n {
+                let jitter_x = self.rng.uniform();
+                let jitter_y = self.rng.uniform();
+                self.particles.push(Particle {
+                    x_m: ((f64::from(e.cell.x) + jitter_x) * cs) as f32,
+                    y_m: ((f64::from(e.cell.y) + jitter_y) * cs) as f32,
+                    z_m: 0.0,
+                    age_s: 0.0,
+                });
+            }
+        }
+        if self.particles.len() > self.params.max_particles {
+            // Oldest first: they were pushed first.
+            let excess = self.particles.len() - self.params.max_particles;
+            self.particles.drain(..excess);
+        }
+        let spread = self.params.diffusion_m_per_sqrt_s * dt_s.sqrt();
+        let rise = self.params.plume_rise_mps;
+        let lifetime = self.params.lifetime_s as f32;
+        let mut particles = std::mem::take(&mut self.particles);
+        for p in &mut particles {
+            let dx = wind_east_mps * dt_s + spread * self.normal();
+            let dy = wind_south_mps * dt_s + spread * self.normal();
+            p.x_m += dx as f32;
+            p.y_m += dy as f32;
+            // Buoyant rise that decays with age (e-folding over a minute).
+            p.z_m += (rise * dt_s * (-f64::from(p.age_s) / 60.0).exp()) as f32;
+            p.age_s += dt_s as f32;
+        }
+        let (w, h) = (self.concentration.width(), self.concentration.height());
+        let (w_m, h_m) = ((f64::from(w) * cs) as f32, (f64::from(h) * cs) as f32);
+        particles.retain(|p| {
+            p.age_s < lifetime && p.x_m >= 0.0 && p.y_m >= 0.0 && p.x_m < w_m && p.y_m < h_m
+        });
+        self.particles = particles;
+        self.gather();
+    }
+
+    fn gather(&mut self) {
+        self.concentration.as_mut_slice().fill(0.0);
+        let cs = self.cell_size_m as f32;
+        for p in &self.particles {
+            let cell = Cell::new((p.x_m / cs) as u32, (p.y_m / cs) as u32);
+            if let Some(c) = self.concentration.get_mut(cell) {
+                *c += 1.0;
+            }
+        }
+    }
+
+    /// Cells whose concentration is at or above the threshold.
+    pub fn blocked(&self) -> BitGrid {
+        let mut mask = BitGrid::new(self.concentration.width(), self.concentration.height());
+        for (i, &c) in self.concentration.as_slice().iter().enumerate() {
+            if c >= self.params.block_threshold {
+                mask.set_index(i, true);
+            }
+        }
+        mask
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn particles_drift_with_the_wind_and_block_above_the_threshold() {
+        let params = SmokeParams {
+            block_threshold: 5.0,
+            ..SmokeParams::default()
+        };
+        let mut smoke = Smoke::new(200, 100, 1.0, params, 11);
+        let source = Emitter {
+            cell: Cell::new(20, 50),
+            particles: 1000.0,
+        };
+        smoke.step(1.0, 0.0, 0.0, &[source]);
+        assert_eq!(smoke.particles().len(), 1000);
+        for _ in 0..30 {
+            smoke.step(1.0, 3.0, 0.0, &[]);
+        }
+        let n = smoke.particles().len() as f64;
+        let mean_x: f64 = smoke
+            .particles()
+            .iter()
+            .map(|p| f64::from(p.x_m))
+            .sum::<f64>()
+            / n;
+        // Start ≈ 20.5 m; 31 s of random walk plus 30 s at 3 m/s east.
+        assert!((mean_x - (20.5 + 90.0)).abs() < 1.5, "{mean_x}");
+        assert!(smoke.particles().iter().all(|p| p.z_m > 0.0));
+        let blocked = smoke.blocked();
+        assert!(blocked.count_ones() > 0);
+        for (i, &c) in smoke.concentration().as_slice().iter().enumerate() {
+            assert_eq!(blocked.get_index(i), c >= 5.0);
+        }
+        let total: f32 = smoke.concentration().as_slice().iter().sum();
+        assert_eq!(total as usize, smoke.particles().len());
+    }
+
+    #[test]
+    fn lifetime_and_seed() {
+        let params = SmokeParams {
+            lifetime_s: 5.0,
+            ..SmokeParams::default()
+        };
+        let run = |seed| {
+            let mut s = Smoke::new(50, 50, 2.0, params, seed);
+            s.step(
+                1.0,
+                0.5,
+                0.5,
+                &[Emitter {
+                    cell: Cell::new(10, 10),
+                    particles: 20.5,
+                }],
+            );
+            s
+        };
+        assert_eq!(run(4).particles(), run(4).particles());
+        assert_ne!(run(4).particles(), run(5).particles());
+        let mut s = run(4);
+        for _ in 0..5 {
+            s.step(1.0, 0.0, 0.0, &[]);
+        }
+        assert!(s.particles().is_empty(), "all older than their lifetime");
+    }
+}
