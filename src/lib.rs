@@ -16,7 +16,9 @@ pub mod io;
 pub mod plan;
 pub mod rng;
 pub mod roads;
+pub mod scenario;
 pub mod smoke;
+pub mod terrain;
 
 pub use grid::{BitGrid, Cell, Grid};
 pub use plan::{CostModel, PlanError, Planner, PlannerKind, Route};

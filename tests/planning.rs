@@ -430,3 +430,69 @@ fn every_movingai_scenario_passes_scen() {
         );
     }
 }
+
+/// The embedded default scene: deterministic, one connected road network, good roads in the
+/// valleys and bad tracks over the slopes, ignitions in fuel.
+#[test]
+fn default_scene_roads_follow_the_terrain() {
+    use emberpath::scenario::generate::{DEFAULT_SIZE, generate};
+    let a = generate(DEFAULT_SIZE, 1);
+    let b = generate(DEFAULT_SIZE, 1);
+    assert_eq!(a.map.classes(), b.map.classes(), "same seed, same scene");
+    assert_eq!(a.terrain, b.terrain);
+    let (bg, good, bad) = a.map.class_counts();
+    let roads = good + bad;
+    assert!(good > 0 && bad > 0, "both classes");
+    let share = roads as f64 / (bg + roads) as f64;
+    assert!((0.005..0.08).contains(&share), "road share {share}");
+    assert!(a.map.component_size(a.start, None) as f64 >= 0.95 * roads as f64);
+    let mean_slope = |class| {
+        let cells: Vec<Cell> = a
+            .map
+            .classes()
+            .iter_cells()
+            .filter(|(_, c)| **c == class)
+            .map(|(c, _)| c)
+            .collect();
+        cells
+            .iter()
+            .map(|&c| a.terrain.slope_fraction(c))
+            .sum::<f64>()
+            / cells.len() as f64
+    };
+    let mean_height = |class| {
+        let cells: Vec<Cell> = a
+            .map
+            .classes()
+            .iter_cells()
+            .filter(|(_, c)| **c == class)
+            .map(|(c, _)| c)
+            .collect();
+        cells.iter().map(|&c| a.terrain.elevation_m(c)).sum::<f64>() / cells.len() as f64
+    };
+    assert!(
+        mean_slope(RoadClass::Good) < mean_slope(RoadClass::Bad),
+        "main roads are flatter than tracks"
+    );
+    assert!(
+        mean_height(RoadClass::Good) < mean_height(RoadClass::Bad),
+        "main roads run lower"
+    );
+    assert!((2..=3).contains(&a.ignitions.len()));
+    for c in &a.ignitions {
+        assert!(
+            a.fuel[*c] != 0 && !a.map.class(*c).is_road(),
+            "ignition {c} must be in fuel"
+        );
+    }
+    let mut p = Planner::new(PlannerKind::Optimal, 100.0).expect("planner");
+    let route = p
+        .plan(&a.map, None, a.start, a.goal)
+        .expect("start and goal are connected");
+    assert!(
+        route.length_m > 5_000.0,
+        "the towns are far apart: {} m",
+        route.length_m
+    );
+    assert_ne!(generate(DEFAULT_SIZE, 2).map.classes(), a.map.classes());
+}

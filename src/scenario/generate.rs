@@ -1,0 +1,294 @@
+//! The embedded default scene: a deterministic mountain landscape with its roads and fuels.
+//!
+//! - Terrain: fractal value noise (six octaves) with a ridged component, 200–1600 m.
+//! - Towns: the lowest points of a 3×3 partition of the map, valleys all.
+//! - Main roads (good): a minimum spanning tree of the towns, each edge routed by least cost
+//!   where steepness costs a lot, so they follow valleys. Tracks (bad): a few more town links
+//!   routed where steepness costs little, so they climb over the slopes.
+//! - Fuel (standard model numbers; 0 does not burn): grass in the valleys, brush and chaparral
+//!   on the mid slopes (chaparral where steep), timber higher up, bare rock on the tops; roads
+//!   are fuel breaks.
+//! - Ignitions on mid slopes, and a start and goal in two far-apart towns.
+
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+use crate::grid::{Cell, Grid};
+use crate::rng::Rng;
+use crate::roads::demo::draw_line_4;
+use crate::roads::{RoadClass, RoadMap};
+use crate::terrain::Heightfield;
+
+/// Side of the default scene, cells.
+pub const DEFAULT_SIZE: u32 = 1024;
+/// Cell size of the default scene: 10 m, a 10 km square.
+pub const DEFAULT_CELL_SIZE_M: f64 = 10.0;
+
+/// What the generator makes.
+#[derive(Clone, Debug)]
+pub struct GeneratedScene {
+    pub map: RoadMap,
+    pub terrain: Heightfield,
+    /// Standard fuel model number per cell; 0 where nothing burns.
+    pub fuel: Grid<u8>,
+    pub towns: Vec<Cell>,
+    pub ignitions: Vec<Cell>,
+    pub start: Cell,
+    pub goal: Cell,
+}
+
+/// Smooth value noise on a lattice of `period` cells.
+fn value_noise(rng_seed: u64, x: f64, y: f64) -> f64 {
+    let hash = |ix: i64, iy: i64| -> f64 {
+        let mut r = Rng::new(
+            rng_seed
+                ^ (ix as u64).wrapping_mul(0x9E37_79B9)
+                ^ (iy as u64).wrapping_mul(0x85EB_CA6B) << 1,
+        );
+        r.uniform()
+    };
+    let (ix, iy) = (x.floor() as i64, y.floor() as i64);
+    let (fx, fy) = (x - x.floor(), y - y.floor());
+    let smooth = |t: f64| t * t * (3.0 - 2.0 * t);
+    let (sx, sy) = (smooth(fx), smooth(fy));
+    let a = hash(ix, iy) + (hash(ix + 1, iy) - hash(ix, iy)) * sx;
+    let b = hash(ix, iy + 1) + (hash(ix + 1, iy + 1) - hash(ix, iy + 1)) * sx;
+    a + (b - a) * sy
+}
+
+fn terrain(size: u32, cell_size_m: f64, seed: u64) -> Heightfield {
+    let cells = (0..size * size)
+        .map(|i| {
+            let (x, y) = (f64::from(i % size), f64::from(i / size));
+            let mut fbm = 0.0;
+            let mut ridge = 0.0;
+            let (mut freq, mut amp) = (1.0 / 256.0, 1.0);
+            for octave in 0..6 {
+                let n = value_noise(seed.wrapping_add(octave), x * freq, y * freq);
+                fbm += amp * n;
+                ridge += amp * (1.0 - (2.0 * n - 1.0).abs());
+                freq *= 2.0;
+                amp *= 0.5;
+            }
+            // Both sums lie in [0, 1.97]; mix and map onto 200–1600 m.
+            let t = (0.55 * fbm + 0.45 * ridge) / 1.97;
+            (200.0 + 1400.0 * t.clamp(0.0, 1.0).powf(1.3)) as f32
+        })
+        .collect();
+    Heightfield::new(
+        Grid::from_vec(size, size, cells).unwrap_or_else(|| Grid::new(size, size, 0.0)),
+        cell_size_m,
+    )
+}
+
+#[derive(PartialEq)]
+struct Item(f64, u32);
+impl Eq for Item {}
+impl PartialOrd for Item {
+    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for Item {
+    fn cmp(&self, o: &Self) -> Ordering {
+        o.0.total_cmp(&self.0)
+    }
+}
+
+/// Least-cost 8-connected route between two cells of a coarse grid, where a step costs its
+/// length × (1 + `slope_weight` × slope²).
+fn route(coarse: &Heightfield, a: Cell, b: Cell, slope_weight: f64) -> Vec<Cell> {
+    let g = coarse.elevations();
+    let (w, h) = (g.width() as i64, g.height() as i64);
+    let mut dist = vec![f64::INFINITY; g.len()];
+    let mut parent = vec![u32::MAX; g.len()];
+    let mut heap = BinaryHeap::new();
+    let ai = g.index(a);
+    dist[ai] = 0.0;
+    heap.push(Item(0.0, ai as u32));
+    let goal = g.index(b);
+    while let Some(Item(d, i)) = heap.pop() {
+        let i = i as usize;
+        if i == goal {
+            break;
+        }
+        if d > dist[i] {
+            continue;
+        }
+        let c = g.cell_at(i);
+        for (dx, dy) in [
+            (-1, 0),
+            (1, 0),
+            (0, -1),
+            (0, 1),
+            (-1, -1),
+            (1, -1),
+            (-1, 1),
+            (1, 1),
+        ] {
+            let (nx, ny) = (i64::from(c.x) + dx, i64::from(c.y) + dy);
+            if nx < 0 || ny < 0 || nx >= w || ny >= h {
+                continue;
+            }
+            let n = Cell::new(nx as u32, ny as u32);
+            let run = f64::from((dx * dx + dy * dy) as u8).sqrt() * coarse.cell_size_m();
+            let slope = (coarse.elevation_m(n) - coarse.elevation_m(c)).abs() / run;
+            let nd = d + run * (1.0 + slope_weight * slope * slope);
+            let ni = g.index(n);
+            if nd < dist[ni] {
+                dist[ni] = nd;
+                parent[ni] = i as u32;
+                heap.push(Item(nd, ni as u32));
+            }
+        }
+    }
+    let mut path = vec![b];
+    let mut i = goal;
+    while parent[i] != u32::MAX {
+        i = parent[i] as usize;
+        path.push(g.cell_at(i));
+    }
+    path.reverse();
+    path
+}
+
+/// The default scene of `size` × `size` cells (use [`DEFAULT_SIZE`]).
+pub fn generate(size: u32, seed: u64) -> GeneratedScene {
+    let size = size.max(64);
+    let terrain = terrain(size, DEFAULT_CELL_SIZE_M, seed);
+    // Route on a 4× coarser grid: the roads need the valleys' shape, not every cell.
+    const COARSE: u32 = 4;
+    let cw = size / COARSE;
+    let coarse_cells = (0..cw * cw)
+        .map(|i| terrain.elevations()[Cell::new((i % cw) * COARSE, (i / cw) * COARSE)])
+        .collect();
+    let coarse = Heightfield::new(
+        Grid::from_vec(cw, cw, coarse_cells).unwrap_or_else(|| Grid::new(cw, cw, 0.0)),
+        DEFAULT_CELL_SIZE_M * f64::from(COARSE),
+    );
+
+    // Towns: the lowest coarse cell of each block of a 3×3 partition (away from the border).
+    let mut towns = Vec::new();
+    for by in 0..3 {
+        for bx in 0..3 {
+            let (x0, y0) = (bx * cw / 3 + cw / 12, by * cw / 3 + cw / 12);
+            let (x1, y1) = ((bx + 1) * cw / 3 - cw / 12, (by + 1) * cw / 3 - cw / 12);
+            let mut best = Cell::new(x0, y0);
+            for y in y0..y1 {
+                for x in x0..x1 {
+                    if coarse.elevation_m(Cell::new(x, y)) < coarse.elevation_m(best) {
+                        best = Cell::new(x, y);
+                    }
+                }
+            }
+            towns.push(best);
+        }
+    }
+    // Minimum spanning tree of the towns by straight distance (Prim).
+    let mut in_tree = vec![false; towns.len()];
+    in_tree[0] = true;
+    let mut main_edges = Vec::new();
+    for _ in 1..towns.len() {
+        let mut best: Option<(f64, usize, usize)> = None;
+        for (i, a) in towns.iter().enumerate().filter(|(i, _)| in_tree[*i]) {
+            for (j, b) in towns.iter().enumerate().filter(|(j, _)| !in_tree[*j]) {
+                let d = a.distance(*b);
+                if best.is_none_or(|(bd, _, _)| d < bd) {
+                    best = Some((d, i, j));
+                }
+            }
+        }
+        if let Some((_, i, j)) = best {
+            in_tree[j] = true;
+            main_edges.push((i, j));
+        }
+    }
+    // Tracks: links between towns two blocks apart that the tree does not join directly.
+    let track_edges = [(0usize, 4usize), (2, 4), (4, 6), (4, 8), (1, 7)]
+        .into_iter()
+        .filter(|e| !main_edges.contains(e) && !main_edges.contains(&(e.1, e.0)))
+        .take(3)
+        .collect::<Vec<_>>();
+
+    let mut classes = Grid::new(size, size, RoadClass::Background);
+    let full = |c: Cell| Cell::new(c.x * COARSE + COARSE / 2, c.y * COARSE + COARSE / 2);
+    // Tracks first, so main roads drawn later keep their class where the two share cells.
+    for (edges, class, slope_weight) in [
+        (&track_edges, RoadClass::Bad, 2.0),
+        (&main_edges, RoadClass::Good, 400.0),
+    ] {
+        for &(i, j) in edges.iter() {
+            let path = route(&coarse, towns[i], towns[j], slope_weight);
+            for pair in path.windows(2) {
+                draw_line_4(&mut classes, full(pair[0]), full(pair[1]), class, 2);
+            }
+        }
+    }
+    let map = RoadMap::new(classes, DEFAULT_CELL_SIZE_M);
+
+    let fuel_cells = (0..size * size)
+        .map(|i| {
+            let c = Cell::new(i % size, i / size);
+            if map.class(c).is_road() {
+                return 0;
+            }
+            let z = terrain.elevation_m(c);
+            let slope = terrain.slope_fraction(c);
+            match z {
+                z if z < 450.0 => 1,
+                z if z < 800.0 => {
+                    if slope > 0.45 {
+                        4
+                    } else {
+                        5
+                    }
+                }
+                z if z < 1250.0 => 10,
+                z if z < 1450.0 => 8,
+                _ => 0,
+            }
+        })
+        .collect();
+    let fuel = Grid::from_vec(size, size, fuel_cells).unwrap_or_else(|| Grid::new(size, size, 0));
+
+    let towns: Vec<Cell> = towns.into_iter().map(full).collect();
+    // Start and goal: the two towns farthest apart; ignitions: burnable mid-slope cells near
+    // the middle of the line between them, so the fire threatens the direct way.
+    let (mut start, mut goal) = (towns[0], towns[1]);
+    for &a in &towns {
+        for &b in &towns {
+            if a.distance(b) > start.distance(goal) {
+                (start, goal) = (a, b);
+            }
+        }
+    }
+    let mut rng = Rng::new(seed ^ 0xF1E);
+    let mut ignitions = Vec::new();
+    let mid = Cell::new((start.x + goal.x) / 2, (start.y + goal.y) / 2);
+    let mut tries = 0;
+    while ignitions.len() < 3 && tries < 10_000 {
+        tries += 1;
+        let r = f64::from(size) * 0.15;
+        let x = (f64::from(mid.x) + (rng.uniform() - 0.5) * 2.0 * r).clamp(0.0, f64::from(size - 1))
+            as u32;
+        let y = (f64::from(mid.y) + (rng.uniform() - 0.5) * 2.0 * r).clamp(0.0, f64::from(size - 1))
+            as u32;
+        let c = Cell::new(x, y);
+        if fuel[c] != 0
+            && ignitions
+                .iter()
+                .all(|i: &Cell| i.distance(c) > f64::from(size) * 0.08)
+        {
+            ignitions.push(c);
+        }
+    }
+    GeneratedScene {
+        map,
+        terrain,
+        fuel,
+        towns,
+        ignitions,
+        start,
+        goal,
+    }
+}

@@ -1,0 +1,3 @@
+//! Scenarios: what a run starts from. [`generate`] makes the embedded default scene.
+
+pub mod generate;
