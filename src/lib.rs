@@ -8,6 +8,8 @@
 //! - [`plan`]: the `optimal`, `paper` and `paper-compat` planners over a map and a blocked mask.
 //! - [`fire`]: surface fire behaviour (Rothermel 1972 with Albini 1976) and the 13 fuel models.
 //! - [`smoke`]: smoke particles carried by the wind and their concentration grid.
+//! - [`terrain`], [`scenario`] (TOML files and the generated default scene) and [`sim`] (the
+//!   `World`: fire, smoke, the evacuee and live re-planning).
 //! - [`io`]: writing files so that no half-written file is ever left under its final name.
 
 pub mod fire;
@@ -17,6 +19,7 @@ pub mod plan;
 pub mod rng;
 pub mod roads;
 pub mod scenario;
+pub mod sim;
 pub mod smoke;
 pub mod terrain;
 

@@ -4,6 +4,7 @@ mod demo_map;
 mod fire_behavior;
 mod plan;
 mod scen;
+mod simulate;
 
 use std::process::ExitCode;
 
@@ -29,6 +30,7 @@ enum Command {
     Scen(scen::ScenArgs),
     DemoMap(demo_map::DemoMapArgs),
     FireBehavior(fire_behavior::FireBehaviorArgs),
+    Simulate(simulate::SimulateArgs),
 }
 
 pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
@@ -37,6 +39,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Scen(args) => scen::run(args),
         Command::DemoMap(args) => demo_map::run(args),
         Command::FireBehavior(args) => fire_behavior::run(args),
+        Command::Simulate(args) => simulate::run(args),
     }
 }
 

@@ -203,13 +203,18 @@ pub fn generate(size: u32, seed: u64) -> GeneratedScene {
             main_edges.push((i, j));
         }
     }
-    // Tracks: links between towns two blocks apart that the tree does not join directly.
-    let track_edges = [(0usize, 4usize), (2, 4), (4, 6), (4, 8), (1, 7)]
-        .into_iter()
-        .filter(|e| !main_edges.contains(e) && !main_edges.contains(&(e.1, e.0)))
-        .take(3)
-        .collect::<Vec<_>>();
-
+    // Tracks: links between neighbouring towns (3×3 blocks, across and diagonally) that the tree
+    // does not join directly, so the network has loops and a blocked road has a way round.
+    let mut track_edges = Vec::new();
+    for a in 0..9usize {
+        for b in a + 1..9 {
+            let (ax, ay, bx, by) = (a % 3, a / 3, b % 3, b / 3);
+            let neighbours = ax.abs_diff(bx) <= 1 && ay.abs_diff(by) <= 1;
+            if neighbours && !main_edges.contains(&(a, b)) && !main_edges.contains(&(b, a)) {
+                track_edges.push((a, b));
+            }
+        }
+    }
     let mut classes = Grid::new(size, size, RoadClass::Background);
     let full = |c: Cell| Cell::new(c.x * COARSE + COARSE / 2, c.y * COARSE + COARSE / 2);
     // Tracks first, so main roads drawn later keep their class where the two share cells.

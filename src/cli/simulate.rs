@@ -1,0 +1,119 @@
+//! `emberpath simulate`: a headless run of a scenario.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::{Context, bail};
+use clap::Args;
+
+use emberpath::scenario::Scenario;
+use emberpath::sim::World;
+
+/// Run a scenario headless: fire and smoke spread, the evacuee follows its route and re-plans
+/// when fire or smoke blocks it. Prints a summary (or JSON with --json). Without --scenario it
+/// runs the embedded default scene.
+///
+/// Wind directions are where the wind blows FROM, in degrees clockwise from north (270 = from
+/// the west); speeds are in m/s.
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    /// Scenario file (TOML); default: the embedded default scene.
+    #[arg(long)]
+    scenario: Option<PathBuf>,
+    /// What-if: the wind speed in m/s for the whole run (replaces the schedule's speeds).
+    #[arg(long, allow_hyphen_values = true)]
+    wind_speed_mps: Option<f64>,
+    /// What-if: the direction the wind blows from, degrees clockwise from north, 0–360.
+    #[arg(long, allow_hyphen_values = true)]
+    wind_from_deg: Option<f64>,
+    /// Seed of the fire and smoke randomness (default: the scenario's).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
+    if let Some(d) = args.wind_from_deg
+        && !(0.0..=360.0).contains(&d)
+    {
+        bail!(
+            "--wind-from-deg {d}: must be between 0 and 360 degrees (the direction the wind blows from)"
+        );
+    }
+    if let Some(v) = args.wind_speed_mps
+        && !(v.is_finite() && v >= 0.0)
+    {
+        bail!("--wind-speed-mps {v}: must be a speed of 0 or more");
+    }
+    let mut scenario = match &args.scenario {
+        Some(path) => Scenario::load(path)?,
+        None => Scenario::default_scene().context("building the embedded default scene")?,
+    };
+    for w in &mut scenario.file.weather {
+        if let Some(v) = args.wind_speed_mps {
+            w.wind_speed_mps = v;
+        }
+        if let Some(d) = args.wind_from_deg {
+            w.wind_from_deg = d;
+        }
+    }
+    if let Some(seed) = args.seed {
+        scenario.file.run.seed = seed;
+    }
+    let total_steps = (scenario.file.run.duration_s / scenario.file.run.step_s).ceil() as u64;
+    let name = scenario.name.clone();
+    let mut world = World::new(scenario).context("planning the first route")?;
+    let bar = indicatif::ProgressBar::new(total_steps);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{spinner} {msg} [{bar:40}] step {pos}/{len} ({eta})",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+        .progress_chars("=> "),
+    );
+    bar.set_message(name.clone());
+    world.run(|w| bar.set_position(w.steps()));
+    bar.finish_and_clear();
+    let summary = world.summary();
+    if args.json {
+        println!("{}", serde_json::to_string(&summary)?);
+    } else {
+        println!("scenario      {name}");
+        println!("outcome       {:?}", summary.outcome);
+        println!(
+            "steps         {} ({} re-plans)",
+            summary.steps, summary.replans
+        );
+        println!(
+            "route         cost {:.1}, {:.0} m, {:.0} s",
+            summary.route_cost, summary.route_length_m, summary.travel_time_s
+        );
+        if let Some(c) = summary.route_cost_without_fire {
+            println!("without fire  cost {c:.1} (the first plan)");
+        }
+        match summary.min_margin_s {
+            Some(m) => println!(
+                "safety margin {m:.0} s (smallest time between passing a cell and fire reaching it)"
+            ),
+            None => println!("safety margin fire reached none of the cells passed"),
+        }
+        println!(
+            "burned        {} cells; smoke blocks {} cells",
+            summary.burned_cells, summary.smoke_blocked_cells
+        );
+        for e in world
+            .events()
+            .iter()
+            .rev()
+            .take(3)
+            .collect::<Vec<_>>()
+            .into_iter()
+            .rev()
+        {
+            println!("  step {:>4}  {}", e.step, e.text);
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}

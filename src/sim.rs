@@ -1,0 +1,521 @@
+//! The simulation: a [`World`] steps fire, smoke and the evacuee forward in fixed steps and
+//! re-plans the evacuee's route as the fire and smoke close roads.
+//!
+//! Each step: the wind of the moment → the fire advances → smoke is emitted from burning cells,
+//! carried and gathered → the blocked mask (fire ∪ smoke) is rebuilt → the evacuee walks along
+//! its route at the speed of the road it is on → the route is re-planned from where the evacuee
+//! stands when it is blocked (or every step) → the outcome is decided: `escaped` (at the goal),
+//! `overtaken` (fire reached the evacuee's cell) or `trapped` (no route left, or time ran out).
+
+use std::time::Instant;
+
+use serde::Serialize;
+
+use crate::fire::fuel_models;
+use crate::fire::paper::{PaperFire, PaperFireParams, Source};
+use crate::fire::rothermel::{Moisture, surface_fire};
+use crate::fire::spread::{CellSpread, Stencil, arrival_times};
+use crate::grid::{BitGrid, Cell, Grid};
+use crate::plan::{PlanError, Planner, PlannerKind, Route};
+use crate::roads::RoadClass;
+use crate::scenario::{FireModelKind, ReplanPolicy, Scenario, WeatherEntry};
+use crate::smoke::{Emitter, Smoke, SmokeParams};
+
+/// How a run ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Outcome {
+    Running,
+    Escaped,
+    Trapped,
+    Overtaken,
+}
+
+/// Something worth a line in a log.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Event {
+    pub step: u64,
+    pub time_s: f64,
+    pub text: String,
+}
+
+/// The fire, by model.
+#[derive(Debug)]
+enum Fire {
+    Paper(PaperFire),
+    /// Arrival time of fire per cell, recomputed from the burning area when the wind changes.
+    Rothermel {
+        arrival_s: Grid<f64>,
+        wind: WeatherEntry,
+    },
+}
+
+/// Meters per second to feet per minute.
+const FT_PER_MIN_PER_MPS: f64 = 196.850_393_7;
+/// Midflame wind as a share of the scenario's (20-ft) wind: a mid-range wind adjustment factor.
+const WIND_ADJUSTMENT: f64 = 0.4;
+
+/// The state of a run.
+#[derive(Debug)]
+pub struct World {
+    scenario: Scenario,
+    time_s: f64,
+    step: u64,
+    fire: Fire,
+    /// When fire reached each cell, seconds; infinity where it has not.
+    burn_time_s: Grid<f64>,
+    burned_cells: usize,
+    smoke: Option<Smoke>,
+    smoke_blocked: BitGrid,
+    blocked: BitGrid,
+    planner: Planner,
+    route: Option<Route>,
+    /// Index of the evacuee's cell in `route.cells`.
+    route_index: usize,
+    /// Seconds already spent on the step from `route_index` to the next cell.
+    step_progress_s: f64,
+    evacuee: Cell,
+    /// Cells the evacuee has stood on, with the time it got there.
+    visited: Vec<(Cell, f64)>,
+    outcome: Outcome,
+    replans: u64,
+    last_replan_ms: f64,
+    events: Vec<Event>,
+    initial_cost: Option<f64>,
+}
+
+/// The summary of a run, as `simulate --json` prints it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Summary {
+    pub outcome: Outcome,
+    pub steps: u64,
+    pub replans: u64,
+    /// Cost of the first route, planned before any fire: the paper's "without fire" f-value.
+    pub route_cost_without_fire: Option<f64>,
+    /// Cost of the route actually travelled (start to where the evacuee ended).
+    pub route_cost: f64,
+    pub route_length_m: f64,
+    pub travel_time_s: f64,
+    /// Smallest time between the evacuee passing a cell and fire reaching it; `None` when fire
+    /// reached none of the cells it passed.
+    pub min_margin_s: Option<f64>,
+    pub burned_cells: usize,
+    pub smoke_blocked_cells: usize,
+}
+
+impl World {
+    pub fn new(scenario: Scenario) -> Result<Self, PlanError> {
+        let (w, h) = (scenario.map.width(), scenario.map.height());
+        let kind: PlannerKind = scenario.file.planner.kind.parse().unwrap_or_default();
+        let mut planner = Planner::new(kind, scenario.file.planner.bad_road_cost)?;
+        planner.prepare(&scenario.map);
+        let seed = scenario.file.run.seed;
+        let fire = match scenario.file.fire.model {
+            FireModelKind::Paper => Fire::Paper(PaperFire::new(
+                w,
+                h,
+                scenario
+                    .sources
+                    .iter()
+                    .map(|s| Source {
+                        x: f64::from(s.x),
+                        y: f64::from(s.y),
+                        radius_cells: s.radius_cells,
+                        turn_rad: 0.0,
+                        starts_in_steps: (s.start_s / scenario.file.run.step_s).ceil().max(0.0)
+                            as u32,
+                    })
+                    .collect(),
+                PaperFireParams {
+                    spread_probability: scenario.file.fire.spread_probability,
+                    max_turn_deg: scenario.file.fire.max_turn_deg,
+                    ..PaperFireParams::default()
+                },
+                seed,
+            )),
+            FireModelKind::Rothermel => {
+                let wind = scenario.wind_at(0.0);
+                let sources: Vec<(Cell, f64)> = scenario
+                    .sources
+                    .iter()
+                    .map(|s| (Cell::new(s.x, s.y), s.start_s))
+                    .collect();
+                Fire::Rothermel {
+                    arrival_s: Self::arrivals(&scenario, wind, &sources),
+                    wind,
+                }
+            }
+        };
+        let smoke = scenario.file.smoke.enabled.then(|| {
+            Smoke::new(
+                w,
+                h,
+                scenario.map.cell_size_m(),
+                SmokeParams {
+                    block_threshold: scenario.file.smoke.threshold,
+                    lifetime_s: scenario.file.smoke.lifetime_s,
+                    ..SmokeParams::default()
+                },
+                seed ^ 0x5A0E,
+            )
+        });
+        let start = scenario.start;
+        let mut world = Self {
+            time_s: 0.0,
+            step: 0,
+            fire,
+            burn_time_s: Grid::new(w, h, f64::INFINITY),
+            burned_cells: 0,
+            smoke,
+            smoke_blocked: BitGrid::new(w, h),
+            blocked: BitGrid::new(w, h),
+            planner,
+            route: None,
+            route_index: 0,
+            step_progress_s: 0.0,
+            evacuee: start,
+            visited: vec![(start, 0.0)],
+            outcome: Outcome::Running,
+            replans: 0,
+            last_replan_ms: 0.0,
+            events: Vec::new(),
+            initial_cost: None,
+            scenario,
+        };
+        world.replan("initial route");
+        world.initial_cost = world.route.as_ref().map(|r| r.cost);
+        Ok(world)
+    }
+
+    /// Per-cell spread for a wind, and the arrival times from `sources`.
+    fn arrivals(scenario: &Scenario, wind: WeatherEntry, sources: &[(Cell, f64)]) -> Grid<f64> {
+        let (w, h) = (scenario.map.width(), scenario.map.height());
+        let wind_heading = (wind.wind_from_deg + 180.0).to_radians();
+        let midflame = wind.wind_speed_mps * WIND_ADJUSTMENT * FT_PER_MIN_PER_MPS;
+        let cells = (0..w * h)
+            .map(|i| {
+                let c = Cell::new(i % w, i / w);
+                let Some(fuel) = fuel_models::standard(scenario.fuel[c]) else {
+                    return CellSpread::default();
+                };
+                let upslope = scenario.terrain.upslope_heading_rad(c);
+                let slope = scenario.terrain.slope_fraction(c);
+                let fire = surface_fire(
+                    fuel,
+                    &Moisture::REFERENCE,
+                    midflame,
+                    wind_heading - upslope,
+                    slope,
+                );
+                CellSpread {
+                    head_ros_mps: fire.head_ros_m_per_min() / 60.0,
+                    head_heading_rad: upslope + fire.head_from_upslope_rad,
+                    eccentricity: fire.eccentricity(),
+                }
+            })
+            .collect();
+        let spread =
+            Grid::from_vec(w, h, cells).unwrap_or_else(|| Grid::new(w, h, CellSpread::default()));
+        arrival_times(
+            &spread,
+            scenario.map.cell_size_m(),
+            sources,
+            Stencil::THIRTY_TWO,
+            scenario.file.run.duration_s,
+        )
+    }
+
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+    pub fn time_s(&self) -> f64 {
+        self.time_s
+    }
+    pub fn steps(&self) -> u64 {
+        self.step
+    }
+    pub fn outcome(&self) -> Outcome {
+        self.outcome
+    }
+    pub fn evacuee(&self) -> Cell {
+        self.evacuee
+    }
+    pub fn route(&self) -> Option<&Route> {
+        self.route.as_ref()
+    }
+    /// The remaining route from the evacuee on.
+    pub fn route_ahead(&self) -> &[Cell] {
+        self.route
+            .as_ref()
+            .map_or(&[], |r| &r.cells[self.route_index.min(r.cells.len())..])
+    }
+    pub fn blocked(&self) -> &BitGrid {
+        &self.blocked
+    }
+    pub fn burn_time_s(&self) -> &Grid<f64> {
+        &self.burn_time_s
+    }
+    pub fn smoke(&self) -> Option<&Smoke> {
+        self.smoke.as_ref()
+    }
+    pub fn paper_sources(&self) -> &[Source] {
+        match &self.fire {
+            Fire::Paper(p) => p.sources(),
+            Fire::Rothermel { .. } => &[],
+        }
+    }
+    pub fn events(&self) -> &[Event] {
+        &self.events
+    }
+    pub fn last_replan_ms(&self) -> f64 {
+        self.last_replan_ms
+    }
+    pub fn is_finished(&self) -> bool {
+        self.outcome != Outcome::Running
+    }
+
+    fn log(&mut self, text: String) {
+        self.events.push(Event {
+            step: self.step,
+            time_s: self.time_s,
+            text,
+        });
+    }
+
+    fn finish(&mut self, outcome: Outcome, why: &str) {
+        self.outcome = outcome;
+        self.log(format!("outcome: {outcome:?} ({why})").to_lowercase());
+    }
+
+    /// Plans from the evacuee's cell; ends the run as trapped when no route is left.
+    fn replan(&mut self, why: &str) {
+        // The evacuee may stand in smoke: its own cell never blocks its escape.
+        let was = self.blocked.get(self.evacuee);
+        self.blocked.set(self.evacuee, false);
+        let timer = Instant::now();
+        let result = self.planner.plan(
+            &self.scenario.map,
+            Some(&self.blocked),
+            self.evacuee,
+            self.scenario.goal,
+        );
+        self.last_replan_ms = timer.elapsed().as_secs_f64() * 1e3;
+        self.blocked.set(self.evacuee, was);
+        self.replans += 1;
+        match result {
+            Ok(route) => {
+                self.log(format!(
+                    "re-planned ({why}): cost {:.1}, {:.0} m, {:.2} ms",
+                    route.cost, route.length_m, self.last_replan_ms
+                ));
+                self.route = Some(route);
+                self.route_index = 0;
+                self.step_progress_s = 0.0;
+            }
+            Err(e) => {
+                self.route = None;
+                self.finish(Outcome::Trapped, &format!("no route left: {e}"));
+            }
+        }
+    }
+
+    /// Advances one step. Does nothing once the run has ended.
+    pub fn step(&mut self) {
+        if self.is_finished() {
+            return;
+        }
+        let dt = self.scenario.file.run.step_s;
+        self.step += 1;
+        self.time_s += dt;
+        let wind = self.scenario.wind_at(self.time_s);
+        let caught = self.advance_fire(wind);
+        self.advance_smoke(wind, &caught);
+        self.rebuild_blocked();
+        self.walk(dt);
+        if self.is_finished() {
+            return;
+        }
+        if self.blocked.get(self.evacuee) && self.burn_time_s[self.evacuee] <= self.time_s {
+            self.finish(Outcome::Overtaken, "fire reached the evacuee");
+            return;
+        }
+        let ahead_blocked = self
+            .route_ahead()
+            .iter()
+            .skip(1)
+            .any(|c| self.blocked.get(*c));
+        match (ahead_blocked, self.scenario.file.planner.replan) {
+            (true, _) => {
+                self.log("route blocked by fire or smoke".into());
+                self.replan("route blocked");
+            }
+            (false, ReplanPolicy::EveryStep) => self.replan("every step"),
+            _ => {}
+        }
+        if !self.is_finished() && self.time_s >= self.scenario.file.run.duration_s {
+            self.finish(Outcome::Trapped, "the run's duration ended before the goal");
+        }
+    }
+
+    /// Advances the fire to the current time; returns the cells that caught fire.
+    fn advance_fire(&mut self, wind: WeatherEntry) -> Vec<Cell> {
+        let now = self.time_s;
+        let caught = match &mut self.fire {
+            Fire::Paper(paper) => {
+                let heading = (wind.wind_from_deg + 180.0).to_radians();
+                paper.step(heading, wind.wind_speed_mps)
+            }
+            Fire::Rothermel {
+                arrival_s,
+                wind: current,
+            } => {
+                if *current != wind {
+                    // A new wind: spread again from everything already burning.
+                    let sources: Vec<(Cell, f64)> = arrival_s
+                        .iter_cells()
+                        .filter(|(_, t)| **t <= now)
+                        .map(|(c, t)| (c, *t))
+                        .collect();
+                    *arrival_s = Self::arrivals(&self.scenario, wind, &sources);
+                    *current = wind;
+                }
+                let mut caught = Vec::new();
+                for (c, &t) in arrival_s.iter_cells() {
+                    if t <= now && self.burn_time_s[c] == f64::INFINITY {
+                        caught.push(c);
+                    }
+                }
+                caught
+            }
+        };
+        for &c in &caught {
+            self.burn_time_s[c] = now;
+        }
+        self.burned_cells += caught.len();
+        caught
+    }
+
+    fn advance_smoke(&mut self, wind: WeatherEntry, caught: &[Cell]) {
+        let Some(smoke) = &mut self.smoke else { return };
+        let rate = self.scenario.file.smoke.particles_per_burning_cell;
+        // Smoke comes from the fire front: the cells that caught fire in the last few minutes.
+        let emitters: Vec<Emitter> = caught
+            .iter()
+            .map(|&cell| Emitter {
+                cell,
+                particles: rate * self.scenario.file.run.step_s,
+            })
+            .collect();
+        let heading = (wind.wind_from_deg + 180.0).to_radians();
+        let (east, south) = (
+            wind.wind_speed_mps * heading.sin(),
+            -wind.wind_speed_mps * heading.cos(),
+        );
+        smoke.step(self.scenario.file.run.step_s, east, south, &emitters);
+        self.smoke_blocked = smoke.blocked();
+    }
+
+    fn rebuild_blocked(&mut self) {
+        let (w, h) = (self.blocked.width(), self.blocked.height());
+        let mut blocked = self.smoke_blocked.clone();
+        let now = self.time_s;
+        // Burned cells and, for the Rothermel model whose fire stops at roads, their neighbours:
+        // a road beside a burning slope is not passable either.
+        let dilate = matches!(self.fire, Fire::Rothermel { .. });
+        for (c, &t) in self.burn_time_s.iter_cells() {
+            if t > now {
+                continue;
+            }
+            blocked.set(c, true);
+            if dilate {
+                for dy in -1i64..=1 {
+                    for dx in -1i64..=1 {
+                        let (x, y) = (i64::from(c.x) + dx, i64::from(c.y) + dy);
+                        if x >= 0 && y >= 0 && x < i64::from(w) && y < i64::from(h) {
+                            blocked.set(Cell::new(x as u32, y as u32), true);
+                        }
+                    }
+                }
+            }
+        }
+        self.blocked = blocked;
+    }
+
+    /// Moves the evacuee along its route for `dt_s` seconds.
+    fn walk(&mut self, dt_s: f64) {
+        let Some(route) = &self.route else { return };
+        let cells = route.cells.clone();
+        let map = &self.scenario.map;
+        let mut budget = dt_s + self.step_progress_s;
+        let start_time = self.time_s - dt_s;
+        let mut spent = 0.0;
+        while self.route_index + 1 < cells.len() {
+            let (a, b) = (cells[self.route_index], cells[self.route_index + 1]);
+            let length = if a.x != b.x && a.y != b.y {
+                std::f64::consts::SQRT_2
+            } else {
+                1.0
+            } * map.cell_size_m();
+            let speed = match map.class(b) {
+                RoadClass::Good => self.scenario.file.evacuee.speed_good_mps,
+                _ => self.scenario.file.evacuee.speed_bad_mps,
+            };
+            let needed = length / speed;
+            if budget < needed || self.blocked.get(b) {
+                break;
+            }
+            budget -= needed;
+            spent += needed;
+            self.route_index += 1;
+            self.evacuee = b;
+            self.visited
+                .push((b, start_time + spent - self.step_progress_s));
+        }
+        self.step_progress_s = if self.route_index + 1 < cells.len() {
+            budget.min(dt_s * 10.0)
+        } else {
+            0.0
+        };
+        if self.evacuee == self.scenario.goal {
+            self.finish(Outcome::Escaped, "reached the goal");
+        }
+    }
+
+    /// Runs until the outcome is decided.
+    pub fn run(&mut self, mut on_step: impl FnMut(&World)) {
+        while !self.is_finished() {
+            self.step();
+            on_step(self);
+        }
+    }
+
+    pub fn summary(&self) -> Summary {
+        let path: Vec<Cell> = self.visited.iter().map(|(c, _)| *c).collect();
+        let cost = self
+            .planner
+            .cost_model()
+            .path_cost(&self.scenario.map, &path);
+        let length_cells = crate::plan::path_length_cells(&path);
+        let travel_time_s = self.visited.last().map_or(0.0, |(_, t)| *t);
+        let min_margin_s = self
+            .visited
+            .iter()
+            .filter_map(|(c, t)| {
+                let burn = self.burn_time_s[*c];
+                burn.is_finite().then_some(burn - t)
+            })
+            .min_by(f64::total_cmp);
+        Summary {
+            outcome: self.outcome,
+            steps: self.step,
+            replans: self.replans,
+            route_cost_without_fire: self.initial_cost,
+            route_cost: cost,
+            route_length_m: length_cells * self.scenario.map.cell_size_m(),
+            travel_time_s,
+            min_margin_s,
+            burned_cells: self.burned_cells,
+            smoke_blocked_cells: self.smoke_blocked.count_ones(),
+        }
+    }
+}

@@ -1,0 +1,277 @@
+//! Scenarios and the simulation: determinism, live re-planning, outcomes and clear errors.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use emberpath::scenario::Scenario;
+use emberpath::sim::{Outcome, World};
+
+fn emberpath(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_emberpath"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("run emberpath")
+}
+
+fn scratch(name: &str, text: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("emberpath-sim-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    // Scenario paths are relative to the file: point at the demo map in assets/.
+    let demo = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/demo_roads.png");
+    let path = dir.join(name);
+    std::fs::write(&path, text.replace("DEMO", &demo.display().to_string())).expect("write");
+    path
+}
+
+/// A demo-map scenario with one paper fire source sitting on the ring road's west side.
+const DEMO_SCENARIO: &str = r#"
+name = "demo"
+[map]
+kind = "file"
+path = "DEMO"
+cell_size_m = 5.0
+[fire]
+model = "paper"
+max_turn_deg = 0.0
+[[fire.sources]]
+x = 17
+y = 120
+radius_cells = 2
+[[weather]]
+time_s = 0
+wind_speed_mps = 1.0
+wind_from_deg = 180.0
+[smoke]
+enabled = false
+[evacuee]
+start = [17, 200]
+goal = [200, 17]
+speed_good_mps = 5.0
+speed_bad_mps = 1.0
+[run]
+seed = 3
+step_s = 5.0
+duration_s = 2000.0
+"#;
+
+#[test]
+fn the_route_bends_away_from_the_fire() {
+    let path = scratch("demo.toml", DEMO_SCENARIO);
+    let scenario = Scenario::load(&path).expect("valid scenario");
+    let mut world = World::new(scenario).expect("first route");
+    let first = world.route().expect("route").clone();
+    assert!(
+        first.cells.contains(&emberpath::Cell::new(17, 120)),
+        "the first route passes the source"
+    );
+    let mut steps_checked = 0;
+    while !world.is_finished() {
+        world.step();
+        if world.is_finished() {
+            break;
+        }
+        // After every step the route ahead avoids every blocked cell.
+        let ahead = world.route_ahead();
+        assert!(
+            ahead.iter().skip(1).all(|c| !world.blocked().get(*c)),
+            "step {}",
+            world.steps()
+        );
+        steps_checked += 1;
+    }
+    let summary = world.summary();
+    assert_eq!(summary.outcome, Outcome::Escaped, "{:?}", world.events());
+    assert!(
+        summary.replans >= 2,
+        "re-planned as the fire closed the ring road"
+    );
+    assert!(steps_checked > 10);
+    assert!(
+        summary.route_cost > first.cost,
+        "the detour costs more than the first plan"
+    );
+    assert!(summary.burned_cells > 0);
+    assert!(
+        world
+            .events()
+            .iter()
+            .any(|e| e.text.contains("route blocked"))
+    );
+}
+
+#[test]
+fn same_seed_same_json_and_the_documented_fields() {
+    let a = emberpath(&["simulate", "--json", "--seed", "4"]);
+    let b = emberpath(&["simulate", "--json", "--seed", "4"]);
+    assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
+    assert_eq!(a.stdout, b.stdout, "same seed, same JSON");
+    let v: serde_json::Value = serde_json::from_slice(&a.stdout).expect("JSON");
+    for key in [
+        "outcome",
+        "steps",
+        "replans",
+        "route_cost",
+        "route_length_m",
+        "travel_time_s",
+        "min_margin_s",
+        "burned_cells",
+        "smoke_blocked_cells",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key}: {v}");
+    }
+    assert!(["escaped", "trapped", "overtaken"].contains(&v["outcome"].as_str().expect("string")));
+    let c = emberpath(&[
+        "simulate",
+        "--json",
+        "--seed",
+        "5",
+        "--wind-from-deg",
+        "90",
+        "--wind-speed-mps",
+        "3",
+    ]);
+    assert!(c.status.success());
+    assert_ne!(a.stdout, c.stdout, "another wind, another run");
+}
+
+#[test]
+fn paper_scenarios_report_costs_with_and_without_fire() {
+    for n in [2, 3, 4] {
+        let file = format!("assets/scenarios/paper_{n}_sources.toml");
+        let out = emberpath(&["simulate", "--scenario", &file, "--json"]);
+        assert!(
+            out.status.success(),
+            "{file}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+        let without = v["route_cost_without_fire"]
+            .as_f64()
+            .expect("cost without fire");
+        let with = v["route_cost"].as_f64().expect("cost with fire");
+        assert!(
+            with > without,
+            "{file}: the fire forces a costlier way ({with} vs {without})"
+        );
+    }
+}
+
+#[test]
+fn rothermel_fire_spreads_on_the_default_terrain() {
+    let text =
+        emberpath::scenario::DEFAULT_TOML.replace("model = \"paper\"", "model = \"rothermel\"");
+    let scenario = Scenario::from_toml(&text, Path::new("rothermel.toml")).expect("valid");
+    let mut world = World::new(scenario).expect("route");
+    let mut burned_by_step = Vec::new();
+    for _ in 0..60 {
+        world.step();
+        burned_by_step.push(
+            world
+                .burn_time_s()
+                .as_slice()
+                .iter()
+                .filter(|t| t.is_finite())
+                .count(),
+        );
+    }
+    let burned = *burned_by_step.last().expect("steps");
+    eprintln!(
+        "burned cells after 10, 30, 60 steps: {} {} {}",
+        burned_by_step[9], burned_by_step[29], burned
+    );
+    assert!(
+        burned > burned_by_step[9] && burned_by_step[9] > 0,
+        "the fire keeps spreading"
+    );
+    // Fire arrives later farther from the ignitions: times are spread over the run so far.
+    let latest = world
+        .burn_time_s()
+        .as_slice()
+        .iter()
+        .copied()
+        .filter(|t| t.is_finite())
+        .fold(0.0, f64::max);
+    assert!(latest > 60.0);
+}
+
+fn assert_fails(args: &[&str], words: &[&str]) {
+    let out = emberpath(args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{args:?} should fail");
+    assert!(!err.contains("panicked"), "{err}");
+    for w in words {
+        assert!(err.contains(w), "{args:?}: stderr lacks {w:?}: {err}");
+    }
+}
+
+#[test]
+fn scenario_errors_name_the_file_line_column_and_field() {
+    let unknown = scratch(
+        "unknown.toml",
+        &DEMO_SCENARIO.replace(
+            "[smoke]\nenabled = false",
+            "[smoke]\nenabled = false\nthickness = 3",
+        ),
+    );
+    assert_fails(
+        &["simulate", "--scenario", unknown.to_str().expect("utf8")],
+        &["unknown.toml", "line 20", "column 1", "thickness"],
+    );
+    let not_number = scratch(
+        "nan.toml",
+        &DEMO_SCENARIO.replace("wind_from_deg = 180.0", "wind_from_deg = \"south\""),
+    );
+    assert_fails(
+        &["simulate", "--scenario", not_number.to_str().expect("utf8")],
+        &["nan.toml", "line 17", "wind_from_deg"],
+    );
+    let out_of_range = scratch(
+        "range.toml",
+        &DEMO_SCENARIO.replace("wind_from_deg = 180.0", "wind_from_deg = 400.0"),
+    );
+    assert_fails(
+        &[
+            "simulate",
+            "--scenario",
+            out_of_range.to_str().expect("utf8"),
+        ],
+        &["range.toml", "weather[0].wind_from_deg", "0–360"],
+    );
+    let off_road = scratch(
+        "offroad.toml",
+        &DEMO_SCENARIO.replace("start = [17, 200]", "start = [30, 200]"),
+    );
+    assert_fails(
+        &["simulate", "--scenario", off_road.to_str().expect("utf8")],
+        &["evacuee.start", "(30, 200)", "nearest road cell"],
+    );
+    let burning = scratch(
+        "burning.toml",
+        &DEMO_SCENARIO.replace("start = [17, 200]", "start = [17, 121]"),
+    );
+    assert_fails(
+        &["simulate", "--scenario", burning.to_str().expect("utf8")],
+        &["evacuee.start", "burning"],
+    );
+    let outside = scratch(
+        "outside.toml",
+        &DEMO_SCENARIO.replace("x = 17\ny = 120", "x = 999\ny = 120"),
+    );
+    assert_fails(
+        &["simulate", "--scenario", outside.to_str().expect("utf8")],
+        &["fire.sources[0]", "outside"],
+    );
+    assert_fails(
+        &["simulate", "--wind-from-deg", "361"],
+        &["--wind-from-deg", "0 and 360"],
+    );
+    assert_fails(
+        &["simulate", "--wind-from-deg", "west"],
+        &["--wind-from-deg", "west"],
+    );
+    assert_fails(
+        &["simulate", "--scenario", "/nonexistent/x.toml"],
+        &["cannot read scenario", "x.toml"],
+    );
+}
