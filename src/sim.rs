@@ -16,6 +16,7 @@ use crate::fire::paper::{PaperFire, PaperFireParams, Source};
 use crate::fire::rothermel::{Moisture, surface_fire};
 use crate::fire::spread::{CellSpread, Stencil, arrival_times};
 use crate::grid::{BitGrid, Cell, Grid};
+use crate::plan::time_aware::{Speeds, fastest_safe_route};
 use crate::plan::{PlanError, Planner, PlannerKind, Route};
 use crate::roads::RoadClass;
 use crate::scenario::{FireModelKind, ReplanPolicy, Scenario, WeatherEntry};
@@ -49,6 +50,9 @@ enum Fire {
         wind: WeatherEntry,
     },
 }
+
+/// How far ahead the paper model's circles are projected for the time-aware planner, steps.
+pub const PREDICTION_STEPS: u32 = 60;
 
 /// Meters per second to feet per minute.
 const FT_PER_MIN_PER_MPS: f64 = 196.850_393_7;
@@ -264,6 +268,10 @@ impl World {
             Fire::Rothermel { .. } => &[],
         }
     }
+    /// The cells the evacuee has stood on, in order.
+    pub fn travelled(&self) -> Vec<Cell> {
+        self.visited.iter().map(|(c, _)| *c).collect()
+    }
     pub fn events(&self) -> &[Event] {
         &self.events
     }
@@ -287,18 +295,110 @@ impl World {
         self.log(format!("outcome: {outcome:?} ({why})").to_lowercase());
     }
 
+    /// Predicted fire arrival per cell, seconds: what has burned keeps its time; the paper
+    /// model's circles are projected forward along the present wind (no random turns) for
+    /// [`PREDICTION_STEPS`] steps; the Rothermel model's arrival map is its own prediction.
+    pub fn predicted_fire_arrival_s(&self) -> Grid<f64> {
+        match &self.fire {
+            Fire::Rothermel { arrival_s, .. } => arrival_s.clone(),
+            Fire::Paper(paper) => {
+                let mut predicted = self.burn_time_s.clone();
+                let wind = self.scenario.wind_at(self.time_s);
+                let dt = self.scenario.file.run.step_s;
+                let (w, h) = (i64::from(predicted.width()), i64::from(predicted.height()));
+                for s in paper.sources() {
+                    let heading = (wind.wind_from_deg + 180.0).to_radians() + s.turn_rad;
+                    let (mut x, mut y) = (s.x, s.y);
+                    let mut r = s.radius_cells;
+                    for k in 1..=PREDICTION_STEPS {
+                        if k <= s.starts_in_steps {
+                            continue;
+                        }
+                        x += (wind.wind_speed_mps * heading.sin()).round();
+                        y -= (wind.wind_speed_mps * heading.cos()).round();
+                        let t = self.time_s + f64::from(k) * dt;
+                        let (x0, x1) = ((x - r).floor() as i64, (x + r).ceil() as i64);
+                        let (y0, y1) = ((y - r).floor() as i64, (y + r).ceil() as i64);
+                        for cy in y0.max(0)..=y1.min(h - 1) {
+                            for cx in x0.max(0)..=x1.min(w - 1) {
+                                let (dx, dy) = (cx as f64 - x, cy as f64 - y);
+                                if dx * dx + dy * dy <= r * r {
+                                    let c = Cell::new(cx as u32, cy as u32);
+                                    predicted[c] = predicted[c].min(t);
+                                }
+                            }
+                        }
+                        r += 1.0;
+                    }
+                }
+                predicted
+            }
+        }
+    }
+
+    /// The time-aware planner's route from the evacuee, as a [`Route`].
+    fn plan_time_aware(&mut self) -> Result<Route, PlanError> {
+        let predicted = self.predicted_fire_arrival_s();
+        let speeds = Speeds {
+            good_mps: self.scenario.file.evacuee.speed_good_mps,
+            bad_mps: self.scenario.file.evacuee.speed_bad_mps,
+        };
+        let margin = self.scenario.file.planner.safety_margin_s;
+        let timed = fastest_safe_route(
+            &self.scenario.map,
+            Some(&self.blocked),
+            &predicted,
+            speeds,
+            margin,
+            self.evacuee,
+            self.time_s,
+            self.scenario.goal,
+        );
+        match timed {
+            Ok(t) => Ok(Route {
+                planner: PlannerKind::TimeAware,
+                cost: self
+                    .planner
+                    .cost_model()
+                    .path_cost(&self.scenario.map, &t.cells),
+                length_cells: crate::plan::path_length_cells(&t.cells),
+                length_m: t.length_m,
+                expanded: t.expanded,
+                search_ms: 0.0,
+                corner_cuts: 0,
+                cells: t.cells,
+            }),
+            Err(e) => {
+                // No route keeps the margin: the best route without it beats standing still.
+                self.log(format!(
+                    "no route keeps a {margin:.0} s margin ({e}); taking the best one without it"
+                ));
+                self.planner.plan(
+                    &self.scenario.map,
+                    Some(&self.blocked),
+                    self.evacuee,
+                    self.scenario.goal,
+                )
+            }
+        }
+    }
+
     /// Plans from the evacuee's cell; ends the run as trapped when no route is left.
     fn replan(&mut self, why: &str) {
         // The evacuee may stand in smoke: its own cell never blocks its escape.
         let was = self.blocked.get(self.evacuee);
         self.blocked.set(self.evacuee, false);
         let timer = Instant::now();
-        let result = self.planner.plan(
-            &self.scenario.map,
-            Some(&self.blocked),
-            self.evacuee,
-            self.scenario.goal,
-        );
+        let result = if self.planner.kind() == PlannerKind::TimeAware {
+            self.plan_time_aware()
+        } else {
+            self.planner.plan(
+                &self.scenario.map,
+                Some(&self.blocked),
+                self.evacuee,
+                self.scenario.goal,
+            )
+        };
         self.last_replan_ms = timer.elapsed().as_secs_f64() * 1e3;
         self.blocked.set(self.evacuee, was);
         self.replans += 1;
@@ -518,4 +618,102 @@ impl World {
             smoke_blocked_cells: self.smoke_blocked.count_ones(),
         }
     }
+}
+
+/// One planner's record over many runs of a scenario.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PlannerStats {
+    pub planner: PlannerKind,
+    pub runs: u32,
+    pub escaped: u32,
+    pub overtaken: u32,
+    pub trapped: u32,
+    /// Means over the escaped runs; costs in one model for every planner (`optimal`'s, with the
+    /// scenario's bad-road cost), so they compare.
+    pub mean_route_cost: Option<f64>,
+    pub mean_travel_time_s: Option<f64>,
+    /// The smallest margin between the evacuee and the fire seen in any run.
+    pub min_margin_s: Option<f64>,
+}
+
+impl PlannerStats {
+    pub fn escape_rate(&self) -> f64 {
+        f64::from(self.escaped) / f64::from(self.runs.max(1))
+    }
+}
+
+/// The scenario as run `k` of a comparison sees it: ignitions shifted by up to 5 % of the map,
+/// the wind turned by up to ±30° and scaled by 0.7–1.3, and the run's seed set to `k`.
+pub fn varied(base: &Scenario, k: u64) -> Scenario {
+    let mut s = base.clone();
+    let mut rng = crate::rng::Rng::new(k.wrapping_mul(0x2545_F491_4F6C_DD1D) ^ 0xC0FFEE);
+    let (w, h) = (i64::from(s.map.width()), i64::from(s.map.height()));
+    let shift = (w.max(h) as f64 * 0.05) as i64;
+    for src in &mut s.sources {
+        let x = (i64::from(src.x) + rng.int_inclusive(-shift, shift)).clamp(0, w - 1) as u32;
+        let y = (i64::from(src.y) + rng.int_inclusive(-shift, shift)).clamp(0, h - 1) as u32;
+        let moved = Cell::new(x, y);
+        let clear = src.radius_cells + 5.0;
+        if moved.distance(s.start) > clear && moved.distance(s.goal) > clear {
+            (src.x, src.y) = (x, y);
+        }
+    }
+    let turn = (rng.uniform() - 0.5) * 60.0;
+    let scale = 0.7 + 0.6 * rng.uniform();
+    for wx in &mut s.file.weather {
+        wx.wind_from_deg = (wx.wind_from_deg + turn).rem_euclid(360.0);
+        wx.wind_speed_mps *= scale;
+    }
+    s.file.run.seed = k;
+    s
+}
+
+/// Runs `runs` varied copies of `base` with each planner. `progress` is called after each run.
+pub fn compare(
+    base: &Scenario,
+    runs: u32,
+    planners: &[PlannerKind],
+    mut progress: impl FnMut(),
+) -> Result<Vec<PlannerStats>, PlanError> {
+    let common = crate::plan::CostModel::optimal(base.file.planner.bad_road_cost);
+    let mut out = Vec::new();
+    for &planner in planners {
+        let mut stats = PlannerStats {
+            planner,
+            runs,
+            escaped: 0,
+            overtaken: 0,
+            trapped: 0,
+            mean_route_cost: None,
+            mean_travel_time_s: None,
+            min_margin_s: None,
+        };
+        let (mut cost_sum, mut time_sum) = (0.0, 0.0);
+        for k in 0..u64::from(runs) {
+            let mut scenario = varied(base, k);
+            scenario.file.planner.kind = planner.name().to_string();
+            let mut world = World::new(scenario)?;
+            world.run(|_| {});
+            let summary = world.summary();
+            match summary.outcome {
+                Outcome::Escaped => {
+                    stats.escaped += 1;
+                    cost_sum += common.path_cost(&world.scenario.map, &world.travelled());
+                    time_sum += summary.travel_time_s;
+                }
+                Outcome::Overtaken => stats.overtaken += 1,
+                _ => stats.trapped += 1,
+            }
+            if let Some(m) = summary.min_margin_s {
+                stats.min_margin_s = Some(stats.min_margin_s.map_or(m, |x: f64| x.min(m)));
+            }
+            progress();
+        }
+        if stats.escaped > 0 {
+            stats.mean_route_cost = Some(cost_sum / f64::from(stats.escaped));
+            stats.mean_travel_time_s = Some(time_sum / f64::from(stats.escaped));
+        }
+        out.push(stats);
+    }
+    Ok(out)
 }

@@ -496,3 +496,83 @@ fn default_scene_roads_follow_the_terrain() {
     );
     assert_ne!(generate(DEFAULT_SIZE, 2).map.classes(), a.map.classes());
 }
+
+mod time_aware {
+    use super::*;
+    use emberpath::plan::time_aware::{Speeds, fastest_safe_route};
+
+    /// Every simple path by depth-first search, with the same moves and timing rules.
+    #[allow(clippy::too_many_arguments)]
+    fn brute_force(
+        map: &RoadMap,
+        fire: &Grid<f64>,
+        speeds: Speeds,
+        margin: f64,
+        at: Cell,
+        t: f64,
+        goal: Cell,
+        seen: &mut Vec<Cell>,
+        best: &mut f64,
+    ) {
+        if at == goal {
+            *best = best.min(t);
+            return;
+        }
+        let open = |c: Cell| map.is_traversable(c, None);
+        for step in emberpath::grid::NEIGHBOURS_8 {
+            let Some(next) = map.classes().neighbour(at, step) else {
+                continue;
+            };
+            if !open(next)
+                || seen.contains(&next)
+                || !emberpath::grid::diagonal_allowed(at, step, open)
+            {
+                continue;
+            }
+            let speed = if map.class(next) == RoadClass::Good {
+                speeds.good_mps
+            } else {
+                speeds.bad_mps
+            };
+            let tn = t + step.length_cells() * map.cell_size_m() / speed;
+            if tn + margin > fire[next] {
+                continue;
+            }
+            seen.push(next);
+            brute_force(map, fire, speeds, margin, next, tn, goal, seen, best);
+            seen.pop();
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(300))]
+        #[test]
+        fn fastest_safe_route_equals_brute_force(
+            (w, h) in (2u32..=3, 2u32..=4),
+            classes in proptest::collection::vec(0u8..10, 12),
+            fire in proptest::collection::vec(0u32..40, 12),
+            margin in 0.0f64..5.0,
+        ) {
+            let n = (w * h) as usize;
+            let classes = classes[..n].iter().map(|v| match v { 0..=1 => RoadClass::Background, 2..=6 => RoadClass::Good, _ => RoadClass::Bad }).collect();
+            let map = RoadMap::new(Grid::from_vec(w, h, classes).expect("sizes"), 10.0);
+            // Fire arrival 0–39 s, or never (≥ 30).
+            let fire = Grid::from_vec(w, h, fire[..n].iter().map(|&t| if t >= 30 { f64::INFINITY } else { f64::from(t) }).collect()).expect("sizes");
+            let speeds = Speeds { good_mps: 5.0, bad_mps: 2.0 };
+            let (start, goal) = (Cell::new(0, 0), Cell::new(w - 1, h - 1));
+            prop_assume!(map.is_traversable(start, None) && map.is_traversable(goal, None) && margin <= fire[start]);
+            let mut best = f64::INFINITY;
+            brute_force(&map, &fire, speeds, margin, start, 0.0, goal, &mut vec![start], &mut best);
+            match fastest_safe_route(&map, None, &fire, speeds, margin, start, 0.0, goal) {
+                Ok(route) => {
+                    prop_assert!((route.travel_time_s() - best).abs() < 1e-9, "{} vs brute force {best}", route.travel_time_s());
+                    for (c, t) in route.cells.iter().zip(&route.times_s) {
+                        prop_assert!(t + margin <= fire[*c] + 1e-9, "cell {c} at {t} s, fire at {}", fire[*c]);
+                    }
+                    prop_assert!(route.min_margin_s >= margin - 1e-9);
+                }
+                Err(_) => prop_assert!(best.is_infinite(), "brute force found {best}"),
+            }
+        }
+    }
+}

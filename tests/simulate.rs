@@ -275,3 +275,93 @@ fn scenario_errors_name_the_file_line_column_and_field() {
         &["cannot read scenario", "x.toml"],
     );
 }
+
+#[test]
+fn compare_runs_every_planner() {
+    let out = emberpath(&["compare", "--runs", "2", "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    let rows = v.as_array().expect("array");
+    let names: Vec<&str> = rows
+        .iter()
+        .map(|r| r["planner"].as_str().expect("name"))
+        .collect();
+    assert_eq!(names, ["paper-compat", "paper", "optimal", "time-aware"]);
+    for r in rows {
+        let total = r["escaped"].as_u64().expect("n")
+            + r["overtaken"].as_u64().expect("n")
+            + r["trapped"].as_u64().expect("n");
+        assert_eq!(total, 2, "{r}");
+    }
+    let text = emberpath(&["compare", "--runs", "1"]);
+    assert!(String::from_utf8_lossy(&text.stdout).contains("| time-aware |"));
+    let zero = emberpath(&["compare", "--runs", "0"]);
+    assert!(!zero.status.success());
+}
+
+/// The time-aware route passes every cell at least the margin before the predicted fire.
+#[test]
+fn time_aware_route_keeps_the_margin() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios/paper_3_sources.toml");
+    let mut scenario = Scenario::load(&path).expect("scenario");
+    scenario.file.planner.kind = "time-aware".into();
+    let margin = scenario.file.planner.safety_margin_s;
+    let (good, bad) = (
+        scenario.file.evacuee.speed_good_mps,
+        scenario.file.evacuee.speed_bad_mps,
+    );
+    let world = World::new(scenario).expect("route");
+    let predicted = world.predicted_fire_arrival_s();
+    let route = world.route().expect("route");
+    assert_eq!(route.planner, emberpath::PlannerKind::TimeAware);
+    let map = &world.scenario().map;
+    let mut t = 0.0;
+    for pair in route.cells.windows(2) {
+        let (a, b) = (pair[0], pair[1]);
+        let len = if a.x != b.x && a.y != b.y {
+            std::f64::consts::SQRT_2
+        } else {
+            1.0
+        } * map.cell_size_m();
+        t += len
+            / if map.class(b) == emberpath::RoadClass::Good {
+                good
+            } else {
+                bad
+            };
+        assert!(
+            t + margin <= predicted[b] + 1e-6,
+            "cell {b} at {t:.0} s, fire predicted at {:.0} s",
+            predicted[b]
+        );
+    }
+    // The plain optimal route ignores the prediction and runs into it.
+    let mut plain = Scenario::load(&path).expect("scenario");
+    plain.file.planner.kind = "optimal".into();
+    let w2 = World::new(plain).expect("route");
+    let mut t = 0.0;
+    let mut violated = false;
+    for pair in w2.route().expect("route").cells.windows(2) {
+        let (a, b) = (pair[0], pair[1]);
+        let len = if a.x != b.x && a.y != b.y {
+            std::f64::consts::SQRT_2
+        } else {
+            1.0
+        } * map.cell_size_m();
+        t += len
+            / if map.class(b) == emberpath::RoadClass::Good {
+                good
+            } else {
+                bad
+            };
+        violated |= t + margin > predicted[b];
+    }
+    assert!(
+        violated,
+        "this scenario's fire threatens the plain route, or the test proves nothing"
+    );
+}

@@ -1,5 +1,6 @@
 //! One file per command; each turns arguments into calls on the library and prints results.
 
+mod compare;
 mod demo_map;
 mod fire_behavior;
 mod plan;
@@ -31,6 +32,7 @@ enum Command {
     DemoMap(demo_map::DemoMapArgs),
     FireBehavior(fire_behavior::FireBehaviorArgs),
     Simulate(simulate::SimulateArgs),
+    Compare(compare::CompareArgs),
 }
 
 pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
@@ -40,6 +42,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::DemoMap(args) => demo_map::run(args),
         Command::FireBehavior(args) => fire_behavior::run(args),
         Command::Simulate(args) => simulate::run(args),
+        Command::Compare(args) => compare::run(args),
     }
 }
 

@@ -14,6 +14,7 @@
 mod astar;
 pub mod landmarks;
 pub mod paper_compat;
+pub mod time_aware;
 
 use std::fmt;
 use std::str::FromStr;
@@ -34,13 +35,18 @@ pub enum PlannerKind {
     Optimal,
     Paper,
     PaperCompat,
+    /// The fastest route that keeps a safety margin from the predicted fire
+    /// ([`time_aware`]); it needs a fire prediction, which the simulation supplies. Through
+    /// [`Planner::plan`], which has none, it plans as `optimal`.
+    TimeAware,
 }
 
 impl PlannerKind {
-    pub const ALL: [PlannerKind; 3] = [
+    pub const ALL: [PlannerKind; 4] = [
         PlannerKind::Optimal,
         PlannerKind::Paper,
         PlannerKind::PaperCompat,
+        PlannerKind::TimeAware,
     ];
 
     pub fn name(self) -> &'static str {
@@ -48,6 +54,7 @@ impl PlannerKind {
             PlannerKind::Optimal => "optimal",
             PlannerKind::Paper => "paper",
             PlannerKind::PaperCompat => "paper-compat",
+            PlannerKind::TimeAware => "time-aware",
         }
     }
 }
@@ -64,7 +71,9 @@ impl FromStr for PlannerKind {
         PlannerKind::ALL
             .into_iter()
             .find(|k| k.name() == s)
-            .ok_or_else(|| format!("unknown planner {s:?}; choose optimal, paper or paper-compat"))
+            .ok_or_else(|| {
+                format!("unknown planner {s:?}; choose optimal, paper, paper-compat or time-aware")
+            })
     }
 }
 
@@ -266,7 +275,7 @@ impl Planner {
     /// A planner of `kind`; `bad_road_cost` only affects `optimal`.
     pub fn new(kind: PlannerKind, bad_road_cost: f64) -> Result<Self, PlanError> {
         let cost = match kind {
-            PlannerKind::Optimal => CostModel::optimal(bad_road_cost),
+            PlannerKind::Optimal | PlannerKind::TimeAware => CostModel::optimal(bad_road_cost),
             PlannerKind::Paper | PlannerKind::PaperCompat => CostModel::paper(),
         };
         Self::with_cost_model(kind, cost)
@@ -320,7 +329,7 @@ impl Planner {
         check_request(map, blocked, start, goal)?;
         let timer = Instant::now();
         let found = match self.kind {
-            PlannerKind::Optimal | PlannerKind::Paper => {
+            PlannerKind::Optimal | PlannerKind::Paper | PlannerKind::TimeAware => {
                 let landmarks = self.landmarks.as_ref().filter(|l| l.fits(map, &self.cost));
                 self.astar
                     .search(map, blocked, &self.cost, landmarks, start, goal)

@@ -221,6 +221,12 @@ pub struct PlannerSection {
     pub bad_road_cost: f64,
     #[serde(default)]
     pub replan: ReplanPolicy,
+    /// Time-aware planner: how long before the predicted fire the evacuee must pass each cell.
+    #[serde(default = "default_margin")]
+    pub safety_margin_s: f64,
+}
+fn default_margin() -> f64 {
+    120.0
 }
 fn default_planner() -> String {
     "optimal".into()
@@ -234,6 +240,7 @@ impl Default for PlannerSection {
             kind: default_planner(),
             bad_road_cost: default_bad_cost(),
             replan: ReplanPolicy::default(),
+            safety_margin_s: default_margin(),
         }
     }
 }
