@@ -6,6 +6,10 @@ use std::process::ExitCode;
 use anyhow::{Context, bail};
 use clap::Args;
 
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use emberpath::record::{Recorder, Sink};
 use emberpath::scenario::Scenario;
 use emberpath::sim::World;
 
@@ -29,6 +33,15 @@ pub struct SimulateArgs {
     /// Seed of the fire and smoke randomness (default: the scenario's).
     #[arg(long)]
     seed: Option<u64>,
+    /// Record the run to a Rerun file (.rrd); it is complete on every exit, Ctrl-C included.
+    #[arg(long, group = "sink")]
+    rrd: Option<PathBuf>,
+    /// Stream the run to a newly started Rerun viewer.
+    #[arg(long, group = "sink")]
+    spawn: bool,
+    /// Stream the run to a Rerun viewer at this gRPC URL (e.g. rerun+http://127.0.0.1:9876/proxy).
+    #[arg(long, group = "sink")]
+    connect: Option<String>,
     /// Print the summary as JSON.
     #[arg(long)]
     json: bool,
@@ -65,6 +78,23 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
     let total_steps = (scenario.file.run.duration_s / scenario.file.run.step_s).ceil() as u64;
     let name = scenario.name.clone();
     let mut world = World::new(scenario).context("planning the first route")?;
+    let sink = match (&args.rrd, args.spawn, &args.connect) {
+        (Some(p), _, _) => Some(Sink::File(p.clone())),
+        (_, true, _) => Some(Sink::Spawn),
+        (_, _, Some(url)) => Some(Sink::Connect(url.clone())),
+        _ => None,
+    };
+    // Open the recording before the run, so a path that cannot be written fails at once.
+    let mut recorder = sink
+        .as_ref()
+        .map(|s| Recorder::open(s, &world))
+        .transpose()?;
+    let interrupted = Arc::new(AtomicBool::new(false));
+    {
+        let flag = interrupted.clone();
+        // Without a handler (e.g. one is already set) Ctrl-C simply ends the process.
+        let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
+    }
     let bar = indicatif::ProgressBar::new(total_steps);
     bar.set_style(
         indicatif::ProgressStyle::with_template(
@@ -74,8 +104,35 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
         .progress_chars("=> "),
     );
     bar.set_message(name.clone());
-    world.run(|w| bar.set_position(w.steps()));
+    let mut record_error = None;
+    while !world.is_finished() && !interrupted.load(Ordering::SeqCst) {
+        world.step();
+        bar.set_position(world.steps());
+        if let Some(r) = &mut recorder
+            && let Err(e) = r.log_step(&world)
+        {
+            record_error = Some(e);
+            break;
+        }
+    }
     bar.finish_and_clear();
+    if let Some(r) = recorder {
+        let path = r.path().map(|p| p.display().to_string());
+        r.finish().context("finishing the recording")?;
+        if let Some(p) = path {
+            eprintln!("recorded {p}");
+        }
+    }
+    if let Some(e) = record_error {
+        return Err(e).context("recording the run");
+    }
+    if interrupted.load(Ordering::SeqCst) {
+        eprintln!(
+            "interrupted at step {}: the recording holds the run so far",
+            world.steps()
+        );
+        return Ok(ExitCode::from(130));
+    }
     let summary = world.summary();
     if args.json {
         println!("{}", serde_json::to_string(&summary)?);

@@ -1,0 +1,391 @@
+//! The Rerun recorder: `World` → a Rerun recording (the one module that imports `rerun`).
+//!
+//! Timelines `step` (sequence) and `sim_time` (seconds). Static: the road map image, the
+//! terrain as a mesh, start and goal, the fire's annotation context and a blueprint (3D view,
+//! 2D map, time series, log). Per step, only what changed: the fire as a segmentation image
+//! (1 burning, 2 burned), smoke particles as 3D points and their concentration as an image, the
+//! route ahead as 2D and 3D line strips, the evacuee, scalars and text-log events.
+//!
+//! A file recording is written under a temporary name and renamed when [`Recorder::finish`]
+//! has flushed it, so a complete-looking `.rrd` is always complete.
+
+use std::path::{Path, PathBuf};
+
+use rerun::blueprint::{
+    Blueprint, Horizontal, Spatial2DView, Spatial3DView, TextLogView, TimeSeriesView, Vertical,
+};
+
+use crate::grid::Cell;
+use crate::roads::mask;
+use crate::sim::World;
+
+#[derive(Debug, thiserror::Error)]
+pub enum RecordError {
+    #[error("cannot write the recording {}: {message}", path.display())]
+    Open { path: PathBuf, message: String },
+    #[error("recording failed: {0}")]
+    Log(String),
+    #[error("cannot finish the recording {}: {source}", path.display())]
+    Finish {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+}
+
+fn log_err(e: impl std::fmt::Display) -> RecordError {
+    RecordError::Log(e.to_string())
+}
+
+/// Where a recording goes.
+#[derive(Clone, Debug)]
+pub enum Sink {
+    File(PathBuf),
+    /// Start a Rerun viewer and stream to it.
+    Spawn,
+    /// Stream to a running viewer at this gRPC URL.
+    Connect(String),
+}
+
+/// Logs a world to Rerun, step by step.
+pub struct Recorder {
+    rec: rerun::RecordingStream,
+    /// (temporary, final) paths of a file recording.
+    file: Option<(PathBuf, PathBuf)>,
+    last_route: Vec<Cell>,
+    last_burned: usize,
+    logged_events: usize,
+    cell_size_m: f32,
+}
+
+const APP_ID: &str = "emberpath";
+
+fn blueprint() -> Blueprint {
+    Blueprint::new(Horizontal::new([
+        Spatial3DView::new("3D").with_origin("/world").into(),
+        Vertical::new([
+            Spatial2DView::new("map").with_origin("/map").into(),
+            TimeSeriesView::new("metrics").with_origin("/stats").into(),
+            TextLogView::new("events").with_origin("/log").into(),
+        ])
+        .into(),
+    ]))
+}
+
+impl Recorder {
+    /// Opens the sink before any simulation work, so an unwritable path fails at once.
+    pub fn open(sink: &Sink, world: &World) -> Result<Self, RecordError> {
+        let builder = rerun::RecordingStreamBuilder::new(APP_ID)
+            .recording_name(world.scenario().name.clone())
+            .with_blueprint(blueprint());
+        let (rec, file) = match sink {
+            Sink::File(path) => {
+                let tmp = path.with_file_name(format!(
+                    ".{}.partial-{}",
+                    path.file_name()
+                        .map(|n| n.to_string_lossy().into_owned())
+                        .unwrap_or_default(),
+                    std::process::id()
+                ));
+                // Creating the file first gives a plain error for a bad folder or permissions.
+                std::fs::File::create(&tmp).map_err(|e| RecordError::Open {
+                    path: path.clone(),
+                    message: e.to_string(),
+                })?;
+                let rec = builder.save(&tmp).map_err(|e| RecordError::Open {
+                    path: path.clone(),
+                    message: e.to_string(),
+                })?;
+                (rec, Some((tmp, path.clone())))
+            }
+            Sink::Spawn => (
+                builder.spawn().map_err(|e| RecordError::Open {
+                    path: "viewer".into(),
+                    message: e.to_string(),
+                })?,
+                None,
+            ),
+            Sink::Connect(url) => (
+                builder
+                    .connect_grpc_opts(url.clone())
+                    .map_err(|e| RecordError::Open {
+                        path: url.into(),
+                        message: e.to_string(),
+                    })?,
+                None,
+            ),
+        };
+        rec.set_log_time_enabled(false);
+        let mut recorder = Self {
+            rec,
+            file,
+            last_route: Vec::new(),
+            last_burned: usize::MAX,
+            logged_events: 0,
+            cell_size_m: world.scenario().map.cell_size_m() as f32,
+        };
+        recorder.log_static(world)?;
+        recorder.log_step(world)?;
+        Ok(recorder)
+    }
+
+    fn log_static(&mut self, world: &World) -> Result<(), RecordError> {
+        let s = world.scenario();
+        let (w, h) = (s.map.width(), s.map.height());
+        let roads = mask::to_image(&s.map);
+        self.rec
+            .log_static(
+                "map/roads",
+                &rerun::Image::from_rgb24(roads.into_raw(), [w, h]),
+            )
+            .map_err(log_err)?;
+        self.rec
+            .log_static(
+                "map/fire",
+                &rerun::AnnotationContext::new([
+                    (1, "burning", rerun::Rgba32::from_rgb(255, 120, 0)),
+                    (2, "burned", rerun::Rgba32::from_rgb(60, 20, 10)),
+                ]),
+            )
+            .map_err(log_err)?;
+        let point = |c: Cell| [c.x as f32 + 0.5, c.y as f32 + 0.5];
+        self.rec
+            .log_static(
+                "map/start",
+                &rerun::Points2D::new([point(s.start)])
+                    .with_colors([[0, 0, 255]])
+                    .with_radii([4.0]),
+            )
+            .map_err(log_err)?;
+        self.rec
+            .log_static(
+                "map/goal",
+                &rerun::Points2D::new([point(s.goal)])
+                    .with_colors([[255, 255, 0]])
+                    .with_radii([4.0]),
+            )
+            .map_err(log_err)?;
+        // The terrain as a mesh on a grid of at most 128 × 128 vertices, in metres, z up.
+        let stride = (w.max(h) / 128).max(1);
+        let (vw, vh) = (w.div_ceil(stride), h.div_ceil(stride));
+        let mut positions = Vec::with_capacity((vw * vh) as usize);
+        let mut colours = Vec::with_capacity((vw * vh) as usize);
+        for vy in 0..vh {
+            for vx in 0..vw {
+                let c = Cell::new((vx * stride).min(w - 1), (vy * stride).min(h - 1));
+                let z = s.terrain.elevation_m(c) as f32;
+                positions.push([
+                    c.x as f32 * self.cell_size_m,
+                    c.y as f32 * self.cell_size_m,
+                    z,
+                ]);
+                colours.push(match s.map.class(c) {
+                    crate::RoadClass::Good => [0u8, 200, 0],
+                    crate::RoadClass::Bad => [230, 230, 230],
+                    crate::RoadClass::Background => [110, 100, 80],
+                });
+            }
+        }
+        let mut triangles = Vec::new();
+        for vy in 0..vh.saturating_sub(1) {
+            for vx in 0..vw.saturating_sub(1) {
+                let i = vy * vw + vx;
+                triangles.push([i, i + 1, i + vw]);
+                triangles.push([i + 1, i + vw + 1, i + vw]);
+            }
+        }
+        self.rec
+            .log_static(
+                "world/terrain",
+                &rerun::Mesh3D::new(positions)
+                    .with_vertex_colors(colours)
+                    .with_triangle_indices(triangles),
+            )
+            .map_err(log_err)?;
+        Ok(())
+    }
+
+    /// The position of a cell's centre on the terrain, metres (a little above the ground).
+    fn on_ground(&self, world: &World, c: Cell) -> [f32; 3] {
+        let z = world.scenario().terrain.elevation_m(c) as f32 + 3.0;
+        [
+            (c.x as f32 + 0.5) * self.cell_size_m,
+            (c.y as f32 + 0.5) * self.cell_size_m,
+            z,
+        ]
+    }
+
+    /// Logs the state after a step (or the initial state).
+    pub fn log_step(&mut self, world: &World) -> Result<(), RecordError> {
+        self.rec.set_time_sequence("step", world.steps() as i64);
+        self.rec.set_duration_secs("sim_time", world.time_s());
+        let s = world.scenario();
+        let (w, h) = (s.map.width(), s.map.height());
+
+        // Fire: only when more cells burn.
+        let burn = world.burn_time_s();
+        let burned = burn.as_slice().iter().filter(|t| t.is_finite()).count();
+        if burned != self.last_burned {
+            let now = world.time_s();
+            let step = s.file.run.step_s;
+            let ids: Vec<u8> = burn
+                .as_slice()
+                .iter()
+                .map(|&t| match t {
+                    t if !t.is_finite() => 0,
+                    t if now - t <= 3.0 * step => 1,
+                    _ => 2,
+                })
+                .collect();
+            self.rec
+                .log(
+                    "map/fire",
+                    &rerun::SegmentationImage::new(
+                        ids,
+                        rerun::components::ImageFormat::segmentation(
+                            [w, h],
+                            rerun::ChannelDatatype::U8,
+                        ),
+                    )
+                    .with_opacity(0.8),
+                )
+                .map_err(log_err)?;
+            self.last_burned = burned;
+        }
+
+        // Smoke: particles move every step.
+        if let Some(smoke) = world.smoke() {
+            let points: Vec<[f32; 3]> = smoke
+                .particles()
+                .iter()
+                .map(|p| {
+                    let c = Cell::new(
+                        (p.x_m / self.cell_size_m) as u32,
+                        (p.y_m / self.cell_size_m) as u32,
+                    );
+                    let ground = if s.map.contains(c) {
+                        s.terrain.elevation_m(c) as f32
+                    } else {
+                        0.0
+                    };
+                    [p.x_m, p.y_m, ground + 10.0 + p.z_m]
+                })
+                .collect();
+            self.rec
+                .log(
+                    "world/smoke",
+                    &rerun::Points3D::new(points)
+                        .with_colors([[150, 150, 150, 120]])
+                        .with_radii([6.0]),
+                )
+                .map_err(log_err)?;
+            let density: Vec<u8> = smoke
+                .concentration()
+                .as_slice()
+                .iter()
+                .map(|&c| (c * 40.0).min(255.0) as u8)
+                .collect();
+            self.rec
+                .log(
+                    "map/smoke",
+                    &rerun::Image::from_l8(density, [w, h]).with_opacity(0.5),
+                )
+                .map_err(log_err)?;
+        }
+
+        // Route ahead and evacuee, when they changed.
+        let ahead = world.route_ahead().to_vec();
+        if ahead != self.last_route {
+            let strip2: Vec<[f32; 2]> = ahead
+                .iter()
+                .map(|c| [c.x as f32 + 0.5, c.y as f32 + 0.5])
+                .collect();
+            let strip3: Vec<[f32; 3]> = ahead.iter().map(|&c| self.on_ground(world, c)).collect();
+            self.rec
+                .log(
+                    "map/route",
+                    &rerun::LineStrips2D::new([strip2])
+                        .with_colors([[255, 0, 0]])
+                        .with_radii([1.5]),
+                )
+                .map_err(log_err)?;
+            self.rec
+                .log(
+                    "world/route",
+                    &rerun::LineStrips3D::new([strip3])
+                        .with_colors([[255, 0, 0]])
+                        .with_radii([8.0]),
+                )
+                .map_err(log_err)?;
+            let e = world.evacuee();
+            self.rec
+                .log(
+                    "map/evacuee",
+                    &rerun::Points2D::new([[e.x as f32 + 0.5, e.y as f32 + 0.5]])
+                        .with_colors([[0, 120, 255]])
+                        .with_radii([3.0]),
+                )
+                .map_err(log_err)?;
+            self.rec
+                .log(
+                    "world/evacuee",
+                    &rerun::Points3D::new([self.on_ground(world, e)])
+                        .with_colors([[0, 120, 255]])
+                        .with_radii([20.0]),
+                )
+                .map_err(log_err)?;
+            self.last_route = ahead;
+        }
+
+        // Metrics.
+        let summary = world.summary();
+        let route = world.route();
+        let scalars = [
+            ("stats/route_cost", route.map(|r| r.cost)),
+            ("stats/route_length_m", route.map(|r| r.length_m)),
+            ("stats/travel_time_s", Some(summary.travel_time_s)),
+            ("stats/safety_margin_s", summary.min_margin_s),
+            ("stats/burned_area_cells", Some(burned as f64)),
+            ("stats/replan_ms", Some(world.last_replan_ms())),
+        ];
+        for (path, value) in scalars {
+            if let Some(v) = value.filter(|v| v.is_finite()) {
+                self.rec
+                    .log(path, &rerun::Scalars::single(v))
+                    .map_err(log_err)?;
+            }
+        }
+
+        // Events since the last step.
+        for e in &world.events()[self.logged_events..] {
+            let level = if e.text.starts_with("outcome") {
+                rerun::TextLogLevel::WARN
+            } else {
+                rerun::TextLogLevel::INFO
+            };
+            self.rec
+                .log(
+                    "log",
+                    &rerun::TextLog::new(e.text.clone()).with_level(level),
+                )
+                .map_err(log_err)?;
+        }
+        self.logged_events = world.events().len();
+        Ok(())
+    }
+
+    /// Flushes and closes the recording; a file recording gets its final name only now.
+    pub fn finish(self) -> Result<(), RecordError> {
+        self.rec.flush_blocking().map_err(log_err)?;
+        let file = self.file.clone();
+        drop(self.rec);
+        if let Some((tmp, path)) = file {
+            std::fs::rename(&tmp, &path).map_err(|source| RecordError::Finish { path, source })?;
+        }
+        Ok(())
+    }
+
+    /// The final path of a file recording.
+    pub fn path(&self) -> Option<&Path> {
+        self.file.as_ref().map(|(_, p)| p.as_path())
+    }
+}
