@@ -16,6 +16,7 @@ pub mod fire;
 pub mod grid;
 pub mod io;
 pub mod plan;
+mod queue;
 pub mod record;
 pub mod rng;
 pub mod roads;

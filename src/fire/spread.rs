@@ -7,10 +7,10 @@
 //! stencils (see [`Stencil`]) add more directions. A long move is refused when any cell it
 //! passes over cannot burn, so a road or river breaks the fire as it should.
 
-use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
 use crate::grid::{Cell, Grid};
+use crate::queue::Smallest;
 
 /// Which moves fire may make from a cell: every primitive (dx, dy) with |dx|, |dy| ≤ `reach`.
 /// Reach 1 is the 8 neighbours, 2 gives 16, 3 gives 32, 5 gives 80. The contour error against
@@ -92,20 +92,6 @@ struct Move {
     over: Vec<(i32, i32)>,
 }
 
-#[derive(PartialEq)]
-struct Item(f64, u32);
-impl Eq for Item {}
-impl PartialOrd for Item {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
-}
-impl Ord for Item {
-    fn cmp(&self, other: &Self) -> Ordering {
-        other.0.total_cmp(&self.0)
-    }
-}
-
 /// Arrival time of fire in seconds at every cell (infinity where it never arrives before
 /// `until_s`). `sources` are cells already burning, with the time they caught fire: ignitions,
 /// or the current perimeter when the wind changes and the spread is recomputed from it.
@@ -122,7 +108,7 @@ pub fn arrival_times(
     for &(cell, t) in sources {
         if spread.contains(cell) && t < arrival[cell] {
             arrival[cell] = t;
-            heap.push(Item(t, spread.index(cell) as u32));
+            heap.push(Smallest(t, spread.index(cell) as u32));
         }
     }
     let moves: Vec<Move> = stencil
@@ -137,7 +123,7 @@ pub fn arrival_times(
         })
         .collect();
     let slice = spread.as_slice();
-    while let Some(Item(t, i)) = heap.pop() {
+    while let Some(Smallest(t, i)) = heap.pop() {
         let cell = spread.cell_at(i as usize);
         if t > arrival[cell] {
             continue;
@@ -181,7 +167,7 @@ pub fn arrival_times(
             let t_new = t + length_m * slowness;
             if t_new < arrival[next] && t_new <= until_s {
                 arrival[next] = t_new;
-                heap.push(Item(t_new, spread.index(next) as u32));
+                heap.push(Smallest(t_new, spread.index(next) as u32));
             }
         }
     }

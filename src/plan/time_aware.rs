@@ -10,11 +10,11 @@
 //! hurts what can follow: Dijkstra on travel time that drops every cell reached past its
 //! deadline finds exactly that optimum (checked against brute force over all simple paths).
 
-use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
 use super::{Endpoint, PlanError, check_request, path_length_cells};
 use crate::grid::{BitGrid, Cell, Grid, NEIGHBOURS_8};
+use crate::queue::Smallest;
 use crate::roads::{RoadClass, RoadMap};
 
 /// Travel speeds on each road class, m/s.
@@ -51,20 +51,6 @@ impl TimedRoute {
     }
 }
 
-#[derive(PartialEq)]
-struct Item(f64, u32);
-impl Eq for Item {}
-impl PartialOrd for Item {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
-    }
-}
-impl Ord for Item {
-    fn cmp(&self, o: &Self) -> Ordering {
-        o.0.total_cmp(&self.0)
-    }
-}
-
 /// The fastest safe route (see the module docs). `fire_arrival_s` holds the predicted fire
 /// arrival per cell (infinity where none is predicted).
 #[allow(clippy::too_many_arguments)]
@@ -95,10 +81,10 @@ pub fn fastest_safe_route(
     let mut parent = vec![u32::MAX; grid.len()];
     let mut heap = BinaryHeap::new();
     time[grid.index(start)] = t0_s;
-    heap.push(Item(t0_s, grid.index(start) as u32));
+    heap.push(Smallest(t0_s, grid.index(start) as u32));
     let mut expanded = 0;
     let goal_i = grid.index(goal);
-    while let Some(Item(t, i)) = heap.pop() {
+    while let Some(Smallest(t, i)) = heap.pop() {
         let i = i as usize;
         if t > time[i] {
             continue;
@@ -120,7 +106,7 @@ pub fn fastest_safe_route(
             if t_next <= deadline(next) && t_next < time[n] {
                 time[n] = t_next;
                 parent[n] = i as u32;
-                heap.push(Item(t_next, n as u32));
+                heap.push(Smallest(t_next, n as u32));
             }
         }
     }

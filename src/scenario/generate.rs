@@ -10,10 +10,10 @@
 //!   are fuel breaks.
 //! - Ignitions on mid slopes, and a start and goal in two far-apart towns.
 
-use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
 use crate::grid::{Cell, Grid};
+use crate::queue::Smallest;
 use crate::rng::Rng;
 use crate::roads::demo::draw_line_4;
 use crate::roads::{RoadClass, RoadMap};
@@ -81,20 +81,6 @@ fn terrain(size: u32, cell_size_m: f64, seed: u64) -> Heightfield {
     )
 }
 
-#[derive(PartialEq)]
-struct Item(f64, u32);
-impl Eq for Item {}
-impl PartialOrd for Item {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
-    }
-}
-impl Ord for Item {
-    fn cmp(&self, o: &Self) -> Ordering {
-        o.0.total_cmp(&self.0)
-    }
-}
-
 /// Least-cost 8-connected route between two cells of a coarse grid, where a step costs its
 /// length × (1 + `slope_weight` × slope²).
 fn route(coarse: &Heightfield, a: Cell, b: Cell, slope_weight: f64) -> Vec<Cell> {
@@ -105,9 +91,9 @@ fn route(coarse: &Heightfield, a: Cell, b: Cell, slope_weight: f64) -> Vec<Cell>
     let mut heap = BinaryHeap::new();
     let ai = g.index(a);
     dist[ai] = 0.0;
-    heap.push(Item(0.0, ai as u32));
+    heap.push(Smallest(0.0, ai as u32));
     let goal = g.index(b);
-    while let Some(Item(d, i)) = heap.pop() {
+    while let Some(Smallest(d, i)) = heap.pop() {
         let i = i as usize;
         if i == goal {
             break;
@@ -138,7 +124,7 @@ fn route(coarse: &Heightfield, a: Cell, b: Cell, slope_weight: f64) -> Vec<Cell>
             if nd < dist[ni] {
                 dist[ni] = nd;
                 parent[ni] = i as u32;
-                heap.push(Item(nd, ni as u32));
+                heap.push(Smallest(nd, ni as u32));
             }
         }
     }
