@@ -10,6 +10,8 @@ use emberpath::PlannerKind;
 use emberpath::scenario::Scenario;
 use emberpath::sim::compare;
 
+/// Compare the planners over many varied runs of a scenario.
+///
 /// Run a scenario many times, varying the ignitions (up to 5 % of the map) and the wind (±30°,
 /// ×0.7–1.3) by seed, with each planner: paper-compat, paper, optimal (re-planning) and
 /// time-aware. Prints per planner the escape rate, mean route cost and travel time of the

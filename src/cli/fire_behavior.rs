@@ -9,6 +9,8 @@ use serde_json::json;
 use emberpath::fire::fuel_models;
 use emberpath::fire::rothermel::{FT_PER_MIN_PER_MPH, M_PER_FT, Moisture, surface_fire};
 
+/// Surface fire spread of a standard fuel model (Rothermel).
+///
 /// Head fire rate of spread, length-to-width ratio and flame length of a surface fire in one of
 /// the 13 standard fuel models (Rothermel 1972 with Albini 1976, as BehavePlus computes it),
 /// with the wind blowing upslope and no wind limit.

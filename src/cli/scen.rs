@@ -10,7 +10,9 @@ use serde_json::json;
 use emberpath::roads::movingai;
 use emberpath::{CostModel, Planner, PlannerKind, RoadMap};
 
-/// Run every problem of a Moving AI `.scen` file with the optimal planner (unit costs, √2
+/// Check the optimal planner on every problem of a Moving AI scenario file.
+///
+/// Runs every problem of a Moving AI `.scen` file with the optimal planner (unit costs, √2
 /// diagonals, no corner cutting) and compare each length with the file's optimum
 /// (|ours − theirs| ≤ 1e-4·max(1, theirs)). Exits non-zero on any mismatch.
 #[derive(Debug, Args)]

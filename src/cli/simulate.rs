@@ -13,6 +13,8 @@ use emberpath::record::{Recorder, Sink};
 use emberpath::scenario::Scenario;
 use emberpath::sim::World;
 
+/// Simulate a scenario headless (fire, smoke, evacuee, re-planning).
+///
 /// Run a scenario headless: fire and smoke spread, the evacuee follows its route and re-plans
 /// when fire or smoke blocks it. Prints a summary (or JSON with --json). Without --scenario it
 /// runs the embedded default scene.
