@@ -79,13 +79,7 @@ impl Recorder {
             .with_blueprint(blueprint());
         let (rec, file) = match sink {
             Sink::File(path) => {
-                let tmp = path.with_file_name(format!(
-                    ".{}.partial-{}",
-                    path.file_name()
-                        .map(|n| n.to_string_lossy().into_owned())
-                        .unwrap_or_default(),
-                    std::process::id()
-                ));
+                let tmp = crate::io::temporary_path(path);
                 // Creating the file first gives a plain error for a bad folder or permissions.
                 std::fs::File::create(&tmp).map_err(|e| RecordError::Open {
                     path: path.clone(),

@@ -543,8 +543,11 @@ impl World {
 
     /// Moves the evacuee along its route for `dt_s` seconds.
     fn walk(&mut self, dt_s: f64) {
-        let Some(route) = &self.route else { return };
-        let cells = route.cells.clone();
+        // Taken out for the walk (and put back below) so it can be read while the evacuee moves.
+        let Some(route) = self.route.take() else {
+            return;
+        };
+        let cells = &route.cells;
         let map = &self.scenario.map;
         let mut budget = dt_s + self.step_progress_s;
         let start_time = self.time_s - dt_s;
@@ -576,6 +579,7 @@ impl World {
         } else {
             0.0
         };
+        self.route = Some(route);
         if self.evacuee == self.scenario.goal {
             self.finish(Outcome::Escaped, "reached the goal");
         }

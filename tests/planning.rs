@@ -446,7 +446,7 @@ fn default_scene_roads_follow_the_terrain() {
     let share = roads as f64 / (bg + roads) as f64;
     assert!((0.005..0.08).contains(&share), "road share {share}");
     assert!(a.map.component_size(a.start, None) as f64 >= 0.95 * roads as f64);
-    let mean_slope = |class| {
+    let mean_over = |class, f: &dyn Fn(Cell) -> f64| {
         let cells: Vec<Cell> = a
             .map
             .classes()
@@ -454,22 +454,10 @@ fn default_scene_roads_follow_the_terrain() {
             .filter(|(_, c)| **c == class)
             .map(|(c, _)| c)
             .collect();
-        cells
-            .iter()
-            .map(|&c| a.terrain.slope_fraction(c))
-            .sum::<f64>()
-            / cells.len() as f64
+        cells.iter().map(|&c| f(c)).sum::<f64>() / cells.len() as f64
     };
-    let mean_height = |class| {
-        let cells: Vec<Cell> = a
-            .map
-            .classes()
-            .iter_cells()
-            .filter(|(_, c)| **c == class)
-            .map(|(c, _)| c)
-            .collect();
-        cells.iter().map(|&c| a.terrain.elevation_m(c)).sum::<f64>() / cells.len() as f64
-    };
+    let mean_slope = |class| mean_over(class, &|c| a.terrain.slope_fraction(c));
+    let mean_height = |class| mean_over(class, &|c| a.terrain.elevation_m(c));
     assert!(
         mean_slope(RoadClass::Good) < mean_slope(RoadClass::Bad),
         "main roads are flatter than tracks"

@@ -303,6 +303,34 @@ fn compare_runs_every_planner() {
     assert!(!zero.status.success());
 }
 
+/// When the evacuee reaches each cell of a route, leaving its first cell at 0 s.
+fn arrival_times(
+    map: &emberpath::RoadMap,
+    cells: &[emberpath::Cell],
+    good: f64,
+    bad: f64,
+) -> Vec<f64> {
+    let mut t = 0.0;
+    let mut times = vec![0.0];
+    for pair in cells.windows(2) {
+        let (a, b) = (pair[0], pair[1]);
+        let diagonal = a.x != b.x && a.y != b.y;
+        let len = if diagonal {
+            std::f64::consts::SQRT_2
+        } else {
+            1.0
+        } * map.cell_size_m();
+        t += len
+            / if map.class(b) == emberpath::RoadClass::Good {
+                good
+            } else {
+                bad
+            };
+        times.push(t);
+    }
+    times
+}
+
 /// The time-aware route passes every cell at least the margin before the predicted fire.
 #[test]
 fn time_aware_route_keeps_the_margin() {
@@ -319,47 +347,24 @@ fn time_aware_route_keeps_the_margin() {
     let route = world.route().expect("route");
     assert_eq!(route.planner, emberpath::PlannerKind::TimeAware);
     let map = &world.scenario().map;
-    let mut t = 0.0;
-    for pair in route.cells.windows(2) {
-        let (a, b) = (pair[0], pair[1]);
-        let len = if a.x != b.x && a.y != b.y {
-            std::f64::consts::SQRT_2
-        } else {
-            1.0
-        } * map.cell_size_m();
-        t += len
-            / if map.class(b) == emberpath::RoadClass::Good {
-                good
-            } else {
-                bad
-            };
+    let times = arrival_times(map, &route.cells, good, bad);
+    for (b, t) in route.cells.iter().zip(&times).skip(1) {
         assert!(
-            t + margin <= predicted[b] + 1e-6,
+            t + margin <= predicted[*b] + 1e-6,
             "cell {b} at {t:.0} s, fire predicted at {:.0} s",
-            predicted[b]
+            predicted[*b]
         );
     }
     // The plain optimal route ignores the prediction and runs into it.
     let mut plain = Scenario::load(&path).expect("scenario");
     plain.file.planner.kind = "optimal".into();
     let w2 = World::new(plain).expect("route");
-    let mut t = 0.0;
-    let mut violated = false;
-    for pair in w2.route().expect("route").cells.windows(2) {
-        let (a, b) = (pair[0], pair[1]);
-        let len = if a.x != b.x && a.y != b.y {
-            std::f64::consts::SQRT_2
-        } else {
-            1.0
-        } * map.cell_size_m();
-        t += len
-            / if map.class(b) == emberpath::RoadClass::Good {
-                good
-            } else {
-                bad
-            };
-        violated |= t + margin > predicted[b];
-    }
+    let plain_route = &w2.route().expect("route").cells;
+    let times = arrival_times(map, plain_route, good, bad);
+    let violated = plain_route
+        .iter()
+        .zip(&times)
+        .any(|(c, t)| t + margin > predicted[*c]);
     assert!(
         violated,
         "this scenario's fire threatens the plain route, or the test proves nothing"
