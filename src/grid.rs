@@ -262,6 +262,16 @@ impl BitGrid {
         self.words.fill(0);
     }
 
+    /// Sets this mask to `a ∪ b` (all three the same size; a mismatch leaves it unchanged).
+    pub fn set_union(&mut self, a: &BitGrid, b: &BitGrid) {
+        if a.words.len() != self.words.len() || b.words.len() != self.words.len() {
+            return;
+        }
+        for ((out, x), y) in self.words.iter_mut().zip(&a.words).zip(&b.words) {
+            *out = x | y;
+        }
+    }
+
     /// Number of set bits.
     pub fn count_ones(&self) -> usize {
         self.words.iter().map(|w| w.count_ones() as usize).sum()

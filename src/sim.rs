@@ -11,10 +11,8 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use crate::fire::fuel_models;
+use crate::fire::model::{FireModel, Ignition, PaperModel, RothermelModel, Wind};
 use crate::fire::paper::{PaperFire, PaperFireParams, Source};
-use crate::fire::rothermel::{Moisture, surface_fire};
-use crate::fire::spread::{CellSpread, Stencil, arrival_times};
 use crate::grid::{BitGrid, Cell, Grid};
 use crate::plan::time_aware::{Speeds, fastest_safe_route};
 use crate::plan::{PlanError, Planner, PlannerKind, Route};
@@ -40,24 +38,16 @@ pub struct Event {
     pub text: String,
 }
 
-/// The fire, by model.
-#[derive(Debug)]
-enum Fire {
-    Paper(PaperFire),
-    /// Arrival time of fire per cell, recomputed from the burning area when the wind changes.
-    Rothermel {
-        arrival_s: Grid<f64>,
-        wind: WeatherEntry,
-    },
-}
-
 /// How far ahead the paper model's circles are projected for the time-aware planner, steps.
 pub const PREDICTION_STEPS: u32 = 60;
 
-/// Meters per second to feet per minute.
-const FT_PER_MIN_PER_MPS: f64 = 196.850_393_7;
-/// Midflame wind as a share of the scenario's (20-ft) wind: a mid-range wind adjustment factor.
-const WIND_ADJUSTMENT: f64 = 0.4;
+/// The fire models' view of a weather entry.
+fn wind(w: WeatherEntry) -> Wind {
+    Wind {
+        speed_mps: w.wind_speed_mps,
+        from_deg: w.wind_from_deg,
+    }
+}
 
 /// The state of a run.
 #[derive(Debug)]
@@ -65,12 +55,15 @@ pub struct World {
     scenario: Scenario,
     time_s: f64,
     step: u64,
-    fire: Fire,
+    fire: Box<dyn FireModel>,
     /// When fire reached each cell, seconds; infinity where it has not.
     burn_time_s: Grid<f64>,
     burned_cells: usize,
     smoke: Option<Smoke>,
     smoke_blocked: BitGrid,
+    /// Cells closed by fire: burned cells and, for models that stop at roads, their neighbours.
+    /// Only grows, so it is updated from each step's ignitions.
+    fire_blocked: BitGrid,
     blocked: BitGrid,
     planner: Planner,
     route: Option<Route>,
@@ -114,42 +107,7 @@ impl World {
         let mut planner = Planner::new(kind, scenario.file.planner.bad_road_cost)?;
         planner.prepare(&scenario.map);
         let seed = scenario.file.run.seed;
-        let fire = match scenario.file.fire.model {
-            FireModelKind::Paper => Fire::Paper(PaperFire::new(
-                w,
-                h,
-                scenario
-                    .sources
-                    .iter()
-                    .map(|s| Source {
-                        x: f64::from(s.x),
-                        y: f64::from(s.y),
-                        radius_cells: s.radius_cells,
-                        turn_rad: 0.0,
-                        starts_in_steps: (s.start_s / scenario.file.run.step_s).ceil().max(0.0)
-                            as u32,
-                    })
-                    .collect(),
-                PaperFireParams {
-                    spread_probability: scenario.file.fire.spread_probability,
-                    max_turn_deg: scenario.file.fire.max_turn_deg,
-                    ..PaperFireParams::default()
-                },
-                seed,
-            )),
-            FireModelKind::Rothermel => {
-                let wind = scenario.wind_at(0.0);
-                let sources: Vec<(Cell, f64)> = scenario
-                    .sources
-                    .iter()
-                    .map(|s| (Cell::new(s.x, s.y), s.start_s))
-                    .collect();
-                Fire::Rothermel {
-                    arrival_s: Self::arrivals(&scenario, wind, &sources),
-                    wind,
-                }
-            }
-        };
+        let fire = Self::build_fire_model(&scenario);
         let smoke = scenario.file.smoke.enabled.then(|| {
             Smoke::new(
                 w,
@@ -172,6 +130,7 @@ impl World {
             burned_cells: 0,
             smoke,
             smoke_blocked: BitGrid::new(w, h),
+            fire_blocked: BitGrid::new(w, h),
             blocked: BitGrid::new(w, h),
             planner,
             route: None,
@@ -191,42 +150,50 @@ impl World {
         Ok(world)
     }
 
-    /// Per-cell spread for a wind, and the arrival times from `sources`.
-    fn arrivals(scenario: &Scenario, wind: WeatherEntry, sources: &[(Cell, f64)]) -> Grid<f64> {
+    /// The scenario's fire model, ready at time 0.
+    fn build_fire_model(scenario: &Scenario) -> Box<dyn FireModel> {
         let (w, h) = (scenario.map.width(), scenario.map.height());
-        let wind_heading = (wind.wind_from_deg + 180.0).to_radians();
-        let midflame = wind.wind_speed_mps * WIND_ADJUSTMENT * FT_PER_MIN_PER_MPS;
-        let cells = (0..w * h)
-            .map(|i| {
-                let c = Cell::new(i % w, i / w);
-                let Some(fuel) = fuel_models::standard(scenario.fuel[c]) else {
-                    return CellSpread::default();
-                };
-                let upslope = scenario.terrain.upslope_heading_rad(c);
-                let slope = scenario.terrain.slope_fraction(c);
-                let fire = surface_fire(
-                    fuel,
-                    &Moisture::REFERENCE,
-                    midflame,
-                    wind_heading - upslope,
-                    slope,
-                );
-                CellSpread {
-                    head_ros_mps: fire.head_ros_m_per_min() / 60.0,
-                    head_heading_rad: upslope + fire.head_from_upslope_rad,
-                    eccentricity: fire.eccentricity(),
-                }
-            })
-            .collect();
-        let spread =
-            Grid::from_vec(w, h, cells).unwrap_or_else(|| Grid::new(w, h, CellSpread::default()));
-        arrival_times(
-            &spread,
-            scenario.map.cell_size_m(),
-            sources,
-            Stencil::THIRTY_TWO,
-            scenario.file.run.duration_s,
-        )
+        match scenario.file.fire.model {
+            FireModelKind::Paper => Box::new(PaperModel::new(
+                PaperFire::new(
+                    w,
+                    h,
+                    scenario
+                        .sources
+                        .iter()
+                        .map(|s| Source {
+                            x: f64::from(s.x),
+                            y: f64::from(s.y),
+                            radius_cells: s.radius_cells,
+                            turn_rad: 0.0,
+                            starts_in_steps: (s.start_s / scenario.file.run.step_s).ceil().max(0.0)
+                                as u32,
+                        })
+                        .collect(),
+                    PaperFireParams {
+                        spread_probability: scenario.file.fire.spread_probability,
+                        max_turn_deg: scenario.file.fire.max_turn_deg,
+                        ..PaperFireParams::default()
+                    },
+                    scenario.file.run.seed,
+                ),
+                PREDICTION_STEPS,
+            )),
+            FireModelKind::Rothermel => {
+                let ignitions: Vec<(Cell, f64)> = scenario
+                    .sources
+                    .iter()
+                    .map(|s| (Cell::new(s.x, s.y), s.start_s))
+                    .collect();
+                Box::new(RothermelModel::new(
+                    scenario.fuel.clone(),
+                    scenario.terrain.clone(),
+                    &ignitions,
+                    wind(scenario.wind_at(0.0)),
+                    scenario.file.run.duration_s,
+                ))
+            }
+        }
     }
 
     pub fn scenario(&self) -> &Scenario {
@@ -263,10 +230,11 @@ impl World {
         self.smoke.as_ref()
     }
     pub fn paper_sources(&self) -> &[Source] {
-        match &self.fire {
-            Fire::Paper(p) => p.sources(),
-            Fire::Rothermel { .. } => &[],
-        }
+        self.fire.paper_sources()
+    }
+    /// The fire model driving this run.
+    pub fn fire_model(&self) -> &dyn FireModel {
+        self.fire.as_ref()
     }
     /// The cells the evacuee has stood on, in order.
     pub fn travelled(&self) -> Vec<Cell> {
@@ -295,45 +263,14 @@ impl World {
         self.log(format!("outcome: {outcome:?} ({why})").to_lowercase());
     }
 
-    /// Predicted fire arrival per cell, seconds: what has burned keeps its time; the paper
-    /// model's circles are projected forward along the present wind (no random turns) for
-    /// [`PREDICTION_STEPS`] steps; the Rothermel model's arrival map is its own prediction.
+    /// Predicted fire arrival per cell, seconds, as the fire model projects it from now.
     pub fn predicted_fire_arrival_s(&self) -> Grid<f64> {
-        match &self.fire {
-            Fire::Rothermel { arrival_s, .. } => arrival_s.clone(),
-            Fire::Paper(paper) => {
-                let mut predicted = self.burn_time_s.clone();
-                let wind = self.scenario.wind_at(self.time_s);
-                let dt = self.scenario.file.run.step_s;
-                let (w, h) = (i64::from(predicted.width()), i64::from(predicted.height()));
-                for s in paper.sources() {
-                    let heading = (wind.wind_from_deg + 180.0).to_radians() + s.turn_rad;
-                    let (mut x, mut y) = (s.x, s.y);
-                    let mut r = s.radius_cells;
-                    for k in 1..=PREDICTION_STEPS {
-                        if k <= s.starts_in_steps {
-                            continue;
-                        }
-                        x += (wind.wind_speed_mps * heading.sin()).round();
-                        y -= (wind.wind_speed_mps * heading.cos()).round();
-                        let t = self.time_s + f64::from(k) * dt;
-                        let (x0, x1) = ((x - r).floor() as i64, (x + r).ceil() as i64);
-                        let (y0, y1) = ((y - r).floor() as i64, (y + r).ceil() as i64);
-                        for cy in y0.max(0)..=y1.min(h - 1) {
-                            for cx in x0.max(0)..=x1.min(w - 1) {
-                                let (dx, dy) = (cx as f64 - x, cy as f64 - y);
-                                if dx * dx + dy * dy <= r * r {
-                                    let c = Cell::new(cx as u32, cy as u32);
-                                    predicted[c] = predicted[c].min(t);
-                                }
-                            }
-                        }
-                        r += 1.0;
-                    }
-                }
-                predicted
-            }
-        }
+        self.fire.predicted_arrival_s(
+            &self.burn_time_s,
+            self.time_s,
+            self.scenario.file.run.step_s,
+            wind(self.scenario.wind_at(self.time_s)),
+        )
     }
 
     /// The time-aware planner's route from the evacuee, as a [`Route`].
@@ -430,7 +367,7 @@ impl World {
         let wind = self.scenario.wind_at(self.time_s);
         let caught = self.advance_fire(wind);
         self.advance_smoke(wind, &caught);
-        self.rebuild_blocked();
+        self.rebuild_blocked(&caught);
         self.walk(dt);
         if self.is_finished() {
             return;
@@ -458,52 +395,31 @@ impl World {
     }
 
     /// Advances the fire to the current time; returns the cells that caught fire.
-    fn advance_fire(&mut self, wind: WeatherEntry) -> Vec<Cell> {
+    fn advance_fire(&mut self, wind_now: WeatherEntry) -> Vec<Ignition> {
         let now = self.time_s;
-        let caught = match &mut self.fire {
-            Fire::Paper(paper) => {
-                let heading = (wind.wind_from_deg + 180.0).to_radians();
-                paper.step(heading, wind.wind_speed_mps)
-            }
-            Fire::Rothermel {
-                arrival_s,
-                wind: current,
-            } => {
-                if *current != wind {
-                    // A new wind: spread again from everything already burning.
-                    let sources: Vec<(Cell, f64)> = arrival_s
-                        .iter_cells()
-                        .filter(|(_, t)| **t <= now)
-                        .map(|(c, t)| (c, *t))
-                        .collect();
-                    *arrival_s = Self::arrivals(&self.scenario, wind, &sources);
-                    *current = wind;
-                }
-                let mut caught = Vec::new();
-                for (c, &t) in arrival_s.iter_cells() {
-                    if t <= now && self.burn_time_s[c] == f64::INFINITY {
-                        caught.push(c);
-                    }
-                }
-                caught
-            }
-        };
-        for &c in &caught {
-            self.burn_time_s[c] = now;
+        let caught = self.fire.advance(
+            now,
+            self.scenario.file.run.step_s,
+            wind(wind_now),
+            &self.burn_time_s,
+        );
+        for c in &caught {
+            self.burn_time_s[c.cell] = now;
         }
         self.burned_cells += caught.len();
         caught
     }
 
-    fn advance_smoke(&mut self, wind: WeatherEntry, caught: &[Cell]) {
+    fn advance_smoke(&mut self, wind: WeatherEntry, caught: &[Ignition]) {
         let Some(smoke) = &mut self.smoke else { return };
         let rate = self.scenario.file.smoke.particles_per_burning_cell;
-        // Smoke comes from the fire front: the cells that caught fire in the last few minutes.
+        // Smoke comes from the fire front, more where the fire is more intense (Rothermel) or the
+        // source larger (paper).
         let emitters: Vec<Emitter> = caught
             .iter()
-            .map(|&cell| Emitter {
-                cell,
-                particles: rate * self.scenario.file.run.step_s,
+            .map(|c| Emitter {
+                cell: c.cell,
+                particles: rate * c.smoke_weight * self.scenario.file.run.step_s,
             })
             .collect();
         let heading = (wind.wind_from_deg + 180.0).to_radians();
@@ -512,33 +428,25 @@ impl World {
             -wind.wind_speed_mps * heading.cos(),
         );
         smoke.step(self.scenario.file.run.step_s, east, south, &emitters);
-        self.smoke_blocked = smoke.blocked();
+        self.smoke_blocked.clone_from(smoke.blocked());
     }
 
-    fn rebuild_blocked(&mut self) {
+    fn rebuild_blocked(&mut self, caught: &[Ignition]) {
         let (w, h) = (self.blocked.width(), self.blocked.height());
-        let mut blocked = self.smoke_blocked.clone();
-        let now = self.time_s;
-        // Burned cells and, for the Rothermel model whose fire stops at roads, their neighbours:
-        // a road beside a burning slope is not passable either.
-        let dilate = matches!(self.fire, Fire::Rothermel { .. });
-        for (c, &t) in self.burn_time_s.iter_cells() {
-            if t > now {
-                continue;
-            }
-            blocked.set(c, true);
-            if dilate {
-                for dy in -1i64..=1 {
-                    for dx in -1i64..=1 {
-                        let (x, y) = (i64::from(c.x) + dx, i64::from(c.y) + dy);
-                        if x >= 0 && y >= 0 && x < i64::from(w) && y < i64::from(h) {
-                            blocked.set(Cell::new(x as u32, y as u32), true);
-                        }
+        // A road beside a burning slope is not passable either.
+        let reach: i64 = if self.fire.blocks_neighbours() { 1 } else { 0 };
+        for c in caught {
+            for dy in -reach..=reach {
+                for dx in -reach..=reach {
+                    let (x, y) = (i64::from(c.cell.x) + dx, i64::from(c.cell.y) + dy);
+                    if x >= 0 && y >= 0 && x < i64::from(w) && y < i64::from(h) {
+                        self.fire_blocked.set(Cell::new(x as u32, y as u32), true);
                     }
                 }
             }
         }
-        self.blocked = blocked;
+        self.blocked
+            .set_union(&self.fire_blocked, &self.smoke_blocked);
     }
 
     /// Moves the evacuee along its route for `dt_s` seconds.

@@ -56,6 +56,9 @@ pub struct Smoke {
     cell_size_m: f64,
     particles: Vec<Particle>,
     concentration: Grid<f32>,
+    /// Cells whose concentration is non-zero, so the next gather clears only those.
+    touched: Vec<usize>,
+    blocked: BitGrid,
     rng: Rng,
 }
 
@@ -66,6 +69,8 @@ impl Smoke {
             cell_size_m,
             particles: Vec::new(),
             concentration: Grid::new(width, height, 0.0),
+            touched: Vec::new(),
+            blocked: BitGrid::new(width, height),
             rng: Rng::new(seed),
         }
     }
@@ -83,11 +88,13 @@ impl Smoke {
         &self.params
     }
 
-    /// A standard normal sample (Box–Muller).
-    fn normal(&mut self) -> f64 {
+    /// Two independent standard normal samples (both halves of Box–Muller).
+    fn normal_pair(&mut self) -> (f64, f64) {
         let u1 = self.rng.uniform().max(f64::MIN_POSITIVE);
         let u2 = self.rng.uniform();
-        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+        let r = (-2.0 * u1.ln()).sqrt();
+        let (sin, cos) = (std::f64::consts::TAU * u2).sin_cos();
+        (r * cos, r * sin)
     }
 
     /// Emits, moves, ages and gathers the particles over `dt_s` with the wind blowing towards
@@ -127,8 +134,9 @@ impl Smoke {
         let lifetime = self.params.lifetime_s as f32;
         let mut particles = std::mem::take(&mut self.particles);
         for p in &mut particles {
-            let dx = wind_east_mps * dt_s + spread * self.normal();
-            let dy = wind_south_mps * dt_s + spread * self.normal();
+            let (nx, ny) = self.normal_pair();
+            let dx = wind_east_mps * dt_s + spread * nx;
+            let dy = wind_south_mps * dt_s + spread * ny;
             p.x_m += dx as f32;
             p.y_m += dy as f32;
             // Buoyant rise that decays with age (e-folding over a minute).
@@ -145,25 +153,38 @@ impl Smoke {
     }
 
     fn gather(&mut self) {
-        self.concentration.as_mut_slice().fill(0.0);
+        let conc = self.concentration.as_mut_slice();
+        for &i in &self.touched {
+            conc[i] = 0.0;
+        }
+        self.touched.clear();
+        self.blocked.clear();
+        let width = self.concentration.width() as usize;
         let cs = self.cell_size_m as f32;
+        let threshold = self.params.block_threshold;
+        let conc = self.concentration.as_mut_slice();
         for p in &self.particles {
-            let cell = Cell::new((p.x_m / cs) as u32, (p.y_m / cs) as u32);
-            if let Some(c) = self.concentration.get_mut(cell) {
-                *c += 1.0;
+            let x = (p.x_m / cs) as usize;
+            if x >= width {
+                continue;
+            }
+            let Some(c) = conc.get_mut((p.y_m / cs) as usize * width + x) else {
+                continue;
+            };
+            let i = (p.y_m / cs) as usize * width + x;
+            if *c == 0.0 {
+                self.touched.push(i);
+            }
+            *c += 1.0;
+            if *c >= threshold && *c - 1.0 < threshold {
+                self.blocked.set_index(i, true);
             }
         }
     }
 
     /// Cells whose concentration is at or above the threshold.
-    pub fn blocked(&self) -> BitGrid {
-        let mut mask = BitGrid::new(self.concentration.width(), self.concentration.height());
-        for (i, &c) in self.concentration.as_slice().iter().enumerate() {
-            if c >= self.params.block_threshold {
-                mask.set_index(i, true);
-            }
-        }
-        mask
+    pub fn blocked(&self) -> &BitGrid {
+        &self.blocked
     }
 }
 

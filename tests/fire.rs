@@ -313,7 +313,7 @@ mod paper_model {
         let again = fire.step(0.0, 0.0);
         assert_eq!(fire.burned().count_ones(), before + again.len());
         assert!(
-            caught.iter().all(|c| fire.burned().get(*c)),
+            caught.iter().all(|c| fire.burned().get(c.cell)),
             "burned cells stay burned"
         );
     }

@@ -4,8 +4,10 @@
 //! makes); without one the read-back is skipped with a printed line, and
 //! `EMBERPATH_REQUIRE_RERUN=1` turns that into a failure.
 
+use std::net::{TcpListener, TcpStream};
 use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
 
 fn python() -> Option<PathBuf> {
     let candidate = std::env::var_os("EMBERPATH_PYTHON")
@@ -28,6 +30,118 @@ fn python() -> Option<PathBuf> {
         candidate.display()
     );
     None
+}
+
+/// What `tests/read_rrd.py` finds in a recording.
+fn read_back(py: &Path, rrd: &Path) -> serde_json::Value {
+    let read = Command::new(py)
+        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/read_rrd.py"))
+        .arg(rrd)
+        .output()
+        .expect("python");
+    assert!(
+        read.status.success(),
+        "{}",
+        String::from_utf8_lossy(&read.stderr)
+    );
+    serde_json::from_slice(&read.stdout).expect("JSON from Python")
+}
+
+fn numbers(v: &serde_json::Value) -> Vec<u64> {
+    v.as_array()
+        .expect("list")
+        .iter()
+        .filter_map(|s| s.as_u64())
+        .collect()
+}
+
+/// The official verifier accepts the file.
+fn assert_verifies(py: &Path, rrd: &Path) {
+    let verify = Command::new(rerun_binary(py))
+        .args(["rrd", "verify"])
+        .arg(rrd)
+        .output()
+        .expect("rerun rrd verify");
+    assert!(
+        verify.status.success(),
+        "rerun rrd verify: {}{}",
+        String::from_utf8_lossy(&verify.stdout),
+        String::from_utf8_lossy(&verify.stderr)
+    );
+}
+
+/// The `rerun` executable itself (the venv's `bin/rerun` is a Python wrapper that does not pass
+/// signals on, and the tests below stop the server with one).
+fn rerun_binary(py: &Path) -> PathBuf {
+    let out = Command::new(py)
+        .args([
+            "-c",
+            "import os, rerun_cli; print(os.path.join(os.path.dirname(rerun_cli.__file__), 'rerun'))",
+        ])
+        .output()
+        .expect("python");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    PathBuf::from(String::from_utf8_lossy(&out.stdout).trim())
+}
+
+/// Sends SIGINT, as Ctrl-C in a terminal does.
+fn interrupt(pid: u32) {
+    let status = Command::new("kill")
+        .args(["-INT", &pid.to_string()])
+        .status()
+        .expect("kill");
+    assert!(status.success());
+}
+
+/// Polls `done` every 50 ms for up to `secs` seconds.
+fn wait_for(secs: u64, mut done: impl FnMut() -> bool) -> bool {
+    let until = Instant::now() + Duration::from_secs(secs);
+    while Instant::now() < until {
+        if done() {
+            return true;
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    false
+}
+
+/// Waits until a file the Rerun server writes has stopped growing (the stream has drained).
+fn wait_until_settled(path: &Path) {
+    let mut last = (0, Instant::now());
+    let settled = wait_for(60, || {
+        let size = std::fs::metadata(path).map_or(0, |m| m.len());
+        if size != last.0 {
+            last = (size, Instant::now());
+        }
+        size > 0 && last.1.elapsed() > Duration::from_millis(1500)
+    });
+    assert!(settled, "{} never settled", path.display());
+}
+
+/// A Rerun server that saves what it receives to `save`, on `port` (or the default).
+fn saving_server(py: &Path, save: &Path, port: u16) -> std::process::Child {
+    let child = Command::new(rerun_binary(py))
+        .args(["--port", &port.to_string(), "--save"])
+        .arg(save)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("start rerun");
+    let up = wait_for(30, || TcpStream::connect(("127.0.0.1", port)).is_ok());
+    assert!(up, "the Rerun server did not start on port {port}");
+    child
+}
+
+fn stop(mut child: std::process::Child) {
+    interrupt(child.id());
+    if !wait_for(10, || child.try_wait().is_ok_and(|s| s.is_some())) {
+        let _ = child.kill();
+    }
+    let _ = child.wait();
 }
 
 fn scratch(name: &str) -> PathBuf {
@@ -60,17 +174,7 @@ fn a_recording_reads_back_with_every_step_and_route() {
     assert_eq!(std::fs::read_dir(&dir).expect("dir").count(), 1);
 
     let Some(py) = python() else { return };
-    let read = Command::new(&py)
-        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/read_rrd.py"))
-        .arg(&rrd)
-        .output()
-        .expect("python");
-    assert!(
-        read.status.success(),
-        "{}",
-        String::from_utf8_lossy(&read.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&read.stdout).expect("JSON from Python");
+    let v = read_back(&py, &rrd);
     let entities: Vec<&str> = v["entities"]
         .as_array()
         .expect("list")
@@ -103,23 +207,13 @@ fn a_recording_reads_back_with_every_step_and_route() {
         .filter_map(|e| e.as_str())
         .collect();
     assert!(static_entities.contains(&"/map/roads") && static_entities.contains(&"/world/terrain"));
-    let logged: Vec<u64> = v["steps"]
-        .as_array()
-        .expect("list")
-        .iter()
-        .filter_map(|s| s.as_u64())
-        .collect();
+    let logged = numbers(&v["steps"]);
     assert_eq!(
         logged,
         (0..=steps).collect::<Vec<_>>(),
         "every step is on the `step` timeline"
     );
-    let route: Vec<u64> = v["route_steps"]
-        .as_array()
-        .expect("list")
-        .iter()
-        .filter_map(|s| s.as_u64())
-        .collect();
+    let route = numbers(&v["route_steps"]);
     assert_eq!(route.first(), Some(&0), "a route from the start");
     for s in 0..=steps {
         assert!(
@@ -135,19 +229,7 @@ fn a_recording_reads_back_with_every_step_and_route() {
     assert_eq!(v["recordings"], 1);
     assert_eq!(v["blueprints"], 1);
 
-    // The official verifier accepts the file.
-    let rerun = py.with_file_name("rerun");
-    let verify = Command::new(&rerun)
-        .args(["rrd", "verify"])
-        .arg(&rrd)
-        .output()
-        .expect("rerun rrd verify");
-    assert!(
-        verify.status.success(),
-        "rerun rrd verify: {}{}",
-        String::from_utf8_lossy(&verify.stdout),
-        String::from_utf8_lossy(&verify.stderr)
-    );
+    assert_verifies(&py, &rrd);
 }
 
 #[test]
@@ -167,4 +249,172 @@ fn an_unwritable_recording_path_fails_before_the_run() {
         String::from_utf8_lossy(&out.stdout).is_empty(),
         "no run happened"
     );
+}
+
+/// A run that goes on far longer than the test waits: the fire starts in a billion seconds and
+/// the evacuee crawls.
+const LONG_RUN: &str = r#"
+name = "long"
+[map]
+kind = "generated"
+size = 256
+seed = 2
+[fire]
+model = "paper"
+[[fire.sources]]
+x = 1
+y = 1
+start_s = 1e9
+[[weather]]
+time_s = 0
+wind_speed_mps = 1.0
+wind_from_deg = 90.0
+[smoke]
+enabled = false
+[evacuee]
+speed_good_mps = 0.001
+speed_bad_mps = 0.001
+[planner]
+replan = "every-step"
+[run]
+step_s = 1.0
+duration_s = 1e7
+"#;
+
+#[test]
+fn ctrl_c_leaves_a_complete_recording() {
+    let dir = scratch("ctrlc");
+    let scenario = dir.join("long.toml");
+    std::fs::write(&scenario, LONG_RUN).expect("write");
+    let rrd = dir.join("run.rrd");
+    let child = Command::new(env!("CARGO_BIN_EXE_emberpath"))
+        .args(["simulate", "--scenario"])
+        .arg(&scenario)
+        .arg("--rrd")
+        .arg(&rrd)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("run");
+    let partial = |d: &Path| {
+        std::fs::read_dir(d)
+            .expect("dir")
+            .filter_map(Result::ok)
+            .any(|e| e.file_name().to_string_lossy().contains(".partial"))
+    };
+    assert!(
+        wait_for(60, || partial(&dir)),
+        "the recording never started"
+    );
+    // Let a few steps go by, then press Ctrl-C.
+    std::thread::sleep(Duration::from_millis(700));
+    interrupt(child.id());
+    let out = child.wait_with_output().expect("wait");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "{err}");
+    assert!(err.contains("interrupted at step"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(rrd.exists(), "the recording is under its final name");
+    assert!(!partial(&dir), "no partial file is left");
+    let stopped_at: u64 = err
+        .split("interrupted at step ")
+        .nth(1)
+        .and_then(|t| t.split(':').next())
+        .and_then(|n| n.trim().parse().ok())
+        .expect("the step it stopped at");
+    assert!(stopped_at >= 1, "{err}");
+
+    let Some(py) = python() else { return };
+    let v = read_back(&py, &rrd);
+    assert_eq!(
+        numbers(&v["steps"]),
+        (0..=stopped_at).collect::<Vec<_>>(),
+        "every step up to the interrupt is in the file"
+    );
+    assert_verifies(&py, &rrd);
+}
+
+#[test]
+fn connect_streams_the_run_to_a_rerun_server() {
+    let Some(py) = python() else { return };
+    let dir = scratch("connect");
+    let saved = dir.join("received.rrd");
+    let port = TcpListener::bind("127.0.0.1:0")
+        .and_then(|l| l.local_addr())
+        .expect("a free port")
+        .port();
+    let server = saving_server(&py, &saved, port);
+    let out = Command::new(env!("CARGO_BIN_EXE_emberpath"))
+        .args(["simulate", "--json", "--connect"])
+        .arg(format!("rerun+http://127.0.0.1:{port}/proxy"))
+        .output()
+        .expect("run");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    let steps = summary["steps"].as_u64().expect("steps");
+    wait_until_settled(&saved);
+    stop(server);
+    let v = read_back(&py, &saved);
+    assert_eq!(numbers(&v["steps"]), (0..=steps).collect::<Vec<_>>());
+    assert_eq!(numbers(&v["route_steps"]).first(), Some(&0));
+    assert_eq!(v["blueprints"], 1, "the blueprint travels with the stream");
+}
+
+#[test]
+fn spawn_starts_a_viewer_and_streams_to_it() {
+    let Some(py) = python() else { return };
+    if TcpStream::connect(("127.0.0.1", 9876)).is_ok() {
+        // `--spawn` reuses a viewer already listening on the default port; this test needs its own.
+        panic!("something already listens on port 9876; stop it to run this test");
+    }
+    let dir = scratch("spawn");
+    let saved = dir.join("spawned.rrd");
+    let pid_file = dir.join("viewer.pid");
+    // A stand-in viewer named `rerun` first on PATH: the real binary, saving what it is sent.
+    let bin = dir.join("bin");
+    std::fs::create_dir_all(&bin).expect("dir");
+    let fake = bin.join("rerun");
+    std::fs::write(
+        &fake,
+        format!(
+            "#!/bin/sh\necho $$ > '{}'\nexec '{}' --save '{}' \"$@\" >/dev/null 2>&1\n",
+            pid_file.display(),
+            rerun_binary(&py).display(),
+            saved.display()
+        ),
+    )
+    .expect("write");
+    let chmod = Command::new("chmod")
+        .arg("+x")
+        .arg(&fake)
+        .status()
+        .expect("chmod");
+    assert!(chmod.success());
+    let path = format!(
+        "{}:{}",
+        bin.display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
+    let out = Command::new(env!("CARGO_BIN_EXE_emberpath"))
+        .args(["simulate", "--json", "--spawn"])
+        .env("PATH", path)
+        .output()
+        .expect("run");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    let steps = summary["steps"].as_u64().expect("steps");
+    wait_until_settled(&saved);
+    // The stand-in keeps listening after the run (a viewer would stay open): stop it.
+    let pid = std::fs::read_to_string(&pid_file).expect("the viewer was spawned");
+    interrupt(pid.trim().parse().expect("pid"));
+    let v = read_back(&py, &saved);
+    assert_eq!(numbers(&v["steps"]), (0..=steps).collect::<Vec<_>>());
 }

@@ -236,7 +236,7 @@ fn scenario_errors_name_the_file_line_column_and_field() {
             "--scenario",
             out_of_range.to_str().expect("utf8"),
         ],
-        &["range.toml", "weather[0].wind_from_deg", "0–360"],
+        &["range.toml:17:17", "weather[0].wind_from_deg", "0–360"],
     );
     let off_road = scratch(
         "offroad.toml",
@@ -244,7 +244,12 @@ fn scenario_errors_name_the_file_line_column_and_field() {
     );
     assert_fails(
         &["simulate", "--scenario", off_road.to_str().expect("utf8")],
-        &["evacuee.start", "(30, 200)", "nearest road cell"],
+        &[
+            "offroad.toml:21:9",
+            "evacuee.start",
+            "(30, 200)",
+            "nearest road cell",
+        ],
     );
     let burning = scratch(
         "burning.toml",
@@ -252,7 +257,7 @@ fn scenario_errors_name_the_file_line_column_and_field() {
     );
     assert_fails(
         &["simulate", "--scenario", burning.to_str().expect("utf8")],
-        &["evacuee.start", "burning"],
+        &["burning.toml:21:9", "evacuee.start", "burning"],
     );
     let outside = scratch(
         "outside.toml",
@@ -260,7 +265,7 @@ fn scenario_errors_name_the_file_line_column_and_field() {
     );
     assert_fails(
         &["simulate", "--scenario", outside.to_str().expect("utf8")],
-        &["fire.sources[0]", "outside"],
+        &["outside.toml:10:1", "fire.sources[0]", "outside"],
     );
     assert_fails(
         &["simulate", "--wind-from-deg", "361"],

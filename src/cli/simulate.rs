@@ -86,17 +86,18 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
         (_, _, Some(url)) => Some(Sink::Connect(url.clone())),
         _ => None,
     };
-    // Open the recording before the run, so a path that cannot be written fails at once.
-    let mut recorder = sink
-        .as_ref()
-        .map(|s| Recorder::open(s, &world))
-        .transpose()?;
+    // The handler goes in first: a Ctrl-C from the moment the recording exists still finishes it.
     let interrupted = Arc::new(AtomicBool::new(false));
     {
         let flag = interrupted.clone();
         // Without a handler (e.g. one is already set) Ctrl-C simply ends the process.
         let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
     }
+    // Open the recording before the run, so a path that cannot be written fails at once.
+    let mut recorder = sink
+        .as_ref()
+        .map(|s| Recorder::open(s, &world))
+        .transpose()?;
     let bar = indicatif::ProgressBar::new(total_steps);
     bar.set_style(
         indicatif::ProgressStyle::with_template(

@@ -5,6 +5,7 @@
 //! p = 0.2, dilated 3×3, so about 87 % of the circle) catches fire and stays burned, and the
 //! radius grows by one cell. Seeded: the same seed gives the same fire.
 
+use crate::fire::model::{Ignition, paper_smoke_weight};
 use crate::grid::{BitGrid, Cell};
 use crate::rng::Rng;
 
@@ -76,8 +77,8 @@ impl PaperFire {
 
     /// Advances one step with the wind heading `wind_heading_rad` (the direction the wind blows
     /// towards, clockwise from north) at `wind_speed_cells_per_step`. Returns the cells that
-    /// caught fire in this step.
-    pub fn step(&mut self, wind_heading_rad: f64, wind_speed_cells_per_step: f64) -> Vec<Cell> {
+    /// caught fire in this step, each smoking by the radius of the source that lit it.
+    pub fn step(&mut self, wind_heading_rad: f64, wind_speed_cells_per_step: f64) -> Vec<Ignition> {
         let mut caught = Vec::new();
         let (w, h) = (self.burned.width(), self.burned.height());
         let max_turn = self.params.max_turn_deg.round() as i64;
@@ -121,7 +122,10 @@ impl PaperFire {
                     let cell = Cell::new(x as u32, y as u32);
                     if dilated && !self.burned.get(cell) {
                         self.burned.set(cell, true);
-                        caught.push(cell);
+                        caught.push(Ignition {
+                            cell,
+                            smoke_weight: paper_smoke_weight(r),
+                        });
                     }
                 }
             }

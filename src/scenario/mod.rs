@@ -25,9 +25,12 @@ pub enum ScenarioError {
     /// The TOML parser's message names the line, column and field.
     #[error("{}: {message}", path.display())]
     Parse { path: PathBuf, message: String },
-    #[error("{}: {field}: {message}", path.display())]
+    /// A value that parsed but makes no sense; `at` is its line and column (1-based) when the
+    /// field is written in the file (a generated default has no place).
+    #[error("{}{}: {field}: {message}", path.display(), at.map(|(l, c)| format!(":{l}:{c}")).unwrap_or_default())]
     Invalid {
         path: PathBuf,
+        at: Option<(usize, usize)>,
         field: String,
         message: String,
     },
@@ -147,7 +150,9 @@ pub struct SmokeSection {
     pub threshold: f32,
     #[serde(default = "default_lifetime")]
     pub lifetime_s: f64,
-    /// Particles emitted per burning cell per step (scaled by intensity or source radius).
+    /// Particles per second from each newly burning cell of the reference fire, scaled by its
+    /// fireline intensity (rothermel: 1.0 at 2000 kW/m) or its source radius (paper: 1.0 at 40
+    /// cells), within 0.1–10×.
     #[serde(default = "default_emission")]
     pub particles_per_burning_cell: f64,
 }
@@ -316,6 +321,40 @@ pub struct Scenario {
     pub goal: Cell,
 }
 
+/// Line and column (1-based) of a field such as `weather[1].wind_from_deg` in TOML text: of the
+/// deepest part of the path that is written there (the table when the key itself is missing).
+fn locate(text: &str, field: &str) -> Option<(usize, usize)> {
+    use toml_edit::Item;
+    let doc = toml_edit::ImDocument::parse(text).ok()?;
+    let span_of = |item: &Item| match item {
+        Item::Value(v) => v.span(),
+        Item::Table(t) => t.span(),
+        Item::ArrayOfTables(a) => a.span(),
+        Item::None => None,
+    };
+    let mut item = doc.as_item();
+    let mut span = None;
+    for part in field.split('.') {
+        let (name, index) = match part.split_once('[') {
+            Some((name, rest)) => (name, rest.trim_end_matches(']').parse::<usize>().ok()),
+            None => (part, None),
+        };
+        let Some(next) = item.get(name) else { break };
+        item = next;
+        span = span_of(item).or(span);
+        if let Some(i) = index {
+            let Some(next) = item.get(i) else { break };
+            item = next;
+            span = span_of(item).or(span);
+        }
+    }
+    let offset = span?.start;
+    let before = text.get(..offset)?;
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    Some((line, column))
+}
+
 impl Scenario {
     /// The embedded default scene.
     pub fn default_scene() -> Result<Self, ScenarioError> {
@@ -337,12 +376,26 @@ impl Scenario {
             path: path.to_path_buf(),
             message: e.to_string().trim_end().to_string(),
         })?;
-        Self::from_file(file, path)
+        Self::from_file(file, path).map_err(|e| match e {
+            ScenarioError::Invalid {
+                path,
+                at: None,
+                field,
+                message,
+            } => ScenarioError::Invalid {
+                at: locate(text, &field),
+                path,
+                field,
+                message,
+            },
+            other => other,
+        })
     }
 
     fn from_file(file: ScenarioFile, path: &Path) -> Result<Self, ScenarioError> {
         let invalid = |field: &str, message: String| ScenarioError::Invalid {
             path: path.to_path_buf(),
+            at: None,
             field: field.to_string(),
             message,
         };
