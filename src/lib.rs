@@ -10,9 +10,12 @@
 //! - [`smoke`]: smoke particles carried by the wind and their concentration grid.
 //! - [`terrain`], [`scenario`] (TOML files and the generated default scene) and [`sim`] (the
 //!   `World`: fire, smoke, the evacuee and live re-planning).
+//! - [`geo`]: real-world inputs (OpenStreetMap, elevation models, Sentinel-2 fire detection),
+//!   their UTM georeference, and GeoJSON export.
 //! - [`io`]: writing files so that no half-written file is ever left under its final name.
 
 pub mod fire;
+pub mod geo;
 pub mod grid;
 pub mod io;
 pub mod plan;

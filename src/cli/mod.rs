@@ -2,7 +2,9 @@
 
 mod compare;
 mod demo_map;
+mod detect_fire;
 mod fire_behavior;
+mod import_osm;
 mod plan;
 mod scen;
 mod simulate;
@@ -33,6 +35,8 @@ enum Command {
     FireBehavior(fire_behavior::FireBehaviorArgs),
     Simulate(simulate::SimulateArgs),
     Compare(compare::CompareArgs),
+    ImportOsm(import_osm::ImportOsmArgs),
+    DetectFire(detect_fire::DetectFireArgs),
 }
 
 pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
@@ -43,6 +47,8 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::FireBehavior(args) => fire_behavior::run(args),
         Command::Simulate(args) => simulate::run(args),
         Command::Compare(args) => compare::run(args),
+        Command::ImportOsm(args) => import_osm::run(args),
+        Command::DetectFire(args) => detect_fire::run(args),
     }
 }
 

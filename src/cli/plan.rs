@@ -7,6 +7,9 @@ use anyhow::Context;
 use clap::Args;
 use serde_json::json;
 
+use emberpath::geo::{Georef, geojson};
+use emberpath::io::write_atomically;
+use emberpath::plan::time_aware::{Speeds, travel_time_along};
 use emberpath::plan::{DEFAULT_BAD_ROAD_COST, Endpoint, PlanError, check_endpoint};
 use emberpath::roads::mask;
 use emberpath::{Cell, CostModel, Planner, PlannerKind, RoadMap};
@@ -26,11 +29,22 @@ pub struct PlanArgs {
     #[arg(long)]
     map: PathBuf,
     /// Start cell as X,Y (X = column, Y = row, from the top left).
-    #[arg(long, value_parser = super::parse_cell, allow_hyphen_values = true)]
-    start: Cell,
+    #[arg(long, value_parser = super::parse_cell, allow_hyphen_values = true, required_unless_present = "start_lonlat")]
+    start: Option<Cell>,
     /// Goal cell as X,Y.
-    #[arg(long, value_parser = super::parse_cell, allow_hyphen_values = true)]
-    goal: Cell,
+    #[arg(long, value_parser = super::parse_cell, allow_hyphen_values = true, required_unless_present = "goal_lonlat")]
+    goal: Option<Cell>,
+    /// Start as LON,LAT (degrees) on a georeferenced map (NAME.geo.json beside it, as
+    /// `import-osm` writes); snapped to the nearest road cell.
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "start")]
+    start_lonlat: Option<String>,
+    /// Goal as LON,LAT (degrees), snapped to the nearest road cell.
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "goal")]
+    goal_lonlat: Option<String>,
+    /// Write the route as a GeoJSON LineString (WGS84) with its cost, length and planner;
+    /// needs a georeferenced map.
+    #[arg(long)]
+    geojson: Option<PathBuf>,
     /// Which planner to run.
     #[arg(long, default_value = "optimal", value_parser = ["optimal", "paper", "paper-compat"])]
     planner: String,
@@ -43,6 +57,12 @@ pub struct PlanArgs {
     /// Move a start or goal that is off the road to the nearest road cell.
     #[arg(long)]
     snap: bool,
+    /// Travel speed on good road, m/s (for the travel time).
+    #[arg(long, default_value_t = 8.0, value_parser = super::parse_positive)]
+    speed_good_mps: f64,
+    /// Travel speed on bad road, m/s.
+    #[arg(long, default_value_t = 2.0, value_parser = super::parse_positive)]
+    speed_bad_mps: f64,
     /// Print the result as JSON.
     #[arg(long)]
     json: bool,
@@ -66,18 +86,48 @@ pub fn run(args: PlanArgs) -> anyhow::Result<ExitCode> {
         );
     }
     let mut map = loaded.map;
-    if let Some(size) = args.cell_size_m {
+    let georef = Georef::read_sidecar(&args.map)?
+        .filter(|g| g.width == map.width() && g.height == map.height());
+    if let Some(size) = args.cell_size_m.or(georef.as_ref().map(|g| g.cell_size_m)) {
         map.set_cell_size_m(size);
     }
-
-    let (start, goal) = if args.snap {
-        (
-            snap(&map, Endpoint::Start, args.start)?,
-            snap(&map, Endpoint::Goal, args.goal)?,
-        )
-    } else {
-        (args.start, args.goal)
+    let needs_georef = || {
+        georef.as_ref().with_context(|| {
+            format!(
+                "{} has no georeference ({} is missing): longitude/latitude and GeoJSON need one",
+                args.map.display(),
+                Georef::sidecar_path(&args.map).display()
+            )
+        })
     };
+    let lonlat_cell = |text: &str, which: Endpoint| -> anyhow::Result<Cell> {
+        let g = needs_georef()?;
+        let parts: Vec<f64> = text
+            .split(',')
+            .map(|p| p.trim().parse::<f64>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| anyhow::anyhow!("{which}: expected LON,LAT in degrees, got {text:?}"))?;
+        let [lon, lat] = parts[..] else {
+            anyhow::bail!("{which}: expected LON,LAT in degrees, got {text:?}");
+        };
+        let cell = g
+            .cell_at_lonlat(lon, lat)
+            .with_context(|| format!("{which} ({lon}, {lat}) is outside the map"))?;
+        snap(&map, which, cell)
+    };
+    let pick = |cell: Option<Cell>, lonlat: &Option<String>, which| -> anyhow::Result<Cell> {
+        match (cell, lonlat) {
+            (_, Some(text)) => lonlat_cell(text, which),
+            (Some(c), None) if args.snap => snap(&map, which, c),
+            (Some(c), None) => Ok(c),
+            (None, None) => anyhow::bail!("{which} is needed"),
+        }
+    };
+    let start = pick(args.start, &args.start_lonlat, Endpoint::Start)?;
+    let goal = pick(args.goal, &args.goal_lonlat, Endpoint::Goal)?;
+    if args.geojson.is_some() {
+        needs_georef()?;
+    }
     let mut planner = Planner::new(kind, args.bad_road_cost)?;
     let route = planner
         .plan(&map, None, start, goal)
@@ -94,9 +144,32 @@ pub fn run(args: PlanArgs) -> anyhow::Result<ExitCode> {
         None
     };
 
+    let travel_time_s = travel_time_along(
+        &map,
+        &route.cells,
+        Speeds {
+            good_mps: args.speed_good_mps,
+            bad_mps: args.speed_bad_mps,
+        },
+    );
     if let Some(out) = &args.out {
         let image = mask::draw_route(&map, &route.cells, start, goal);
         mask::write_png(&image, out).with_context(|| format!("writing {}", out.display()))?;
+    }
+    if let (Some(path), Some(g)) = (&args.geojson, &georef) {
+        let feature = geojson::route_feature(
+            g,
+            &route.cells,
+            json!({
+                "planner": kind.name(),
+                "cost": route.cost,
+                "length_m": route.length_m,
+                "travel_time_s": travel_time_s,
+            }),
+        );
+        let text = serde_json::to_string(&geojson::feature_collection(vec![feature]))?;
+        write_atomically(path, text.as_bytes())
+            .with_context(|| format!("writing {}", path.display()))?;
     }
 
     if args.json {
@@ -105,6 +178,7 @@ pub fn run(args: PlanArgs) -> anyhow::Result<ExitCode> {
             "cost": route.cost,
             "length_cells": route.length_cells,
             "length_m": route.length_m,
+            "travel_time_s": travel_time_s,
             "expanded": route.expanded,
             "millis": route.search_ms,
             "cells": route.cells.len(),
@@ -131,6 +205,10 @@ pub fn run(args: PlanArgs) -> anyhow::Result<ExitCode> {
             route.cells.len()
         );
         println!(
+            "travel time  {:.0} s at {} m/s on good road, {} m/s on bad",
+            travel_time_s, args.speed_good_mps, args.speed_bad_mps
+        );
+        println!(
             "expanded     {} cells in {:.3} ms",
             route.expanded, route.search_ms
         );
@@ -144,6 +222,9 @@ pub fn run(args: PlanArgs) -> anyhow::Result<ExitCode> {
         }
         if let Some(out) = &args.out {
             println!("wrote        {}", out.display());
+        }
+        if let Some(path) = &args.geojson {
+            println!("wrote        {}", path.display());
         }
     }
     Ok(ExitCode::SUCCESS)

@@ -47,6 +47,21 @@ pub struct SimulateArgs {
     /// Print the summary as JSON.
     #[arg(long)]
     json: bool,
+    /// Write the route travelled as a GeoJSON LineString (WGS84) with its cost, length, travel
+    /// time, planner and outcome; needs a georeferenced map (e.g. `map.kind = "osm"`).
+    #[arg(long)]
+    route_geojson: Option<PathBuf>,
+    /// Write the burned area as GeoJSON MultiPolygons, one every --perimeter-every-s.
+    #[arg(long)]
+    fire_geojson: Option<PathBuf>,
+    /// Draw the end of the run as a PNG: the map in the paper's colours, burned ground dark red,
+    /// the last ten minutes' fire orange, smoke-blocked cells grey, the route travelled red,
+    /// start blue, goal yellow.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Seconds between two fire perimeters in --fire-geojson.
+    #[arg(long, default_value_t = 600.0, value_parser = super::parse_positive)]
+    perimeter_every_s: f64,
 }
 
 pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
@@ -76,6 +91,17 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
     }
     if let Some(seed) = args.seed {
         scenario.file.run.seed = seed;
+    }
+    if (args.route_geojson.is_some() || args.fire_geojson.is_some()) && scenario.georef.is_none() {
+        bail!(
+            "{}: GeoJSON export needs a georeferenced map (map.kind = \"osm\", or a mask with a .geo.json beside it)",
+            scenario.name
+        );
+    }
+    for (snapped_from, to) in &scenario.snapped {
+        if snapped_from != to {
+            eprintln!("snapped {snapped_from} to the nearest road cell {to}");
+        }
     }
     let total_steps = (scenario.file.run.duration_s / scenario.file.run.step_s).ceil() as u64;
     let name = scenario.name.clone();
@@ -137,6 +163,12 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
         return Ok(ExitCode::from(130));
     }
     let summary = world.summary();
+    export_geojson(&args, &world, &summary)?;
+    if let Some(out) = &args.out {
+        let image = draw_end(&world);
+        emberpath::roads::mask::write_png(&image, out)
+            .with_context(|| format!("writing {}", out.display()))?;
+    }
     if args.json {
         println!("{}", serde_json::to_string(&summary)?);
     } else {
@@ -176,4 +208,78 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The end of the run as a picture (see `--out`).
+fn draw_end(world: &World) -> image::RgbImage {
+    const RECENT_S: f64 = 600.0;
+    let now = world.time_s();
+    let burn = world.burn_time_s();
+    let smoke = world.smoke().map(|s| s.blocked());
+    let scenario = world.scenario();
+    emberpath::roads::mask::draw_route_over(
+        &scenario.map,
+        |c| {
+            let t = burn[c];
+            if t <= now {
+                Some(if now - t <= RECENT_S {
+                    [255, 140, 0]
+                } else {
+                    [110, 25, 10]
+                })
+            } else if smoke.is_some_and(|b| b.get(c)) {
+                Some([130, 130, 130])
+            } else {
+                None
+            }
+        },
+        &world.travelled(),
+        scenario.start,
+        scenario.goal,
+    )
+}
+
+/// The route travelled and the fire's perimeters as GeoJSON, when asked for.
+fn export_geojson(
+    args: &SimulateArgs,
+    world: &World,
+    summary: &emberpath::sim::Summary,
+) -> anyhow::Result<()> {
+    use emberpath::geo::geojson;
+    let Some(georef) = &world.scenario().georef else {
+        return Ok(());
+    };
+    let write = |path: &PathBuf, value: serde_json::Value| -> anyhow::Result<()> {
+        let text = serde_json::to_string(&value)?;
+        emberpath::io::write_atomically(path, text.as_bytes())
+            .with_context(|| format!("writing {}", path.display()))
+    };
+    if let Some(path) = &args.route_geojson {
+        let feature = geojson::route_feature(
+            georef,
+            &world.travelled(),
+            serde_json::json!({
+                "planner": world.scenario().file.planner.kind,
+                "outcome": summary.outcome,
+                "cost": summary.route_cost,
+                "length_m": summary.route_length_m,
+                "travel_time_s": summary.travel_time_s,
+                "min_margin_s": summary.min_margin_s,
+            }),
+        );
+        write(path, geojson::feature_collection(vec![feature]))?;
+    }
+    if let Some(path) = &args.fire_geojson {
+        let end = world.time_s();
+        let mut times = Vec::new();
+        let mut t = args.perimeter_every_s;
+        while t < end {
+            times.push(t);
+            t += args.perimeter_every_s;
+        }
+        times.push(end);
+        let features = geojson::fire_perimeters(georef, world.burn_time_s(), &times);
+        write(path, geojson::feature_collection(features))?;
+    }
+    Ok(())
 }

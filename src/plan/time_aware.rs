@@ -33,6 +33,22 @@ impl Speeds {
     }
 }
 
+/// Time to travel `cells` in order at `speeds` (entering a cell at its class's speed), seconds.
+pub fn travel_time_along(map: &RoadMap, cells: &[Cell], speeds: Speeds) -> f64 {
+    cells
+        .windows(2)
+        .map(|w| {
+            let diagonal = w[0].x != w[1].x && w[0].y != w[1].y;
+            let step_m = if diagonal {
+                std::f64::consts::SQRT_2
+            } else {
+                1.0
+            } * map.cell_size_m();
+            step_m / speeds.on(map.class(w[1]))
+        })
+        .sum()
+}
+
 /// A route with the time the evacuee reaches each cell.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TimedRoute {

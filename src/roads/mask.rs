@@ -114,6 +114,30 @@ pub fn to_image(map: &RoadMap) -> RgbImage {
 /// markers are small discs so they stay visible on large maps.
 pub fn draw_route(map: &RoadMap, route: &[Cell], start: Cell, goal: Cell) -> RgbImage {
     let mut image = to_image(map);
+    draw_route_on(&mut image, map, route, start, goal);
+    image
+}
+
+/// The map in the paper's colours with `paint` laid over it where it says (fire, smoke), then
+/// the route and the markers on top.
+pub fn draw_route_over(
+    map: &RoadMap,
+    paint: impl Fn(Cell) -> Option<[u8; 3]>,
+    route: &[Cell],
+    start: Cell,
+    goal: Cell,
+) -> RgbImage {
+    let mut image = to_image(map);
+    for (x, y, p) in image.enumerate_pixels_mut() {
+        if let Some(rgb) = paint(Cell::new(x, y)) {
+            *p = Rgb(rgb);
+        }
+    }
+    draw_route_on(&mut image, map, route, start, goal);
+    image
+}
+
+fn draw_route_on(image: &mut RgbImage, map: &RoadMap, route: &[Cell], start: Cell, goal: Cell) {
     for &c in route {
         image.put_pixel(c.x, c.y, Rgb(ROUTE_RGB));
     }
@@ -132,7 +156,6 @@ pub fn draw_route(map: &RoadMap, route: &[Cell], start: Cell, goal: Cell) -> Rgb
             }
         }
     }
-    image
 }
 
 /// Writes a PNG atomically: to a temporary file beside `path`, renamed once complete, so a

@@ -218,6 +218,42 @@ impl RoadMap {
     }
 }
 
+impl RoadMap {
+    /// The size of the largest 4-connected set of road cells, and the number of road cells.
+    /// (4-connected: the measure of a network drawn with 4-connected lines.)
+    pub fn largest_component_4(&self) -> (usize, usize) {
+        let (w, h) = (self.width(), self.height());
+        let mut seen = BitGrid::new(w, h);
+        let mut stack = Vec::new();
+        let (mut largest, mut total) = (0, 0);
+        for (cell, class) in self.classes.iter_cells() {
+            if !class.is_road() || seen.get(cell) {
+                continue;
+            }
+            seen.set(cell, true);
+            stack.push(cell);
+            let mut size = 0;
+            while let Some(c) = stack.pop() {
+                size += 1;
+                let (x, y) = (i64::from(c.x), i64::from(c.y));
+                for (nx, ny) in [(x - 1, y), (x + 1, y), (x, y - 1), (x, y + 1)] {
+                    if !self.classes.contains_xy(nx, ny) {
+                        continue;
+                    }
+                    let n = Cell::new(nx as u32, ny as u32);
+                    if !seen.get(n) && self.classes[n].is_road() {
+                        seen.set(n, true);
+                        stack.push(n);
+                    }
+                }
+            }
+            largest = largest.max(size);
+            total += size;
+        }
+        (largest, total)
+    }
+}
+
 impl PartialEq for RoadMap {
     fn eq(&self, other: &Self) -> bool {
         self.classes == other.classes && self.cell_size_m == other.cell_size_m

@@ -10,6 +10,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
+use crate::geo::{GeoError, Georef, LonLatBox};
 use crate::grid::{Cell, Grid};
 use crate::roads::{MapError, RoadMap};
 use crate::terrain::Heightfield;
@@ -36,6 +37,12 @@ pub enum ScenarioError {
     },
     #[error("{}: map: {source}", path.display())]
     Map { path: PathBuf, source: MapError },
+    #[error("{}: {field}: {source}", path.display())]
+    Geo {
+        path: PathBuf,
+        field: String,
+        source: GeoError,
+    },
 }
 
 fn default_cell_size() -> f64 {
@@ -63,6 +70,28 @@ pub enum MapSource {
         #[serde(default = "default_cell_size")]
         cell_size_m: f64,
     },
+    /// An OpenStreetMap extract (`.osm`, `.osm.gz`, `.osm.pbf`), drawn into a georeferenced
+    /// grid (see `geo::osm` for the road classes); relative to the scenario file.
+    Osm {
+        path: PathBuf,
+        #[serde(default = "default_osm_cell_size")]
+        cell_size_m: f64,
+        /// `[west, south, east, north]`, degrees.
+        bbox: Option<[f64; 4]>,
+        #[serde(default)]
+        include_paths: bool,
+    },
+}
+fn default_osm_cell_size() -> f64 {
+    10.0
+}
+
+/// Real terrain for a georeferenced map (an OSM import, or a mask with a `.geo.json` beside it).
+#[derive(Clone, Debug, Deserialize, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct TerrainSection {
+    /// An elevation model (`.hgt`, `.hgt.zip`, `.asc`, `.tif`), relative to the scenario file.
+    pub dem: Option<PathBuf>,
 }
 
 /// A fire source.
@@ -117,6 +146,12 @@ pub struct FireSection {
     /// Rothermel model: fuel model used where a file map has no fuel raster.
     #[serde(default = "default_fuel")]
     pub fuel_model: u8,
+    /// Ignitions from a Sentinel-2 fire detection (a GeoTIFF, relative to the scenario file):
+    /// one source at each cluster's centroid that falls on a georeferenced map.
+    pub detection: Option<PathBuf>,
+    /// The detection file's bands in order (default: the names in its metadata).
+    #[serde(default)]
+    pub detection_bands: Vec<String>,
 }
 fn default_turn() -> f64 {
     45.0
@@ -136,6 +171,8 @@ impl Default for FireSection {
             max_turn_deg: default_turn(),
             spread_probability: default_p(),
             fuel_model: default_fuel(),
+            detection: None,
+            detection_bands: Vec::new(),
         }
     }
 }
@@ -195,6 +232,10 @@ pub struct EvacueeSection {
     /// Start cell `[x, y]`; the generated scene supplies one when absent.
     pub start: Option<[u32; 2]>,
     pub goal: Option<[u32; 2]>,
+    /// Start and goal as `[longitude, latitude]` on a georeferenced map, snapped to the
+    /// nearest road cell.
+    pub start_lonlat: Option<[f64; 2]>,
+    pub goal_lonlat: Option<[f64; 2]>,
     #[serde(default = "default_good_speed")]
     pub speed_good_mps: f64,
     #[serde(default = "default_bad_speed")]
@@ -211,6 +252,8 @@ impl Default for EvacueeSection {
         Self {
             start: None,
             goal: None,
+            start_lonlat: None,
+            goal_lonlat: None,
             speed_good_mps: default_good_speed(),
             speed_bad_mps: default_bad_speed(),
         }
@@ -284,6 +327,8 @@ pub struct ScenarioFile {
     pub name: String,
     pub map: MapSource,
     #[serde(default)]
+    pub terrain: TerrainSection,
+    #[serde(default)]
     pub fire: FireSection,
     #[serde(default = "default_weather")]
     pub weather: Vec<WeatherEntry>,
@@ -314,6 +359,10 @@ pub struct Scenario {
     pub file: ScenarioFile,
     pub map: RoadMap,
     pub terrain: Heightfield,
+    /// Where the map lies on the Earth, for maps from OSM or with a `.geo.json` sidecar.
+    pub georef: Option<Georef>,
+    /// Road cells to which the lon/lat endpoints were snapped: (asked, snapped).
+    pub snapped: Vec<(Cell, Cell)>,
     /// Standard fuel model number per cell; 0 where nothing burns.
     pub fuel: Grid<u8>,
     pub sources: Vec<FireSource>,
@@ -422,7 +471,12 @@ impl Scenario {
                 "step_s and duration_s must be positive".into(),
             ));
         }
-        let (map, terrain, fuel, gen_sources, gen_start, gen_goal) = match &file.map {
+        let geo = |field: &str, source: GeoError| ScenarioError::Geo {
+            path: path.to_path_buf(),
+            field: field.to_string(),
+            source,
+        };
+        let (map, terrain, fuel, gen_sources, gen_start, gen_goal, georef) = match &file.map {
             MapSource::Generated { size, seed } => {
                 let scene = generate::generate(*size, *seed);
                 let sources = scene
@@ -442,6 +496,7 @@ impl Scenario {
                     sources,
                     Some(scene.start),
                     Some(scene.goal),
+                    None,
                 )
             }
             MapSource::File {
@@ -458,6 +513,9 @@ impl Scenario {
                 map.set_cell_size_m(*cell_size_m);
                 let (w, h) = (map.width(), map.height());
                 let fuel = Grid::new(w, h, file.fire.fuel_model);
+                let georef = Georef::read_sidecar(&full)
+                    .map_err(|source| geo("map.path", source))?
+                    .filter(|g| g.width == w && g.height == h);
                 (
                     map,
                     Heightfield::flat(w, h, *cell_size_m),
@@ -465,9 +523,131 @@ impl Scenario {
                     Vec::new(),
                     None,
                     None,
+                    georef,
+                )
+            }
+            MapSource::Osm {
+                path: rel,
+                cell_size_m,
+                bbox,
+                include_paths,
+            } => {
+                let full = path.parent().unwrap_or_else(|| Path::new(".")).join(rel);
+                let bbox = bbox
+                    .map(|[west, south, east, north]| {
+                        let b = LonLatBox {
+                            west,
+                            south,
+                            east,
+                            north,
+                        };
+                        b.check().map(|()| b)
+                    })
+                    .transpose()
+                    .map_err(|source| geo("map.bbox", source))?;
+                let imported = crate::geo::osm::import(
+                    &full,
+                    &crate::geo::osm::ImportOptions {
+                        cell_size_m: *cell_size_m,
+                        bbox,
+                        include_paths: *include_paths,
+                    },
+                )
+                .map_err(|source| geo("map.path", source))?;
+                let (w, h) = (imported.map.width(), imported.map.height());
+                // Roads are fuel breaks.
+                let mut fuel = Grid::new(w, h, file.fire.fuel_model);
+                for (c, class) in imported.map.classes().iter_cells() {
+                    if class.is_road() {
+                        fuel[c] = 0;
+                    }
+                }
+                (
+                    imported.map,
+                    Heightfield::flat(w, h, *cell_size_m),
+                    fuel,
+                    Vec::new(),
+                    None,
+                    None,
+                    Some(imported.georef),
                 )
             }
         };
+        let terrain = match (&file.terrain.dem, &georef) {
+            (None, _) => terrain,
+            (Some(_), None) => {
+                return Err(invalid(
+                    "terrain.dem",
+                    "an elevation model needs a georeferenced map (kind = \"osm\", or a mask with a .geo.json beside it)".into(),
+                ));
+            }
+            (Some(rel), Some(g)) => {
+                let full = path.parent().unwrap_or_else(|| Path::new(".")).join(rel);
+                let dem = crate::geo::dem::Dem::load(&full)
+                    .map_err(|source| geo("terrain.dem", source))?;
+                dem.to_terrain(g)
+                    .map_err(|source| geo("terrain.dem", source))?
+                    .0
+            }
+        };
+        let mut gen_sources = gen_sources;
+        if let Some(rel) = &file.fire.detection {
+            let Some(g) = &georef else {
+                return Err(invalid(
+                    "fire.detection",
+                    "ignitions from a detection need a georeferenced map".into(),
+                ));
+            };
+            let full = path.parent().unwrap_or_else(|| Path::new(".")).join(rel);
+            let detection = crate::geo::sentinel::detect(
+                &full,
+                &file.fire.detection_bands,
+                crate::geo::sentinel::Baseline::Offset,
+            )
+            .map_err(|source| geo("fire.detection", source))?;
+            let cells = detection.ignitions_on(g);
+            if cells.is_empty() {
+                return Err(invalid(
+                    "fire.detection",
+                    format!(
+                        "none of the {} fire clusters in {} falls on the map",
+                        detection.clusters.len(),
+                        full.display()
+                    ),
+                ));
+            }
+            gen_sources = cells
+                .into_iter()
+                .map(|c| FireSource {
+                    x: c.x,
+                    y: c.y,
+                    start_s: 0.0,
+                    radius_cells: default_radius(),
+                })
+                .collect();
+        }
+        let mut snapped = Vec::new();
+        let mut lonlat_endpoint =
+            |field: &str, given: Option<[f64; 2]>| -> Result<Option<Cell>, ScenarioError> {
+                let Some([lon, lat]) = given else {
+                    return Ok(None);
+                };
+                let g = georef.as_ref().ok_or_else(|| {
+                    invalid(field, "longitude/latitude needs a georeferenced map".into())
+                })?;
+                let cell = g
+                    .cell_at_lonlat(lon, lat)
+                    .ok_or_else(|| invalid(field, format!("({lon}, {lat}) is outside the map")))?;
+                let (road, _) = map
+                    .nearest_traversable(cell, None)
+                    .ok_or_else(|| invalid(field, "the map has no road".into()))?;
+                snapped.push((cell, road));
+                Ok(Some(road))
+            };
+        let gen_start =
+            lonlat_endpoint("evacuee.start_lonlat", file.evacuee.start_lonlat)?.or(gen_start);
+        let gen_goal =
+            lonlat_endpoint("evacuee.goal_lonlat", file.evacuee.goal_lonlat)?.or(gen_goal);
         let sources = if file.fire.sources.is_empty() {
             gen_sources
         } else {
@@ -540,6 +720,8 @@ impl Scenario {
             },
             map,
             terrain,
+            georef,
+            snapped,
             fuel,
             sources,
             start,
