@@ -12,8 +12,11 @@
 //!   `World`: fire, smoke, the evacuee and live re-planning).
 //! - [`geo`]: real-world inputs (OpenStreetMap, elevation models, Sentinel-2 fire detection),
 //!   their UTM georeference, and GeoJSON export.
+//! - [`render`]: the wgpu renderer (terrain, roads, fire, smoke, route) over a `World`, on screen
+//!   or offscreen; [`render::camera`] the orbit camera and picking.
 //! - [`io`]: writing files so that no half-written file is ever left under its final name.
 
+pub mod app;
 pub mod fire;
 pub mod geo;
 pub mod grid;
@@ -21,6 +24,7 @@ pub mod io;
 pub mod plan;
 mod queue;
 pub mod record;
+pub mod render;
 pub mod rng;
 pub mod roads;
 pub mod scenario;

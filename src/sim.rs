@@ -356,6 +356,33 @@ impl World {
         }
     }
 
+    /// Moves the goal (a road cell) and re-plans from where the evacuee is now.
+    pub fn set_goal(&mut self, goal: Cell) {
+        self.scenario.goal = goal;
+        if !self.is_finished() {
+            self.replan("goal moved");
+        }
+    }
+
+    /// What-if wind from now on: the schedule's later entries give way to this one, and the
+    /// fire, smoke and time-aware prediction follow it from the next step.
+    pub fn set_wind(&mut self, wind_speed_mps: f64, wind_from_deg: f64) {
+        let now = self.time_s;
+        let weather = &mut self.scenario.file.weather;
+        weather.retain(|w| w.time_s < now);
+        weather.push(WeatherEntry {
+            time_s: now,
+            wind_speed_mps,
+            wind_from_deg,
+        });
+        self.log(format!(
+            "wind set to {wind_speed_mps:.1} m/s from {wind_from_deg:.0}°"
+        ));
+        if self.planner.kind() == PlannerKind::TimeAware && !self.is_finished() {
+            self.replan("wind changed");
+        }
+    }
+
     /// Advances one step. Does nothing once the run has ended.
     pub fn step(&mut self) {
         if self.is_finished() {

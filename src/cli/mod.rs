@@ -6,6 +6,7 @@ mod detect_fire;
 mod fire_behavior;
 mod import_osm;
 mod plan;
+mod render;
 mod scen;
 mod simulate;
 
@@ -21,10 +22,37 @@ use emberpath::Cell;
 /// good, white = bad, black = background; any common image format) or Moving AI `.map` grids
 /// (`.` `G` `S` passable). Coordinates are `X,Y` with X the column and Y the row, (0,0) top left.
 #[derive(Debug, Parser)]
-#[command(name = "emberpath", version, propagate_version = true)]
+///
+/// With no command it opens the interactive 3D app on the embedded default scene (or
+/// --scenario); without a display or GPU use `emberpath simulate` or `emberpath render`.
+#[command(
+    name = "emberpath",
+    version,
+    propagate_version = true,
+    args_conflicts_with_subcommands = true
+)]
 pub struct Cli {
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
+    #[command(flatten)]
+    app: AppArgs,
+}
+
+/// Options of the app (no command).
+#[derive(Debug, clap::Args)]
+struct AppArgs {
+    /// Scenario file (TOML) to open; default: the embedded default scene.
+    #[arg(long)]
+    scenario: Option<std::path::PathBuf>,
+    /// Close the window after this many frames (smoke tests, screenshots).
+    #[arg(long)]
+    frames: Option<u64>,
+    /// With --frames: save the window's content to this PNG before closing.
+    #[arg(long, requires = "frames")]
+    screenshot: Option<std::path::PathBuf>,
+    /// Start the simulation playing.
+    #[arg(long)]
+    play: bool,
 }
 
 #[derive(Debug, Subcommand)]
@@ -37,10 +65,29 @@ enum Command {
     Compare(compare::CompareArgs),
     ImportOsm(import_osm::ImportOsmArgs),
     DetectFire(detect_fire::DetectFireArgs),
+    Render(render::RenderArgs),
 }
 
 pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
-    match cli.command {
+    let Some(command) = cli.command else {
+        let a = cli.app;
+        emberpath::app::run(emberpath::app::AppOptions {
+            scenario: a.scenario,
+            frames: a.frames,
+            screenshot: a.screenshot.clone(),
+            play: a.play,
+        })?;
+        if let Some(path) = a.screenshot
+            && !path.exists()
+        {
+            anyhow::bail!(
+                "the window closed before its screenshot {} was saved",
+                path.display()
+            );
+        }
+        return Ok(ExitCode::SUCCESS);
+    };
+    match command {
         Command::Plan(args) => plan::run(args),
         Command::Scen(args) => scen::run(args),
         Command::DemoMap(args) => demo_map::run(args),
@@ -49,6 +96,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Compare(args) => compare::run(args),
         Command::ImportOsm(args) => import_osm::run(args),
         Command::DetectFire(args) => detect_fire::run(args),
+        Command::Render(args) => render::run(args),
     }
 }
 

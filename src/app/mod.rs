@@ -1,0 +1,904 @@
+//! The interactive app (the only module that imports `eframe`): the 3D scene through an
+//! egui_wgpu paint callback, a side panel of controls and metrics, picking on the terrain.
+//!
+//! The scene is drawn by [`crate::render::Renderer`] into its own colour and depth target
+//! during `ui` (so it has a depth buffer of its own), and the paint callback copies that image
+//! into egui's pass. The simulation steps on the UI thread, at most one step a frame: a step of
+//! the default scene takes about 7 ms (`cargo bench --bench step`), inside a 60 Hz frame.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use eframe::egui;
+use eframe::egui_wgpu;
+
+use crate::grid::Cell;
+use crate::render::camera::{OrbitCamera, cell_point, pick_cell};
+use crate::render::offscreen::{COLOR_FORMAT, Target};
+use crate::render::{self, Frame, Layers, Palette, Renderer};
+use crate::scenario::Scenario;
+use crate::sim::{Outcome, World};
+
+/// How the app starts.
+#[derive(Clone, Debug, Default)]
+pub struct AppOptions {
+    /// Scenario file; `None`: the embedded default scene.
+    pub scenario: Option<PathBuf>,
+    /// Close after this many frames (for smoke tests and screenshots).
+    pub frames: Option<u64>,
+    /// Save the window's content here just before closing (with `frames`).
+    pub screenshot: Option<PathBuf>,
+    /// Start playing at once.
+    pub play: bool,
+}
+
+/// Errors that keep the app from opening.
+#[derive(Debug, thiserror::Error)]
+pub enum AppError {
+    #[error(
+        "could not open the app's window: {0}. Without a display or a GPU, run `emberpath simulate` (headless) or `emberpath render --out view.png` instead"
+    )]
+    Window(String),
+    #[error("{0}")]
+    Scenario(String),
+}
+
+/// Opens the app window and runs until it is closed.
+pub fn run(options: AppOptions) -> Result<(), AppError> {
+    // Load first: a bad scenario is reported as such, not as a window failure.
+    let scenario = load_scenario(options.scenario.as_deref()).map_err(AppError::Scenario)?;
+    let native = eframe::NativeOptions {
+        renderer: eframe::Renderer::Wgpu,
+        viewport: egui::ViewportBuilder::default()
+            .with_title("emberpath: wildfire escape routes")
+            .with_inner_size([1400.0, 860.0]),
+        ..Default::default()
+    };
+    let result = eframe::run_native(
+        "emberpath",
+        native,
+        Box::new(move |cc| match EmberApp::new(cc, scenario, options) {
+            Ok(app) => Ok(Box::new(app)),
+            Err(e) => Err(e.into()),
+        }),
+    );
+    result.map_err(|e| AppError::Window(e.to_string()))
+}
+
+fn load_scenario(path: Option<&Path>) -> Result<Scenario, String> {
+    match path {
+        Some(p) => Scenario::load(p).map_err(|e| e.to_string()),
+        None => Scenario::default_scene().map_err(|e| e.to_string()),
+    }
+}
+
+/// The renderer and its target, kept in egui_wgpu's callback resources.
+struct SceneResources {
+    renderer: Renderer,
+    target: Option<Target>,
+    blit_pipeline: wgpu::RenderPipeline,
+    blit_layout: wgpu::BindGroupLayout,
+    blit_sampler: wgpu::Sampler,
+    blit_group: Option<wgpu::BindGroup>,
+}
+
+impl SceneResources {
+    fn new(device: &wgpu::Device, target_format: wgpu::TextureFormat) -> Self {
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("blit"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/blit.wgsl").into()),
+        });
+        let blit_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("blit"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                    count: None,
+                },
+            ],
+        });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("blit"),
+            bind_group_layouts: &[Some(&blit_layout)],
+            immediate_size: 0,
+        });
+        let blit_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("blit"),
+            layout: Some(&layout),
+            vertex: wgpu::VertexState {
+                module: &module,
+                entry_point: Some("blit_vs"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive: Default::default(),
+            depth_stencil: None,
+            multisample: Default::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &module,
+                entry_point: Some("blit_fs"),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format: target_format,
+                    blend: None,
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        let blit_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("blit"),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            ..Default::default()
+        });
+        Self {
+            renderer: Renderer::new(device, COLOR_FORMAT),
+            target: None,
+            blit_pipeline,
+            blit_layout,
+            blit_sampler,
+            blit_group: None,
+        }
+    }
+
+    /// Draws the frame into the offscreen target (resized to the view) and submits it.
+    fn render(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, frame: &Frame<'_>) {
+        let (w, h) = frame.size_px;
+        let resized = self
+            .target
+            .as_ref()
+            .is_none_or(|t| t.width != w || t.height != h);
+        if resized {
+            let Ok(target) = Target::new(device, w, h, COLOR_FORMAT) else {
+                return;
+            };
+            self.blit_group = Some(device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("blit"),
+                layout: &self.blit_layout,
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: wgpu::BindingResource::TextureView(&target.color_view),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: wgpu::BindingResource::Sampler(&self.blit_sampler),
+                    },
+                ],
+            }));
+            self.target = Some(target);
+        }
+        let Some(target) = &self.target else {
+            return;
+        };
+        self.renderer.prepare(device, queue, frame);
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("scene"),
+        });
+        target.record(&mut encoder, &self.renderer);
+        queue.submit([encoder.finish()]);
+    }
+}
+
+/// The paint callback: copies the rendered scene into egui's pass.
+struct Blit;
+
+impl egui_wgpu::CallbackTrait for Blit {
+    fn paint(
+        &self,
+        _info: egui::PaintCallbackInfo,
+        render_pass: &mut wgpu::RenderPass<'static>,
+        callback_resources: &egui_wgpu::CallbackResources,
+    ) {
+        let Some(res) = callback_resources.get::<SceneResources>() else {
+            return;
+        };
+        let Some(group) = &res.blit_group else {
+            return;
+        };
+        render_pass.set_pipeline(&res.blit_pipeline);
+        render_pass.set_bind_group(0, group, &[]);
+        render_pass.draw(0..3, 0..1);
+    }
+}
+
+const PLANNERS: [&str; 3] = ["optimal", "paper", "time-aware"];
+
+/// The app's state: the world, the camera and the controls.
+pub struct EmberApp {
+    scenario: Scenario,
+    scenario_path: Option<PathBuf>,
+    path_field: String,
+    world: World,
+    scene_id: u64,
+    camera: OrbitCamera,
+    playing: bool,
+    steps_per_s: f32,
+    last_step: Instant,
+    started: Instant,
+    palette: Palette,
+    layers: Layers,
+    wind_speed_mps: f64,
+    wind_from_deg: f64,
+    planner: String,
+    safety_margin_s: f64,
+    smoke_threshold: f32,
+    /// Where the last clicks landed and where they snapped.
+    pins: Vec<(Cell, [u8; 3])>,
+    /// Route cost and travel time over steps, for the plot.
+    history: Vec<(f64, f64)>,
+    status: String,
+    frames: u64,
+    options: AppOptions,
+    screenshot_asked: bool,
+    shot: Option<std::sync::mpsc::Receiver<std::sync::Arc<egui::ColorImage>>>,
+    has_gpu: bool,
+    fly_to: Option<glam::Vec3>,
+}
+
+impl EmberApp {
+    /// The app over `scenario`; needs eframe's wgpu render state.
+    pub fn new(
+        cc: &eframe::CreationContext<'_>,
+        scenario: Scenario,
+        options: AppOptions,
+    ) -> Result<Self, AppError> {
+        let render_state = cc.wgpu_render_state.as_ref().ok_or_else(|| {
+            AppError::Window("eframe started without its wgpu renderer (no GPU adapter?)".into())
+        })?;
+        let resources = SceneResources::new(&render_state.device, render_state.target_format);
+        render_state
+            .renderer
+            .write()
+            .callback_resources
+            .insert(resources);
+        Self::with_scenario(scenario, options, true)
+    }
+
+    /// The app's state without a GPU (for tests of the controls and picking).
+    pub fn with_scenario(
+        scenario: Scenario,
+        options: AppOptions,
+        has_gpu: bool,
+    ) -> Result<Self, AppError> {
+        let world = World::new(scenario.clone()).map_err(|e| AppError::Scenario(e.to_string()))?;
+        let wind = scenario.wind_at(0.0);
+        let camera = OrbitCamera::overview(&scenario.terrain);
+        Ok(Self {
+            path_field: options
+                .scenario
+                .as_ref()
+                .map(|p| p.display().to_string())
+                .unwrap_or_default(),
+            scenario_path: options.scenario.clone(),
+            planner: scenario.file.planner.kind.clone(),
+            safety_margin_s: scenario.file.planner.safety_margin_s,
+            smoke_threshold: scenario.file.smoke.threshold,
+            scenario,
+            world,
+            scene_id: 1,
+            camera,
+            playing: options.play,
+            steps_per_s: 10.0,
+            last_step: Instant::now(),
+            started: Instant::now(),
+            palette: Palette::Paper,
+            layers: Layers::default(),
+            wind_speed_mps: wind.wind_speed_mps,
+            wind_from_deg: wind.wind_from_deg,
+            pins: Vec::new(),
+            history: Vec::new(),
+            status: String::new(),
+            frames: 0,
+            options,
+            screenshot_asked: false,
+            shot: None,
+            has_gpu,
+            fly_to: None,
+        })
+    }
+
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    pub fn camera(&self) -> &OrbitCamera {
+        &self.camera
+    }
+
+    /// Rebuilds the world from the scenario with the panel's settings (start over at t = 0).
+    fn reset(&mut self) {
+        let mut scenario = self.scenario.clone();
+        scenario.file.planner.kind = self.planner.clone();
+        scenario.file.planner.safety_margin_s = self.safety_margin_s;
+        scenario.file.smoke.threshold = self.smoke_threshold;
+        match World::new(scenario) {
+            Ok(world) => {
+                self.world = world;
+                self.history.clear();
+                self.status = "reset".into();
+            }
+            Err(e) => self.status = format!("cannot start: {e}"),
+        }
+    }
+
+    fn load(&mut self, path: PathBuf) {
+        match Scenario::load(&path) {
+            Ok(s) => {
+                self.camera = OrbitCamera::overview(&s.terrain);
+                let wind = s.wind_at(0.0);
+                (self.wind_speed_mps, self.wind_from_deg) =
+                    (wind.wind_speed_mps, wind.wind_from_deg);
+                self.planner = s.file.planner.kind.clone();
+                self.safety_margin_s = s.file.planner.safety_margin_s;
+                self.smoke_threshold = s.file.smoke.threshold;
+                self.scenario = s;
+                self.scenario_path = Some(path.clone());
+                self.path_field = path.display().to_string();
+                self.scene_id += 1;
+                self.pins.clear();
+                self.reset();
+                self.status = format!("loaded {}", path.display());
+            }
+            Err(e) => self.status = format!("{e}"),
+        }
+    }
+
+    /// A click on the view at `pixel` of a `size` view: sets the start (or the goal).
+    pub fn click(&mut self, pixel: (f32, f32), size: (f32, f32), goal: bool) {
+        let (origin, dir) = self.camera.ray(pixel, size);
+        let Some(cell) = pick_cell(&self.scenario.terrain, origin, dir) else {
+            self.status = "that click is off the terrain".into();
+            return;
+        };
+        let Some((road, _)) = self.scenario.map.nearest_traversable(cell, None) else {
+            self.status = "the map has no road".into();
+            return;
+        };
+        self.pins = vec![(cell, [200, 200, 200])];
+        if goal {
+            self.scenario.goal = road;
+            self.world.set_goal(road);
+            self.status = format!("goal {cell} snapped to road {road}");
+        } else {
+            self.scenario.start = road;
+            self.reset();
+            self.status = format!("start {cell} snapped to road {road}; run reset to t = 0");
+        }
+    }
+
+    fn step_world(&mut self) {
+        self.world.step();
+        if let Some(r) = self.world.route() {
+            self.history.push((self.world.time_s(), r.cost));
+        }
+    }
+
+    fn controls_ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
+        ui.heading("emberpath");
+        ui.label(self.scenario.name.clone());
+        ui.separator();
+
+        ui.collapsing("Scenario", |ui| {
+            let files = scenario_files();
+            for f in files {
+                let name = f
+                    .file_name()
+                    .map(|n| n.to_string_lossy().into_owned())
+                    .unwrap_or_default();
+                if ui.button(name).clicked() {
+                    self.load(f);
+                }
+            }
+            ui.horizontal(|ui| {
+                ui.add(egui::TextEdit::singleline(&mut self.path_field).hint_text("scenario.toml"));
+                if ui.button("Load").clicked() && !self.path_field.trim().is_empty() {
+                    self.load(PathBuf::from(self.path_field.trim()));
+                }
+            });
+        });
+
+        ui.horizontal(|ui| {
+            if ui
+                .button(if self.playing {
+                    "⏸ Pause"
+                } else {
+                    "▶ Play"
+                })
+                .clicked()
+            {
+                self.playing = !self.playing;
+            }
+            if ui.button("Step").clicked() {
+                self.step_world();
+            }
+            if ui.button("Reset").clicked() {
+                self.reset();
+            }
+        });
+        ui.add(egui::Slider::new(&mut self.steps_per_s, 1.0..=60.0).text("steps / s"));
+        ui.separator();
+
+        ui.label("What-if wind (m/s; FROM, degrees clockwise from north)");
+        let mut wind_changed = false;
+        wind_changed |= ui
+            .add(egui::Slider::new(&mut self.wind_speed_mps, 0.0..=20.0).text("speed m/s"))
+            .changed();
+        wind_changed |= ui
+            .add(egui::Slider::new(&mut self.wind_from_deg, 0.0..=360.0).text("from °"))
+            .changed();
+        if wind_changed {
+            self.world.set_wind(self.wind_speed_mps, self.wind_from_deg);
+        }
+        ui.separator();
+
+        let mut rebuild = false;
+        egui::ComboBox::from_label("planner")
+            .selected_text(self.planner.clone())
+            .show_ui(ui, |ui| {
+                for p in PLANNERS {
+                    rebuild |= ui
+                        .selectable_value(&mut self.planner, p.to_string(), p)
+                        .changed();
+                }
+            });
+        rebuild |= ui
+            .add(egui::Slider::new(&mut self.safety_margin_s, 0.0..=1800.0).text("safety margin s"))
+            .changed();
+        rebuild |= ui
+            .add(egui::Slider::new(&mut self.smoke_threshold, 0.1..=20.0).text("smoke threshold"))
+            .changed();
+        if rebuild {
+            self.reset();
+        }
+        ui.separator();
+
+        ui.horizontal(|ui| {
+            ui.selectable_value(&mut self.palette, Palette::Paper, "paper colours");
+            ui.selectable_value(&mut self.palette, Palette::Natural, "natural");
+        });
+        ui.checkbox(&mut self.layers.fire, "fire");
+        ui.checkbox(&mut self.layers.smoke, "smoke");
+        ui.checkbox(&mut self.layers.route, "route");
+        ui.checkbox(&mut self.layers.markers, "markers");
+        ui.checkbox(&mut self.layers.wind, "wind arrow");
+        ui.checkbox(&mut self.layers.shading, "hill shading");
+        ui.separator();
+
+        self.metrics_ui(ui);
+        ui.separator();
+        self.export_ui(ui, frame);
+        ui.separator();
+        legend_ui(ui);
+        if !self.status.is_empty() {
+            ui.separator();
+            ui.label(self.status.clone());
+        }
+    }
+
+    fn metrics_ui(&self, ui: &mut egui::Ui) {
+        let w = &self.world;
+        let outcome = match w.outcome() {
+            Outcome::Running => "running",
+            Outcome::Escaped => "escaped",
+            Outcome::Trapped => "trapped",
+            Outcome::Overtaken => "overtaken",
+        };
+        let summary = w.summary();
+        egui::Grid::new("metrics").num_columns(2).show(ui, |ui| {
+            ui.label("time");
+            ui.label(format!("{:.0} s (step {})", w.time_s(), w.steps()));
+            ui.end_row();
+            ui.label("outcome");
+            ui.label(outcome);
+            ui.end_row();
+            if let Some(r) = w.route() {
+                ui.label("route cost");
+                ui.label(format!("{:.1}", r.cost));
+                ui.end_row();
+                ui.label("route length");
+                ui.label(format!("{:.0} m", r.length_m));
+                ui.end_row();
+            }
+            ui.label("travelled");
+            ui.label(format!(
+                "{:.0} m in {:.0} s",
+                summary.route_length_m.abs(),
+                summary.travel_time_s.abs()
+            ));
+            ui.end_row();
+            ui.label("safety margin");
+            ui.label(
+                summary
+                    .min_margin_s
+                    .map_or("fire reached no cell passed".into(), |m| {
+                        format!("{m:.0} s")
+                    }),
+            );
+            ui.end_row();
+            ui.label("burned");
+            ui.label(format!("{} cells", summary.burned_cells));
+            ui.end_row();
+            ui.label("re-plans");
+            ui.label(format!("{}", summary.replans));
+            ui.end_row();
+        });
+        plot_ui(ui, &self.history);
+    }
+
+    fn export_ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
+        ui.horizontal(|ui| {
+            if ui.button("Record .rrd").clicked() {
+                self.status = record_rrd(&self.world, Path::new("emberpath.rrd"));
+            }
+            if ui.button("Spawn Rerun").clicked() {
+                self.status = spawn_rerun(&self.world);
+            }
+        });
+        ui.horizontal(|ui| {
+            let georef = self.scenario.georef.is_some();
+            if ui
+                .add_enabled(georef, egui::Button::new("Route → GeoJSON"))
+                .on_disabled_hover_text("needs a georeferenced map (OSM scenarios)")
+                .clicked()
+            {
+                self.status = export_route(&self.world, Path::new("route.geojson"));
+            }
+            if ui.button("View → PNG").clicked() {
+                self.options
+                    .screenshot
+                    .get_or_insert_with(|| PathBuf::from("emberpath-view.png"));
+                self.ask_screenshot(ui.ctx());
+            }
+        });
+        let _ = frame;
+    }
+
+    fn scene_ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
+        let size = ui.available_size();
+        let (rect, response) = ui.allocate_exact_size(size, egui::Sense::click_and_drag());
+        let size_px = (
+            (rect.width() * ui.ctx().pixels_per_point())
+                .round()
+                .max(1.0) as u32,
+            (rect.height() * ui.ctx().pixels_per_point())
+                .round()
+                .max(1.0) as u32,
+        );
+        let view = (rect.width(), rect.height());
+
+        // Camera.
+        if response.dragged_by(egui::PointerButton::Primary) && !ui.input(|i| i.modifiers.shift) {
+            let d = response.drag_delta();
+            self.camera.orbit(d.x, d.y);
+        }
+        if response.dragged_by(egui::PointerButton::Secondary)
+            || response.dragged_by(egui::PointerButton::Middle)
+        {
+            let d = response.drag_delta();
+            self.camera.pan(d.x, d.y, rect.height());
+        }
+        if response.hovered() {
+            let scroll = ui.input(|i| i.smooth_scroll_delta.y);
+            if scroll != 0.0 {
+                self.camera.zoom(scroll / 50.0);
+            }
+        }
+        if response.has_focus() || response.hovered() {
+            if ui.input(|i| i.key_pressed(egui::Key::T)) {
+                self.camera = OrbitCamera::top_down(&self.scenario.terrain);
+            }
+            if ui.input(|i| i.key_pressed(egui::Key::R)) {
+                self.camera = OrbitCamera::overview(&self.scenario.terrain);
+            }
+        }
+        let local = |p: egui::Pos2| (p.x - rect.min.x, p.y - rect.min.y);
+        if response.double_clicked()
+            && let Some(p) = response.interact_pointer_pos()
+        {
+            let (o, d) = self.camera.ray(local(p), view);
+            if let Some(cell) = pick_cell(&self.scenario.terrain, o, d) {
+                self.fly_to = Some(cell_point(&self.scenario.terrain, cell));
+            }
+        } else if response.clicked()
+            && let Some(p) = response.interact_pointer_pos()
+        {
+            let goal = ui.input(|i| i.modifiers.shift);
+            self.click(local(p), view, goal);
+        } else if response.secondary_clicked()
+            && let Some(p) = response.interact_pointer_pos()
+        {
+            self.click(local(p), view, true);
+        }
+        if let Some(target) = self.fly_to {
+            // Glide a fifth of the way each frame, and come closer.
+            self.camera.target += (target - self.camera.target) * 0.2;
+            self.camera.distance_m +=
+                (self.camera.distance_m * 0.35 - self.camera.distance_m) * 0.05;
+            if (target - self.camera.target).length() < 1.0 {
+                self.fly_to = None;
+            }
+            ui.ctx().request_repaint();
+        }
+
+        if let Some(rs) = frame.wgpu_render_state() {
+            let clock_s = self.started.elapsed().as_secs_f32();
+            let state = Frame {
+                world: &self.world,
+                scene_id: self.scene_id,
+                camera: self.camera,
+                size_px,
+                palette: self.palette,
+                layers: self.layers,
+                clock_s,
+                pins: &self.pins,
+            };
+            let mut renderer = rs.renderer.write();
+            if let Some(res) = renderer.callback_resources.get_mut::<SceneResources>() {
+                res.render(&rs.device, &rs.queue, &state);
+            }
+            drop(renderer);
+            ui.painter()
+                .add(egui_wgpu::Callback::new_paint_callback(rect, Blit));
+        }
+        // The wind, in words, over the view's corner.
+        let wind = self.world.scenario().wind_at(self.world.time_s());
+        ui.painter().text(
+            rect.left_top() + egui::vec2(10.0, 10.0),
+            egui::Align2::LEFT_TOP,
+            format!(
+                "wind {:.1} m/s from {:.0}°   drag: orbit · right-drag: pan · wheel: zoom · T top · R reset · click: start · shift/right-click: goal",
+                wind.wind_speed_mps, wind.wind_from_deg
+            ),
+            egui::FontId::proportional(13.0),
+            egui::Color32::from_gray(220),
+        );
+    }
+}
+
+impl eframe::App for EmberApp {
+    fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
+        self.frames += 1;
+        if self.playing && !self.world.is_finished() {
+            let due = 1.0 / self.steps_per_s.max(0.1);
+            if self.last_step.elapsed().as_secs_f32() >= due {
+                self.last_step = Instant::now();
+                self.step_world();
+            }
+            ui.ctx().request_repaint();
+        }
+        // Flicker keeps the fire alive on screen.
+        if self.world.steps() > 0 {
+            ui.ctx().request_repaint();
+        }
+        egui::Panel::left("controls")
+            .resizable(true)
+            .default_size(300.0)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| self.controls_ui(ui, frame));
+            });
+        egui::CentralPanel::no_frame().show(ui, |ui| {
+            if self.has_gpu {
+                self.scene_ui(ui, frame);
+            }
+        });
+        self.screenshot_and_close(ui);
+    }
+}
+
+impl EmberApp {
+    /// Asks the integration for the window's pixels; they arrive in `shot`.
+    fn ask_screenshot(&mut self, ctx: &egui::Context) {
+        let (tx, rx) = std::sync::mpsc::channel();
+        let waker = ctx.clone();
+        ctx.request_screenshot(move |image| {
+            let _ = tx.send(image);
+            waker.request_repaint();
+        });
+        self.shot = Some(rx);
+        self.screenshot_asked = true;
+    }
+
+    /// `--frames N --screenshot FILE`: after N frames, capture the window, save it, close.
+    fn screenshot_and_close(&mut self, ui: &mut egui::Ui) {
+        let ctx = ui.ctx().clone();
+        let shot = self.shot.as_ref().and_then(|rx| rx.try_recv().ok());
+        if let Some(image) = shot {
+            if let Some(path) = &self.options.screenshot {
+                let [w, h] = image.size;
+                let rgba: Vec<u8> = image.pixels.iter().flat_map(|c| c.to_array()).collect();
+                let result = image::RgbaImage::from_raw(w as u32, h as u32, rgba)
+                    .ok_or_else(|| "bad screenshot size".to_string())
+                    .and_then(|img| {
+                        let mut png = Vec::new();
+                        img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+                            .map_err(|e| e.to_string())?;
+                        crate::io::write_atomically(path, &png).map_err(|e| e.to_string())
+                    });
+                self.status = match result {
+                    Ok(()) => format!("saved {}", path.display()),
+                    Err(e) => format!("could not save {}: {e}", path.display()),
+                };
+            }
+            self.screenshot_asked = false;
+            if self.options.frames.is_some() {
+                ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+            }
+            return;
+        }
+        if let Some(n) = self.options.frames {
+            if self.frames >= n && !self.screenshot_asked {
+                if self.options.screenshot.is_some() {
+                    self.ask_screenshot(&ctx);
+                } else {
+                    ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+                }
+            }
+            ctx.request_repaint();
+        }
+    }
+}
+
+fn scenario_files() -> Vec<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .map(|rd| {
+            rd.flatten()
+                .map(|e| e.path())
+                .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+                .collect()
+        })
+        .unwrap_or_default();
+    files.sort();
+    files
+}
+
+fn legend_ui(ui: &mut egui::Ui) {
+    let swatch = |ui: &mut egui::Ui, rgb: [u8; 3], text: &str| {
+        ui.horizontal(|ui| {
+            let (r, _) = ui.allocate_exact_size(egui::vec2(14.0, 14.0), egui::Sense::hover());
+            ui.painter()
+                .rect_filled(r, 2.0, egui::Color32::from_rgb(rgb[0], rgb[1], rgb[2]));
+            ui.label(text);
+        });
+    };
+    ui.label("Legend");
+    swatch(ui, render::PAPER_GOOD_RGB, "good road");
+    swatch(ui, render::PAPER_BAD_RGB, "bad road");
+    swatch(ui, render::BURNING_RGB, "burning");
+    swatch(ui, render::BURNED_RGB, "burned");
+    swatch(ui, render::SMOKE_RGB, "smoke");
+    swatch(ui, render::ROUTE_RGB, "route");
+    swatch(ui, render::TRAVELLED_RGB, "travelled");
+    swatch(ui, render::START_RGB, "start");
+    swatch(ui, render::GOAL_RGB, "goal");
+    swatch(ui, render::EVACUEE_RGB, "evacuee");
+    swatch(ui, render::WIND_RGB, "wind (blows towards)");
+}
+
+/// Route cost over simulated time, drawn with the painter.
+fn plot_ui(ui: &mut egui::Ui, history: &[(f64, f64)]) {
+    let (rect, _) =
+        ui.allocate_exact_size(egui::vec2(ui.available_width(), 90.0), egui::Sense::hover());
+    let painter = ui.painter_at(rect);
+    painter.rect_filled(rect, 3.0, egui::Color32::from_gray(30));
+    if history.len() < 2 {
+        painter.text(
+            rect.center(),
+            egui::Align2::CENTER_CENTER,
+            "route cost over time",
+            egui::FontId::proportional(11.0),
+            egui::Color32::GRAY,
+        );
+        return;
+    }
+    let (t0, t1) = (
+        history[0].0,
+        history[history.len() - 1].0.max(history[0].0 + 1.0),
+    );
+    let (lo, hi) = history
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &(_, c)| {
+            (a.min(c), b.max(c))
+        });
+    let span = (hi - lo).max(1e-6);
+    let points: Vec<egui::Pos2> = history
+        .iter()
+        .map(|&(t, c)| {
+            egui::pos2(
+                rect.left() + ((t - t0) / (t1 - t0)) as f32 * rect.width(),
+                rect.bottom() - 6.0 - ((c - lo) / span) as f32 * (rect.height() - 12.0),
+            )
+        })
+        .collect();
+    painter.add(egui::Shape::line(
+        points,
+        egui::Stroke::new(1.5, egui::Color32::from_rgb(230, 20, 20)),
+    ));
+    painter.text(
+        rect.left_top() + egui::vec2(4.0, 2.0),
+        egui::Align2::LEFT_TOP,
+        format!("route cost {lo:.0}–{hi:.0}"),
+        egui::FontId::proportional(11.0),
+        egui::Color32::GRAY,
+    );
+}
+
+/// Replays the current scenario headless into an .rrd file.
+fn record_rrd(world: &World, path: &Path) -> String {
+    let mut replay = match World::new(world.scenario().clone()) {
+        Ok(w) => w,
+        Err(e) => return format!("cannot record: {e}"),
+    };
+    let sink = crate::record::Sink::File(path.to_path_buf());
+    let mut recorder = match crate::record::Recorder::open(&sink, &replay) {
+        Ok(r) => r,
+        Err(e) => return format!("cannot record: {e}"),
+    };
+    while !replay.is_finished() {
+        replay.step();
+        if let Err(e) = recorder.log_step(&replay) {
+            return format!("recording failed: {e}");
+        }
+    }
+    match recorder.finish() {
+        Ok(()) => format!("recorded {} steps to {}", replay.steps(), path.display()),
+        Err(e) => format!("recording failed: {e}"),
+    }
+}
+
+fn spawn_rerun(world: &World) -> String {
+    let mut replay = match World::new(world.scenario().clone()) {
+        Ok(w) => w,
+        Err(e) => return format!("cannot stream: {e}"),
+    };
+    let mut recorder = match crate::record::Recorder::open(&crate::record::Sink::Spawn, &replay) {
+        Ok(r) => r,
+        Err(e) => return format!("could not spawn the Rerun viewer: {e}"),
+    };
+    while !replay.is_finished() {
+        replay.step();
+        if let Err(e) = recorder.log_step(&replay) {
+            return format!("streaming failed: {e}");
+        }
+    }
+    match recorder.finish() {
+        Ok(()) => "streamed the run to the Rerun viewer".into(),
+        Err(e) => format!("streaming failed: {e}"),
+    }
+}
+
+fn export_route(world: &World, path: &Path) -> String {
+    let Some(georef) = &world.scenario().georef else {
+        return "the map is not georeferenced".into();
+    };
+    let cells: Vec<Cell> = world.route_ahead().to_vec();
+    let feature = crate::geo::geojson::route_feature(
+        georef,
+        &cells,
+        serde_json::json!({
+            "planner": world.scenario().file.planner.kind,
+            "cost": world.route().map(|r| r.cost),
+            "length_m": world.route().map(|r| r.length_m),
+        }),
+    );
+    let text = crate::geo::geojson::feature_collection(vec![feature]).to_string();
+    match crate::io::write_atomically(path, text.as_bytes()) {
+        Ok(()) => format!("wrote {}", path.display()),
+        Err(e) => format!("could not write {}: {e}", path.display()),
+    }
+}
