@@ -435,3 +435,81 @@ fn blob_datasize(header: &[u8]) -> usize {
     }
     panic!("BlobHeader without datasize")
 }
+
+#[test]
+fn a_scenario_takes_its_ignitions_from_a_sentinel2_detection_on_its_grid() {
+    use emberpath::geo::sentinel::{Baseline, detect};
+    use emberpath::geo::{Georef, Zone};
+    let Some(tif) = data("sentinel2/G90292_20230514.tif") else {
+        return;
+    };
+    // A road grid of 20 m cells over the scene's area (UTM 10N, from its header): two roads
+    // crossing, background around them, georeferenced by a sidecar.
+    let dir = scratch("ignitions");
+    let png = dir.join("roads.png");
+    let (w, h) = (400u32, 400u32);
+    let img = image::RgbImage::from_fn(w, h, |x, y| {
+        if x == 20 || y == 380 {
+            image::Rgb([0, 255, 0])
+        } else {
+            image::Rgb([0, 0, 0])
+        }
+    });
+    img.save(&png).expect("png");
+    let zone = Zone::from_epsg(32610).expect("zone");
+    let georef = Georef::new(zone, 478_880.0, 6_439_940.0, 20.0, w, h);
+    georef.write_sidecar(&png).expect("sidecar");
+    let scenario_path = dir.join("detected.toml");
+    std::fs::write(
+        &scenario_path,
+        format!(
+            r#"[map]
+kind = "file"
+path = "roads.png"
+cell_size_m = 20
+[fire]
+model = "rothermel"
+fuel_model = 1
+detection = "{}"
+[evacuee]
+start = [20, 20]
+goal = [380, 380]
+"#,
+            s(&tif)
+        ),
+    )
+    .expect("scenario");
+    let scenario = Scenario::load(&scenario_path).expect("scenario with detected ignitions");
+    let detection = detect(&tif, &[], Baseline::Offset).expect("detection");
+    let expected: Vec<emberpath::Cell> = detection
+        .clusters
+        .iter()
+        .filter_map(|c| georef.cell_at_m(c.centroid_map[0], c.centroid_map[1]))
+        .collect();
+    assert_eq!(
+        expected.len(),
+        detection.clusters.len(),
+        "every cluster lies on this grid"
+    );
+    let got: Vec<emberpath::Cell> = scenario
+        .sources
+        .iter()
+        .map(|f| emberpath::Cell::new(f.x, f.y))
+        .collect();
+    assert_eq!(got, expected, "one ignition at each cluster's centroid");
+    // The largest cluster sits at pixel (283.9, 68.6) of the 20 m scene.
+    assert!(
+        got[0].x.abs_diff(284) <= 1 && got[0].y.abs_diff(69) <= 1,
+        "{}",
+        got[0]
+    );
+    // And the fire starts there.
+    let mut world = emberpath::sim::World::new(scenario).expect("world");
+    for _ in 0..5 {
+        world.step();
+    }
+    assert!(
+        world.burn_time_s()[got[0]].is_finite(),
+        "no fire at the largest cluster"
+    );
+}
