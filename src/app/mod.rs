@@ -16,7 +16,7 @@ use crate::grid::Cell;
 use crate::render::camera::{OrbitCamera, cell_point, pick_cell};
 use crate::render::offscreen::{COLOR_FORMAT, Target};
 use crate::render::{self, Frame, Layers, Palette, Renderer};
-use crate::scenario::Scenario;
+use crate::scenario::{FireModelKind, Scenario};
 use crate::sim::{Outcome, World};
 
 /// How the app starts.
@@ -235,6 +235,7 @@ pub struct EmberApp {
     wind_speed_mps: f64,
     wind_from_deg: f64,
     planner: String,
+    fire_model: FireModelKind,
     safety_margin_s: f64,
     smoke_threshold: f32,
     /// Where the last clicks landed and where they snapped.
@@ -286,6 +287,7 @@ impl EmberApp {
                 .unwrap_or_default(),
             scenario_path: options.scenario.clone(),
             planner: scenario.file.planner.kind.clone(),
+            fire_model: scenario.file.fire.model,
             safety_margin_s: scenario.file.planner.safety_margin_s,
             smoke_threshold: scenario.file.smoke.threshold,
             scenario,
@@ -324,6 +326,7 @@ impl EmberApp {
     fn reset(&mut self) {
         let mut scenario = self.scenario.clone();
         scenario.file.planner.kind = self.planner.clone();
+        scenario.file.fire.model = self.fire_model;
         scenario.file.planner.safety_margin_s = self.safety_margin_s;
         scenario.file.smoke.threshold = self.smoke_threshold;
         match World::new(scenario) {
@@ -344,6 +347,7 @@ impl EmberApp {
                 (self.wind_speed_mps, self.wind_from_deg) =
                     (wind.wind_speed_mps, wind.wind_from_deg);
                 self.planner = s.file.planner.kind.clone();
+                self.fire_model = s.file.fire.model;
                 self.safety_margin_s = s.file.planner.safety_margin_s;
                 self.smoke_threshold = s.file.smoke.threshold;
                 self.scenario = s;
@@ -447,6 +451,19 @@ impl EmberApp {
         ui.separator();
 
         let mut rebuild = false;
+        egui::ComboBox::from_label("fire model")
+            .selected_text(match self.fire_model {
+                FireModelKind::Paper => "paper",
+                FireModelKind::Rothermel => "rothermel",
+            })
+            .show_ui(ui, |ui| {
+                rebuild |= ui
+                    .selectable_value(&mut self.fire_model, FireModelKind::Paper, "paper")
+                    .changed();
+                rebuild |= ui
+                    .selectable_value(&mut self.fire_model, FireModelKind::Rothermel, "rothermel")
+                    .changed();
+            });
         egui::ComboBox::from_label("planner")
             .selected_text(self.planner.clone())
             .show_ui(ui, |ui| {
