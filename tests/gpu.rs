@@ -355,3 +355,124 @@ fn clicks_on_the_view_set_start_and_goal_and_the_route_follows() {
         "only {red} of {checked} route cells drawn red"
     );
 }
+
+#[test]
+fn the_real_app_in_a_kittest_harness_sets_start_and_goal_by_clicks_and_shows_the_route() {
+    use eframe::egui;
+    use emberpath::app::{AppOptions, EmberApp};
+    if gpu().is_none() {
+        return;
+    }
+    let scenario = small_world().scenario().clone();
+    let mut harness = egui_kittest::Harness::builder()
+        .with_size(egui::vec2(1200.0, 800.0))
+        .with_accessibility_check(false)
+        .wgpu()
+        .build_eframe(|cc| EmberApp::new(cc, scenario, AppOptions::default()).expect("app"));
+    harness.run_steps(3);
+    let [left, top, width, height] = harness
+        .state()
+        .view_rect()
+        .expect("the 3D view is laid out");
+    let camera = *harness.state().camera();
+    let terrain = harness.state().world().scenario().terrain.clone();
+    let size = (width, height);
+    let screen = |c: Cell| {
+        let (x, y) = camera
+            .project(cell_point(&terrain, c), size)
+            .expect("in view");
+        egui::pos2(left + x, top + y)
+    };
+    let click =
+        |harness: &mut egui_kittest::Harness<'_, EmberApp>, pos: egui::Pos2, shift: bool| {
+            let modifiers = if shift {
+                egui::Modifiers::SHIFT
+            } else {
+                egui::Modifiers::NONE
+            };
+            // As a user does it: shift held down over the whole click.
+            harness.event(egui::Event::ModifiersChanged(modifiers));
+            harness.hover_at(pos);
+            harness.run_steps(1);
+            for pressed in [true, false] {
+                harness.event(egui::Event::PointerButton {
+                    pos,
+                    button: egui::PointerButton::Primary,
+                    pressed,
+                    modifiers,
+                });
+                harness.run_steps(1);
+            }
+            harness.event(egui::Event::ModifiersChanged(egui::Modifiers::NONE));
+            // Half a second (30 frames of 1/60 s), so the next click is not a double-click.
+            harness.run_steps(30);
+        };
+    let (asked_start, asked_goal) = (Cell::new(20, 190), Cell::new(190, 20));
+    let before = harness.state().world().scenario().start;
+    for c in [asked_start, asked_goal] {
+        let p = screen(c);
+        assert!(
+            p.x > left && p.y > top && p.x < left + width && p.y < top + height,
+            "{c} projects to {p:?}, outside the view"
+        );
+    }
+    click(&mut harness, screen(asked_start), false);
+    click(&mut harness, screen(asked_goal), true);
+    let world = harness.state().world();
+    let (start, goal) = (world.scenario().start, world.scenario().goal);
+    assert_ne!(start, before, "the click did not move the start");
+    assert!(
+        start.x.abs_diff(asked_start.x) <= 20 && start.y.abs_diff(asked_start.y) <= 20,
+        "start {start}"
+    );
+    assert!(
+        goal.x.abs_diff(asked_goal.x) <= 20 && goal.y.abs_diff(asked_goal.y) <= 20,
+        "goal {goal}; the app says {:?}",
+        harness.state().status()
+    );
+    let route = world
+        .route()
+        .expect("a route in the app's state")
+        .cells
+        .clone();
+    assert_eq!((route.first(), route.last()), (Some(&start), Some(&goal)));
+
+    // On screen: the window the harness renders shows the route in red along its cells.
+    let image = harness.render().expect("render the app");
+    let ppp = image.width() as f32 / 1200.0;
+    let markers = [start, goal];
+    let visible: Vec<(u32, u32)> = route
+        .iter()
+        .filter(|c| !near_any(**c, &markers, 12))
+        .map(|&c| screen(c))
+        .filter(|p| {
+            p.x > left + 3.0
+                && p.y > top + 3.0
+                && p.x < left + width - 3.0
+                && p.y < top + height - 3.0
+        })
+        .map(|p| ((p.x * ppp).round() as u32, (p.y * ppp).round() as u32))
+        .collect();
+    assert!(
+        visible.len() > 50,
+        "only {} route cells in view",
+        visible.len()
+    );
+    let red = visible
+        .iter()
+        .filter(|&&(x, y)| {
+            (x.saturating_sub(1)..=x + 1).any(|px| {
+                (y.saturating_sub(1)..=y + 1).any(|py| {
+                    image
+                        .get_pixel_checked(px, py)
+                        .is_some_and(|p| p.0[0] > 180 && p.0[1] < 90 && p.0[2] < 90)
+                })
+            })
+        })
+        .count();
+    assert!(
+        red * 10 >= visible.len() * 9,
+        "only {red} of {} route cells red on screen",
+        visible.len()
+    );
+}

@@ -249,6 +249,8 @@ pub struct EmberApp {
     shot: Option<std::sync::mpsc::Receiver<std::sync::Arc<egui::ColorImage>>>,
     has_gpu: bool,
     fly_to: Option<glam::Vec3>,
+    /// Where the 3D view was last laid out, in points: left, top, width, height.
+    view_rect: Option<[f32; 4]>,
 }
 
 impl EmberApp {
@@ -311,6 +313,7 @@ impl EmberApp {
             shot: None,
             has_gpu,
             fly_to: None,
+            view_rect: None,
         })
     }
 
@@ -320,6 +323,16 @@ impl EmberApp {
 
     pub fn camera(&self) -> &OrbitCamera {
         &self.camera
+    }
+
+    /// The last message the app showed (what a click did, a load that failed).
+    pub fn status(&self) -> &str {
+        &self.status
+    }
+
+    /// Where the 3D view was last laid out, in points: left, top, width, height.
+    pub fn view_rect(&self) -> Option<[f32; 4]> {
+        self.view_rect
     }
 
     /// Rebuilds the world from the scenario with the panel's settings (start over at t = 0).
@@ -418,11 +431,7 @@ impl EmberApp {
 
         ui.horizontal(|ui| {
             if ui
-                .button(if self.playing {
-                    "⏸ Pause"
-                } else {
-                    "▶ Play"
-                })
+                .button(if self.playing { "Pause" } else { "Play" })
                 .clicked()
             {
                 self.playing = !self.playing;
@@ -569,13 +578,13 @@ impl EmberApp {
         ui.horizontal(|ui| {
             let georef = self.scenario.georef.is_some();
             if ui
-                .add_enabled(georef, egui::Button::new("Route → GeoJSON"))
+                .add_enabled(georef, egui::Button::new("Export route (GeoJSON)"))
                 .on_disabled_hover_text("needs a georeferenced map (OSM scenarios)")
                 .clicked()
             {
                 self.status = export_route(&self.world, Path::new("route.geojson"));
             }
-            if ui.button("View → PNG").clicked() {
+            if ui.button("Save view (PNG)").clicked() {
                 self.options
                     .screenshot
                     .get_or_insert_with(|| PathBuf::from("emberpath-view.png"));
@@ -597,6 +606,7 @@ impl EmberApp {
                 .max(1.0) as u32,
         );
         let view = (rect.width(), rect.height());
+        self.view_rect = Some([rect.min.x, rect.min.y, rect.width(), rect.height()]);
 
         // Camera.
         if response.dragged_by(egui::PointerButton::Primary) && !ui.input(|i| i.modifiers.shift) {
