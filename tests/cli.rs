@@ -335,3 +335,15 @@ fn help_explains_the_coordinates() {
         "{text}"
     );
 }
+
+#[test]
+fn the_app_without_a_display_says_how_to_run_headless() {
+    let o = Command::new(env!("CARGO_BIN_EXE_emberpath"))
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .env_remove("WAYLAND_SOCKET")
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("run emberpath");
+    assert_fails_with(&o, &["window", "emberpath simulate"]);
+}
