@@ -407,6 +407,23 @@ fn the_real_app_in_a_kittest_harness_sets_start_and_goal_by_clicks_and_shows_the
             // Half a second (30 frames of 1/60 s), so the next click is not a double-click.
             harness.run_steps(30);
         };
+    // The overview is framed to the view's shape: the whole map is on screen.
+    let (w, h) = (
+        terrain.elevations().width() - 1,
+        terrain.elevations().height() - 1,
+    );
+    for corner in [
+        Cell::new(0, 0),
+        Cell::new(w, 0),
+        Cell::new(0, h),
+        Cell::new(w, h),
+    ] {
+        let p = screen(corner);
+        assert!(
+            p.x > left && p.y > top && p.x < left + width && p.y < top + height,
+            "map corner {corner} at {p:?} is off the {width}×{height} view"
+        );
+    }
     let (asked_start, asked_goal) = (Cell::new(20, 190), Cell::new(190, 20));
     let before = harness.state().world().scenario().start;
     for c in [asked_start, asked_goal] {
@@ -475,4 +492,50 @@ fn the_real_app_in_a_kittest_harness_sets_start_and_goal_by_clicks_and_shows_the
         "only {red} of {} route cells red on screen",
         visible.len()
     );
+}
+
+#[test]
+fn the_render_command_writes_the_view_as_a_png() {
+    if gpu().is_none() {
+        return;
+    }
+    let dir = std::env::temp_dir().join(format!("emberpath-render-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let out = dir.join("view.png");
+    let run = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_emberpath"))
+            .args(args)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .expect("run emberpath")
+    };
+    let o = run(&[
+        "render",
+        "--step",
+        "3",
+        "--view",
+        "top",
+        "--size",
+        "320x200",
+        "--out",
+        out.to_str().expect("path"),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let img = image::open(&out).expect("png").to_rgb8();
+    assert_eq!(img.dimensions(), (320, 200));
+    let sky = img.pixels().filter(|p| p.0 == render::SKY_RGB).count();
+    assert!(sky < 320 * 200 / 2, "mostly sky: the terrain is missing");
+    // Bad sizes and non-PNG outputs are refused before any work, and leave no file.
+    let bad = dir.join("view.jpg");
+    let o = run(&["render", "--out", bad.to_str().expect("path")]);
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("PNG"));
+    assert!(!bad.exists());
+    let o = run(&[
+        "render",
+        "--size",
+        "0x10",
+        "--out",
+        out.to_str().expect("path"),
+    ]);
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("WIDTHxHEIGHT"));
 }

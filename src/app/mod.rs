@@ -251,6 +251,8 @@ pub struct EmberApp {
     fly_to: Option<glam::Vec3>,
     /// Where the 3D view was last laid out, in points: left, top, width, height.
     view_rect: Option<[f32; 4]>,
+    /// Frame the overview to the view's shape once it is laid out (at start, after a load).
+    fit_camera: bool,
 }
 
 impl EmberApp {
@@ -314,6 +316,7 @@ impl EmberApp {
             has_gpu,
             fly_to: None,
             view_rect: None,
+            fit_camera: true,
         })
     }
 
@@ -356,6 +359,7 @@ impl EmberApp {
         match Scenario::load(&path) {
             Ok(s) => {
                 self.camera = OrbitCamera::overview(&s.terrain);
+                self.fit_camera = true;
                 let wind = s.wind_at(0.0);
                 (self.wind_speed_mps, self.wind_from_deg) =
                     (wind.wind_speed_mps, wind.wind_from_deg);
@@ -607,6 +611,11 @@ impl EmberApp {
         );
         let view = (rect.width(), rect.height());
         self.view_rect = Some([rect.min.x, rect.min.y, rect.width(), rect.height()]);
+        let aspect = rect.width() / rect.height().max(1.0);
+        if self.fit_camera {
+            self.camera = OrbitCamera::overview_for_aspect(&self.scenario.terrain, aspect);
+            self.fit_camera = false;
+        }
 
         // Camera.
         if response.dragged_by(egui::PointerButton::Primary) && !ui.input(|i| i.modifiers.shift) {
@@ -630,7 +639,7 @@ impl EmberApp {
                 self.camera = OrbitCamera::top_down(&self.scenario.terrain);
             }
             if ui.input(|i| i.key_pressed(egui::Key::R)) {
-                self.camera = OrbitCamera::overview(&self.scenario.terrain);
+                self.camera = OrbitCamera::overview_for_aspect(&self.scenario.terrain, aspect);
             }
         }
         let local = |p: egui::Pos2| (p.x - rect.min.x, p.y - rect.min.y);

@@ -91,7 +91,9 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     let mut renderer = Renderer::new(&gpu.device, COLOR_FORMAT);
     let terrain = &world.scenario().terrain;
     let camera = match args.view {
-        View::Orbit => OrbitCamera::overview(terrain),
+        View::Orbit => {
+            OrbitCamera::overview_for_aspect(terrain, args.size.0 as f32 / args.size.1 as f32)
+        }
         View::Top => OrbitCamera::top_down(terrain),
     };
     let frame = Frame {

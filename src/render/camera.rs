@@ -39,6 +39,36 @@ impl OrbitCamera {
         }
     }
 
+    /// The overview, moved back until the terrain's four corners lie inside a view of this
+    /// width/height, with a small margin.
+    pub fn overview_for_aspect(terrain: &Heightfield, aspect: f32) -> Self {
+        let mut camera = Self::overview(terrain);
+        let g = terrain.elevations();
+        let (w, h) = (g.width().saturating_sub(1), g.height().saturating_sub(1));
+        let corners = [
+            Cell::new(0, 0),
+            Cell::new(w, 0),
+            Cell::new(0, h),
+            Cell::new(w, h),
+        ]
+        .map(|c| cell_point(terrain, c));
+        let size = (1000.0 * aspect.max(0.1), 1000.0);
+        let fits = |camera: &Self| {
+            corners.iter().all(|&p| {
+                camera.project(p, size).is_some_and(|(x, y)| {
+                    x > 0.03 * size.0 && y > 0.03 * size.1 && x < 0.97 * size.0 && y < 0.97 * size.1
+                })
+            })
+        };
+        for _ in 0..40 {
+            if fits(&camera) {
+                break;
+            }
+            camera.distance_m *= 1.06;
+        }
+        camera
+    }
+
     /// Straight down, north up, the whole terrain in view.
     pub fn top_down(terrain: &Heightfield) -> Self {
         let mut camera = Self::overview(terrain);
