@@ -1,37 +1,10 @@
 //! The command line as a user meets it: results, JSON, pictures and clear errors on bad input.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
+use std::process::Command;
 
-fn emberpath(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_emberpath"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("run emberpath")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-/// A fresh scratch folder for one test.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("emberpath-cli-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("scratch dir");
-    dir
-}
-
-/// A failure: non-zero exit, the expected words on stderr, and no panic.
-fn assert_fails_with(o: &Output, words: &[&str]) {
-    let err = stderr(o);
-    assert!(!o.status.success(), "expected failure, got success: {err}");
-    assert!(!err.contains("panicked"), "panicked: {err}");
-    for w in words {
-        assert!(err.contains(w), "stderr lacks {w:?}: {err}");
-    }
-}
+mod common;
+use common::{assert_fails_with, emberpath, scratch, stderr};
 
 const DEMO: &str = "assets/demo_roads.png";
 
