@@ -1,6 +1,8 @@
 //! Simulation step benchmark: the default 1024×1024 scene, with smoke emission raised so that at
 //! least 50 000 particles are alive, timing whole steps (fire + smoke + blocked mask + walk +
-//! re-plan) on one core. `cargo bench --bench step`.
+//! re-plan) on one core; then every shipped scenario in `assets/scenarios/` run to its end, with
+//! its median and worst step against the 16.7 ms of a 60 Hz frame (the app steps on the UI
+//! thread, so a step must fit in a frame). `cargo bench --bench step`.
 
 use std::path::Path;
 use std::time::Instant;
@@ -32,13 +34,56 @@ fn main() {
     particles.sort_unstable();
     if times_ms.is_empty() {
         println!("the run ended before 50 000 particles were alive");
-        return;
+    } else {
+        println!(
+            "default 1024² scene: {} steps with ≥ 50 000 particles (median {} particles): step median {:.2} ms, max {:.2} ms (target ≤ 10 ms)",
+            times_ms.len(),
+            particles[particles.len() / 2],
+            times_ms[times_ms.len() / 2],
+            times_ms[times_ms.len() - 1]
+        );
     }
-    println!(
-        "default 1024² scene: {} steps with ≥ 50 000 particles (median {} particles): step median {:.2} ms, max {:.2} ms (target ≤ 10 ms)",
-        times_ms.len(),
-        particles[particles.len() / 2],
-        times_ms[times_ms.len() / 2],
-        times_ms[times_ms.len() - 1]
-    );
+    shipped_scenarios();
+}
+
+/// Each scenario of `assets/scenarios/` from start to end: the steps the app would take.
+fn shipped_scenarios() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios");
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .expect("assets/scenarios")
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    files.sort();
+    for file in files {
+        let name = file
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let scenario = match Scenario::load(&file) {
+            Ok(s) => s,
+            // The Andorra scenario needs ../shared/data; say so rather than fail the bench.
+            Err(e) => {
+                println!("{name}: skipped ({e})");
+                continue;
+            }
+        };
+        let (w, h) = (scenario.map.width(), scenario.map.height());
+        let mut world = World::new(scenario).expect("first route");
+        let mut times_ms = Vec::new();
+        while !world.is_finished() {
+            let t = Instant::now();
+            world.step();
+            times_ms.push(t.elapsed().as_secs_f64() * 1e3);
+        }
+        times_ms.sort_by(f64::total_cmp);
+        let over = times_ms.iter().filter(|&&t| t > 1000.0 / 60.0).count();
+        println!(
+            "{name} ({w}×{h}): {} steps, step median {:.2} ms, max {:.2} ms, {over} over a 60 Hz frame",
+            times_ms.len(),
+            times_ms[times_ms.len() / 2],
+            times_ms[times_ms.len() - 1],
+        );
+    }
 }

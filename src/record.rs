@@ -23,6 +23,8 @@ use crate::sim::World;
 pub enum RecordError {
     #[error("cannot write the recording {}: {message}", path.display())]
     Open { path: PathBuf, message: String },
+    #[error("could not start the Rerun viewer {viewer}: {message}")]
+    Spawn { viewer: String, message: String },
     #[error("recording failed: {0}")]
     Log(String),
     #[error("cannot finish the recording {}: {source}", path.display())]
@@ -40,8 +42,10 @@ fn log_err(e: impl std::fmt::Display) -> RecordError {
 #[derive(Clone, Debug)]
 pub enum Sink {
     File(PathBuf),
-    /// Start a Rerun viewer and stream to it.
-    Spawn,
+    /// Start a Rerun viewer and stream to it: `rerun` on the PATH, or this executable.
+    Spawn {
+        viewer: Option<PathBuf>,
+    },
     /// Stream to a running viewer at this gRPC URL.
     Connect(String),
 }
@@ -91,11 +95,18 @@ impl Recorder {
                 })?;
                 (rec, Some((tmp, path.clone())))
             }
-            Sink::Spawn => (
-                builder.spawn().map_err(|e| RecordError::Open {
-                    path: "viewer".into(),
-                    message: e.to_string(),
-                })?,
+            Sink::Spawn { viewer } => (
+                builder
+                    .spawn_opts(&rerun::SpawnOptions {
+                        executable_path: viewer.as_ref().map(|p| p.display().to_string()),
+                        ..Default::default()
+                    })
+                    .map_err(|e| RecordError::Spawn {
+                        viewer: viewer
+                            .as_ref()
+                            .map_or("`rerun` (on the PATH)".into(), |p| p.display().to_string()),
+                        message: e.to_string(),
+                    })?,
                 None,
             ),
             Sink::Connect(url) => (

@@ -320,3 +320,9 @@ fn the_app_without_a_display_says_how_to_run_headless() {
         .expect("run emberpath");
     assert_fails_with(&o, &["window", "emberpath simulate"]);
 }
+
+#[test]
+fn the_app_refuses_an_output_folder_that_is_not_there_before_opening() {
+    let o = emberpath(&["--out-dir", "no/such/folder", "--frames", "1"]);
+    assert_fails_with(&o, &["--out-dir no/such/folder", "not a folder"]);
+}

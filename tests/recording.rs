@@ -4,123 +4,17 @@
 //! makes); without one the read-back is skipped with a printed line, and
 //! `EMBERPATH_REQUIRE_RERUN=1` turns that into a failure.
 
+mod rerun_check;
+
 use std::net::{TcpListener, TcpStream};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
-fn python() -> Option<PathBuf> {
-    let candidate = std::env::var_os("EMBERPATH_PYTHON")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join(".venv/bin/python"));
-    let works = Command::new(&candidate)
-        .args(["-c", "import rerun"])
-        .output()
-        .is_ok_and(|o| o.status.success());
-    if works {
-        return Some(candidate);
-    }
-    assert!(
-        std::env::var("EMBERPATH_REQUIRE_RERUN").as_deref() != Ok("1"),
-        "no Python with rerun-sdk at {} and EMBERPATH_REQUIRE_RERUN=1",
-        candidate.display()
-    );
-    println!(
-        "skipped: no Python with rerun-sdk at {} (set EMBERPATH_PYTHON)",
-        candidate.display()
-    );
-    None
-}
-
-/// What `tests/read_rrd.py` finds in a recording.
-fn read_back(py: &Path, rrd: &Path) -> serde_json::Value {
-    let read = Command::new(py)
-        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/read_rrd.py"))
-        .arg(rrd)
-        .output()
-        .expect("python");
-    assert!(
-        read.status.success(),
-        "{}",
-        String::from_utf8_lossy(&read.stderr)
-    );
-    serde_json::from_slice(&read.stdout).expect("JSON from Python")
-}
-
-fn numbers(v: &serde_json::Value) -> Vec<u64> {
-    v.as_array()
-        .expect("list")
-        .iter()
-        .filter_map(|s| s.as_u64())
-        .collect()
-}
-
-/// The official verifier accepts the file.
-fn assert_verifies(py: &Path, rrd: &Path) {
-    let verify = Command::new(rerun_binary(py))
-        .args(["rrd", "verify"])
-        .arg(rrd)
-        .output()
-        .expect("rerun rrd verify");
-    assert!(
-        verify.status.success(),
-        "rerun rrd verify: {}{}",
-        String::from_utf8_lossy(&verify.stdout),
-        String::from_utf8_lossy(&verify.stderr)
-    );
-}
-
-/// The `rerun` executable itself (the venv's `bin/rerun` is a Python wrapper that does not pass
-/// signals on, and the tests below stop the server with one).
-fn rerun_binary(py: &Path) -> PathBuf {
-    let out = Command::new(py)
-        .args([
-            "-c",
-            "import os, rerun_cli; print(os.path.join(os.path.dirname(rerun_cli.__file__), 'rerun'))",
-        ])
-        .output()
-        .expect("python");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    PathBuf::from(String::from_utf8_lossy(&out.stdout).trim())
-}
-
-/// Sends SIGINT, as Ctrl-C in a terminal does.
-fn interrupt(pid: u32) {
-    let status = Command::new("kill")
-        .args(["-INT", &pid.to_string()])
-        .status()
-        .expect("kill");
-    assert!(status.success());
-}
-
-/// Polls `done` every 50 ms for up to `secs` seconds.
-fn wait_for(secs: u64, mut done: impl FnMut() -> bool) -> bool {
-    let until = Instant::now() + Duration::from_secs(secs);
-    while Instant::now() < until {
-        if done() {
-            return true;
-        }
-        std::thread::sleep(Duration::from_millis(50));
-    }
-    false
-}
-
-/// Waits until a file the Rerun server writes has stopped growing (the stream has drained).
-fn wait_until_settled(path: &Path) {
-    let mut last = (0, Instant::now());
-    let settled = wait_for(60, || {
-        let size = std::fs::metadata(path).map_or(0, |m| m.len());
-        if size != last.0 {
-            last = (size, Instant::now());
-        }
-        size > 0 && last.1.elapsed() > Duration::from_millis(1500)
-    });
-    assert!(settled, "{} never settled", path.display());
-}
+use rerun_check::{
+    assert_verifies, interrupt, numbers, python, read_back, rerun_binary, stand_in_viewer,
+    wait_for, wait_until_settled,
+};
 
 /// A Rerun server that saves what it receives to `save`, on `port` (or the default).
 fn saving_server(py: &Path, save: &Path, port: u16) -> std::process::Child {
@@ -377,23 +271,7 @@ fn spawn_starts_a_viewer_and_streams_to_it() {
     // A stand-in viewer named `rerun` first on PATH: the real binary, saving what it is sent.
     let bin = dir.join("bin");
     std::fs::create_dir_all(&bin).expect("dir");
-    let fake = bin.join("rerun");
-    std::fs::write(
-        &fake,
-        format!(
-            "#!/bin/sh\necho $$ > '{}'\nexec '{}' --save '{}' \"$@\" >/dev/null 2>&1\n",
-            pid_file.display(),
-            rerun_binary(&py).display(),
-            saved.display()
-        ),
-    )
-    .expect("write");
-    let chmod = Command::new("chmod")
-        .arg("+x")
-        .arg(&fake)
-        .status()
-        .expect("chmod");
-    assert!(chmod.success());
+    stand_in_viewer(&py, &bin.join("rerun"), &saved, &pid_file);
     let path = format!(
         "{}:{}",
         bin.display(),

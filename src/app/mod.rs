@@ -3,10 +3,16 @@
 //!
 //! The scene is drawn by [`crate::render::Renderer`] into its own colour and depth target
 //! during `ui` (so it has a depth buffer of its own), and the paint callback copies that image
-//! into egui's pass. The simulation steps on the UI thread, at most one step a frame: a step of
-//! the default scene takes about 7 ms (`cargo bench --bench step`), inside a 60 Hz frame.
+//! into egui's pass. The simulation steps on the UI thread, at most one step a frame: the
+//! worst step of any shipped scenario takes under 8 ms (`cargo bench --bench step`), inside a
+//! 60 Hz frame; the panel shows the last step's time. Recording a whole run (to an .rrd file or a
+//! spawned viewer) replays it from the start, which takes seconds, so it runs on its own thread
+//! with a progress bar.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::mpsc;
 use std::time::Instant;
 
 use eframe::egui;
@@ -30,6 +36,11 @@ pub struct AppOptions {
     pub screenshot: Option<PathBuf>,
     /// Start playing at once.
     pub play: bool,
+    /// Folder that "Record .rrd", "Export route" and "Save view" write into; default: the
+    /// current folder.
+    pub out_dir: Option<PathBuf>,
+    /// The Rerun viewer that "Spawn Rerun" starts; default: `rerun` on the PATH.
+    pub rerun_viewer: Option<PathBuf>,
 }
 
 /// Errors that keep the app from opening.
@@ -41,12 +52,19 @@ pub enum AppError {
     Window(String),
     #[error("{0}")]
     Scenario(String),
+    #[error("--out-dir {}: not a folder (the app saves recordings and exports there)", .0.display())]
+    OutDir(PathBuf),
 }
 
 /// Opens the app window and runs until it is closed.
 pub fn run(options: AppOptions) -> Result<(), AppError> {
     // Load first: a bad scenario is reported as such, not as a window failure.
     let scenario = load_scenario(options.scenario.as_deref()).map_err(AppError::Scenario)?;
+    if let Some(dir) = &options.out_dir
+        && !dir.is_dir()
+    {
+        return Err(AppError::OutDir(dir.clone()));
+    }
     let native = eframe::NativeOptions {
         renderer: eframe::Renderer::Wgpu,
         viewport: egui::ViewportBuilder::default()
@@ -218,6 +236,32 @@ impl egui_wgpu::CallbackTrait for Blit {
 
 const PLANNERS: [&str; 3] = ["optimal", "paper", "time-aware"];
 
+/// A replay of the whole run into Rerun, on its own thread so the UI keeps drawing.
+struct Job {
+    what: &'static str,
+    /// Simulated seconds replayed so far (f64 bits), for the progress bar.
+    done_s: Arc<AtomicU64>,
+    duration_s: f64,
+    result: mpsc::Receiver<String>,
+}
+
+/// One point of the metrics plot.
+#[derive(Clone, Copy, Debug)]
+struct Sample {
+    time_s: f64,
+    route_cost: f64,
+    travel_time_s: f64,
+}
+
+/// A screenshot on its way: where it goes, the part of the window to keep (points: left, top,
+/// width, height; `None`: all of it), and whether the app closes after it (`--frames`).
+struct Shot {
+    image: mpsc::Receiver<Arc<egui::ColorImage>>,
+    path: PathBuf,
+    crop: Option<[f32; 4]>,
+    close: bool,
+}
+
 /// The app's state: the world, the camera and the controls.
 pub struct EmberApp {
     scenario: Scenario,
@@ -241,12 +285,19 @@ pub struct EmberApp {
     /// Where the last clicks landed and where they snapped.
     pins: Vec<(Cell, [u8; 3])>,
     /// Route cost and travel time over steps, for the plot.
-    history: Vec<(f64, f64)>,
+    history: Vec<Sample>,
+    /// The panel's wind differs from the scenario's: keep it across resets.
+    wind_what_if: bool,
+    last_step_ms: Option<f64>,
+    out_dir_field: String,
+    job: Option<Job>,
+    /// For a job's thread to wake the UI when it ends.
+    ctx: Option<egui::Context>,
     status: String,
     frames: u64,
     options: AppOptions,
     screenshot_asked: bool,
-    shot: Option<std::sync::mpsc::Receiver<std::sync::Arc<egui::ColorImage>>>,
+    shot: Option<Shot>,
     has_gpu: bool,
     fly_to: Option<glam::Vec3>,
     /// Where the 3D view was last laid out, in points: left, top, width, height.
@@ -308,6 +359,15 @@ impl EmberApp {
             wind_from_deg: wind.wind_from_deg,
             pins: Vec::new(),
             history: Vec::new(),
+            wind_what_if: false,
+            last_step_ms: None,
+            out_dir_field: options
+                .out_dir
+                .as_ref()
+                .map(|p| p.display().to_string())
+                .unwrap_or_default(),
+            job: None,
+            ctx: None,
             status: String::new(),
             frames: 0,
             options,
@@ -338,6 +398,26 @@ impl EmberApp {
         self.view_rect
     }
 
+    /// The layers the view draws.
+    pub fn layers(&self) -> Layers {
+        self.layers
+    }
+
+    /// Whether a recording replay is still running on its thread.
+    pub fn is_busy(&self) -> bool {
+        self.job.is_some()
+    }
+
+    /// The folder the panel's exports write into.
+    fn out_dir(&self) -> PathBuf {
+        let field = self.out_dir_field.trim();
+        if field.is_empty() {
+            PathBuf::from(".")
+        } else {
+            PathBuf::from(field)
+        }
+    }
+
     /// Rebuilds the world from the scenario with the panel's settings (start over at t = 0).
     fn reset(&mut self) {
         let mut scenario = self.scenario.clone();
@@ -348,7 +428,11 @@ impl EmberApp {
         match World::new(scenario) {
             Ok(world) => {
                 self.world = world;
+                if self.wind_what_if {
+                    self.world.set_wind(self.wind_speed_mps, self.wind_from_deg);
+                }
                 self.history.clear();
+                self.last_step_ms = None;
                 self.status = "reset".into();
             }
             Err(e) => self.status = format!("cannot start: {e}"),
@@ -367,6 +451,7 @@ impl EmberApp {
                 self.fire_model = s.file.fire.model;
                 self.safety_margin_s = s.file.planner.safety_margin_s;
                 self.smoke_threshold = s.file.smoke.threshold;
+                self.wind_what_if = false;
                 self.scenario = s;
                 self.scenario_path = Some(path.clone());
                 self.path_field = path.display().to_string();
@@ -403,13 +488,33 @@ impl EmberApp {
     }
 
     fn step_world(&mut self) {
+        let t = Instant::now();
         self.world.step();
+        self.last_step_ms = Some(t.elapsed().as_secs_f64() * 1e3);
         if let Some(r) = self.world.route() {
-            self.history.push((self.world.time_s(), r.cost));
+            self.history.push(Sample {
+                time_s: self.world.time_s(),
+                route_cost: r.cost,
+                travel_time_s: self.travel_time_ahead_s(),
+            });
         }
     }
 
-    fn controls_ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
+    /// Time the evacuee needs for the rest of its route, at the scenario's speeds.
+    fn travel_time_ahead_s(&self) -> f64 {
+        let evacuee = &self.world.scenario().file.evacuee;
+        crate::plan::time_aware::travel_time_along(
+            &self.world.scenario().map,
+            self.world.route_ahead(),
+            crate::plan::time_aware::Speeds {
+                good_mps: evacuee.speed_good_mps,
+                bad_mps: evacuee.speed_bad_mps,
+            },
+        )
+    }
+
+    fn controls_ui(&mut self, ui: &mut egui::Ui) {
+        self.ctx = Some(ui.ctx().clone());
         ui.heading("emberpath");
         ui.label(self.scenario.name.clone());
         ui.separator();
@@ -451,6 +556,11 @@ impl EmberApp {
         ui.separator();
 
         ui.label("What-if wind (m/s; FROM, degrees clockwise from north)");
+        if !self.wind_what_if {
+            // Until the user moves them, the sliders follow the scenario's schedule.
+            let now = self.world.scenario().wind_at(self.world.time_s());
+            (self.wind_speed_mps, self.wind_from_deg) = (now.wind_speed_mps, now.wind_from_deg);
+        }
         let mut wind_changed = false;
         wind_changed |= ui
             .add(egui::Slider::new(&mut self.wind_speed_mps, 0.0..=20.0).text("speed m/s"))
@@ -459,6 +569,7 @@ impl EmberApp {
             .add(egui::Slider::new(&mut self.wind_from_deg, 0.0..=360.0).text("from °"))
             .changed();
         if wind_changed {
+            self.wind_what_if = true;
             self.world.set_wind(self.wind_speed_mps, self.wind_from_deg);
         }
         ui.separator();
@@ -511,7 +622,7 @@ impl EmberApp {
 
         self.metrics_ui(ui);
         ui.separator();
-        self.export_ui(ui, frame);
+        self.export_ui(ui);
         ui.separator();
         legend_ui(ui);
         if !self.status.is_empty() {
@@ -543,6 +654,12 @@ impl EmberApp {
                 ui.label("route length");
                 ui.label(format!("{:.0} m", r.length_m));
                 ui.end_row();
+                ui.label("travel time");
+                ui.label(format!(
+                    "{:.0} s ahead",
+                    self.travel_time_ahead_s().max(0.0)
+                ));
+                ui.end_row();
             }
             ui.label("travelled");
             ui.label(format!(
@@ -566,19 +683,51 @@ impl EmberApp {
             ui.label("re-plans");
             ui.label(format!("{}", summary.replans));
             ui.end_row();
+            if let Some(ms) = self.last_step_ms {
+                ui.label("last step");
+                ui.label(format!("{ms:.1} ms"));
+                ui.end_row();
+            }
         });
         plot_ui(ui, &self.history);
     }
 
-    fn export_ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
+    fn export_ui(&mut self, ui: &mut egui::Ui) {
         ui.horizontal(|ui| {
-            if ui.button("Record .rrd").clicked() {
-                self.status = record_rrd(&self.world, Path::new("emberpath.rrd"));
+            ui.label("save to");
+            ui.add(
+                egui::TextEdit::singleline(&mut self.out_dir_field)
+                    .hint_text("current folder")
+                    .desired_width(160.0),
+            );
+        });
+        self.poll_job();
+        let idle = self.job.is_none();
+        ui.horizontal(|ui| {
+            if ui
+                .add_enabled(idle, egui::Button::new("Record .rrd"))
+                .clicked()
+            {
+                let path = self.out_dir().join("emberpath.rrd");
+                self.start_job("recording", crate::record::Sink::File(path));
             }
-            if ui.button("Spawn Rerun").clicked() {
-                self.status = spawn_rerun(&self.world);
+            if ui
+                .add_enabled(idle, egui::Button::new("Spawn Rerun"))
+                .clicked()
+            {
+                let viewer = self.options.rerun_viewer.clone();
+                self.start_job("streaming", crate::record::Sink::Spawn { viewer });
             }
         });
+        if let Some(job) = &self.job {
+            let done_s = f64::from_bits(job.done_s.load(Ordering::Relaxed));
+            let fraction = (done_s / job.duration_s.max(1e-9)).clamp(0.0, 1.0) as f32;
+            ui.add(egui::ProgressBar::new(fraction).text(format!(
+                "{} {done_s:.0} / {:.0} s",
+                job.what, job.duration_s
+            )));
+            ui.ctx().request_repaint();
+        }
         ui.horizontal(|ui| {
             let georef = self.scenario.georef.is_some();
             if ui
@@ -586,16 +735,59 @@ impl EmberApp {
                 .on_disabled_hover_text("needs a georeferenced map (OSM scenarios)")
                 .clicked()
             {
-                self.status = export_route(&self.world, Path::new("route.geojson"));
+                self.status = export_route(&self.world, &self.out_dir().join("route.geojson"));
             }
             if ui.button("Save view (PNG)").clicked() {
-                self.options
-                    .screenshot
-                    .get_or_insert_with(|| PathBuf::from("emberpath-view.png"));
-                self.ask_screenshot(ui.ctx());
+                let path = self.out_dir().join("emberpath-view.png");
+                self.ask_screenshot(ui.ctx(), path, self.view_rect, false);
             }
         });
-        let _ = frame;
+    }
+
+    /// Replays the run from the start into `sink` on a thread of its own.
+    fn start_job(&mut self, what: &'static str, sink: crate::record::Sink) {
+        let scenario = self.world.scenario().clone();
+        let duration_s = scenario.file.run.duration_s;
+        let done_s = Arc::new(AtomicU64::new(0f64.to_bits()));
+        let (tx, rx) = mpsc::channel();
+        let progress = Arc::clone(&done_s);
+        let waker = self.ctx.clone();
+        let spawned = std::thread::Builder::new()
+            .name(format!("emberpath {what}"))
+            .spawn(move || {
+                let _ = tx.send(replay_into(scenario, &sink, &progress));
+                if let Some(ctx) = waker {
+                    ctx.request_repaint();
+                }
+            });
+        match spawned {
+            Ok(_) => {
+                self.status = format!("{what} the run…");
+                self.job = Some(Job {
+                    what,
+                    done_s,
+                    duration_s,
+                    result: rx,
+                });
+            }
+            Err(e) => self.status = format!("could not start {what}: {e}"),
+        }
+    }
+
+    /// Takes a finished job's message.
+    fn poll_job(&mut self) {
+        let Some(job) = &self.job else { return };
+        match job.result.try_recv() {
+            Ok(message) => {
+                self.status = message;
+                self.job = None;
+            }
+            Err(mpsc::TryRecvError::Empty) => {}
+            Err(mpsc::TryRecvError::Disconnected) => {
+                self.status = format!("{} stopped without a result", job.what);
+                self.job = None;
+            }
+        }
     }
 
     fn scene_ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
@@ -725,7 +917,7 @@ impl eframe::App for EmberApp {
             .resizable(true)
             .default_size(300.0)
             .show(ui, |ui| {
-                egui::ScrollArea::vertical().show(ui, |ui| self.controls_ui(ui, frame));
+                egui::ScrollArea::vertical().show(ui, |ui| self.controls_ui(ui));
             });
         egui::CentralPanel::no_frame().show(ui, |ui| {
             if self.has_gpu {
@@ -737,51 +929,57 @@ impl eframe::App for EmberApp {
 }
 
 impl EmberApp {
-    /// Asks the integration for the window's pixels; they arrive in `shot`.
-    fn ask_screenshot(&mut self, ctx: &egui::Context) {
-        let (tx, rx) = std::sync::mpsc::channel();
+    /// Asks the integration for the window's pixels; they are saved to `path` (cropped to
+    /// `crop`, in points) when they arrive.
+    fn ask_screenshot(
+        &mut self,
+        ctx: &egui::Context,
+        path: PathBuf,
+        crop: Option<[f32; 4]>,
+        close: bool,
+    ) {
+        let (tx, rx) = mpsc::channel();
         let waker = ctx.clone();
         ctx.request_screenshot(move |image| {
             let _ = tx.send(image);
             waker.request_repaint();
         });
-        self.shot = Some(rx);
+        self.shot = Some(Shot {
+            image: rx,
+            path,
+            crop,
+            close,
+        });
         self.screenshot_asked = true;
     }
 
-    /// `--frames N --screenshot FILE`: after N frames, capture the window, save it, close.
+    /// Saves a screenshot that arrived; `--frames N [--screenshot FILE]`: after N frames,
+    /// capture the window, save it, close.
     fn screenshot_and_close(&mut self, ui: &mut egui::Ui) {
         let ctx = ui.ctx().clone();
-        let shot = self.shot.as_ref().and_then(|rx| rx.try_recv().ok());
-        if let Some(image) = shot {
-            if let Some(path) = &self.options.screenshot {
-                let [w, h] = image.size;
-                let rgba: Vec<u8> = image.pixels.iter().flat_map(|c| c.to_array()).collect();
-                let result = image::RgbaImage::from_raw(w as u32, h as u32, rgba)
-                    .ok_or_else(|| "bad screenshot size".to_string())
-                    .and_then(|img| {
-                        let mut png = Vec::new();
-                        img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
-                            .map_err(|e| e.to_string())?;
-                        crate::io::write_atomically(path, &png).map_err(|e| e.to_string())
-                    });
-                self.status = match result {
-                    Ok(()) => format!("saved {}", path.display()),
-                    Err(e) => format!("could not save {}: {e}", path.display()),
-                };
-            }
+        let arrived = self
+            .shot
+            .as_ref()
+            .and_then(|shot| shot.image.try_recv().ok());
+        if let Some(image) = arrived
+            && let Some(shot) = self.shot.take()
+        {
+            let result = save_png(&image, shot.crop, ctx.pixels_per_point(), &shot.path);
+            self.status = match result {
+                Ok(()) => format!("saved {}", shot.path.display()),
+                Err(e) => format!("could not save {}: {e}", shot.path.display()),
+            };
             self.screenshot_asked = false;
-            if self.options.frames.is_some() {
+            if shot.close {
                 ctx.send_viewport_cmd(egui::ViewportCommand::Close);
             }
             return;
         }
         if let Some(n) = self.options.frames {
             if self.frames >= n && !self.screenshot_asked {
-                if self.options.screenshot.is_some() {
-                    self.ask_screenshot(&ctx);
-                } else {
-                    ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+                match self.options.screenshot.clone() {
+                    Some(path) => self.ask_screenshot(&ctx, path, None, true),
+                    None => ctx.send_viewport_cmd(egui::ViewportCommand::Close),
                 }
             }
             ctx.request_repaint();
@@ -789,8 +987,41 @@ impl EmberApp {
     }
 }
 
+/// Writes a screenshot (or its `crop`, in points) as a PNG, whole or not at all.
+fn save_png(
+    image: &egui::ColorImage,
+    crop: Option<[f32; 4]>,
+    pixels_per_point: f32,
+    path: &Path,
+) -> Result<(), String> {
+    let [w, h] = image.size;
+    let rgba: Vec<u8> = image.pixels.iter().flat_map(|c| c.to_array()).collect();
+    let mut img = image::RgbaImage::from_raw(w as u32, h as u32, rgba)
+        .ok_or_else(|| "bad screenshot size".to_string())?;
+    if let Some([left, top, width, height]) = crop {
+        let px = |v: f32| (v * pixels_per_point).round().max(0.0) as u32;
+        let (x, y) = (px(left).min(w as u32), px(top).min(h as u32));
+        let (cw, ch) = (
+            px(width).min(w as u32 - x).max(1),
+            px(height).min(h as u32 - y).max(1),
+        );
+        img = image::imageops::crop_imm(&img, x, y, cw, ch).to_image();
+    }
+    let mut png = Vec::new();
+    img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .map_err(|e| e.to_string())?;
+    crate::io::write_atomically(path, &png).map_err(|e| e.to_string())
+}
+
+/// The scenarios to pick from: `assets/scenarios/` under the current folder, else the one
+/// this binary was built from (for `cargo run` from elsewhere).
 fn scenario_files() -> Vec<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios");
+    let local = Path::new("assets/scenarios");
+    let dir = if local.is_dir() {
+        local.to_path_buf()
+    } else {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios")
+    };
     let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
         .map(|rd| {
             rd.flatten()
@@ -826,95 +1057,63 @@ fn legend_ui(ui: &mut egui::Ui) {
     swatch(ui, render::WIND_RGB, "wind (blows towards)");
 }
 
-/// Route cost over simulated time, drawn with the painter.
-fn plot_ui(ui: &mut egui::Ui, history: &[(f64, f64)]) {
-    let (rect, _) =
-        ui.allocate_exact_size(egui::vec2(ui.available_width(), 90.0), egui::Sense::hover());
-    let painter = ui.painter_at(rect);
-    painter.rect_filled(rect, 3.0, egui::Color32::from_gray(30));
-    if history.len() < 2 {
-        painter.text(
-            rect.center(),
-            egui::Align2::CENTER_CENTER,
-            "route cost over time",
-            egui::FontId::proportional(11.0),
-            egui::Color32::GRAY,
-        );
-        return;
+/// Route cost and travel time ahead over simulated time, one small plot each (their scales
+/// differ by orders of magnitude), sharing the time axis.
+fn plot_ui(ui: &mut egui::Ui, history: &[Sample]) {
+    use egui_plot::{Line, Plot, PlotPoints};
+    let series = |f: fn(&Sample) -> f64| -> PlotPoints<'static> {
+        history
+            .iter()
+            .map(|s| [s.time_s, f(s)])
+            .collect::<Vec<_>>()
+            .into()
+    };
+    let link = ui.scope_id().with("metrics time axis");
+    let cost = series(|s| s.route_cost);
+    let minutes = series(|s| s.travel_time_s / 60.0);
+    for (name, points, color) in [
+        ("route cost", cost, egui::Color32::from_rgb(230, 40, 40)),
+        (
+            "travel time ahead, min",
+            minutes,
+            egui::Color32::from_rgb(80, 160, 255),
+        ),
+    ] {
+        ui.label(name);
+        Plot::new(name)
+            .height(80.0)
+            .include_y(0.0)
+            .allow_scroll(false)
+            .link_axis(link, [true, false])
+            .show(ui, |plot| plot.line(Line::new(name, points).color(color)));
     }
-    let (t0, t1) = (
-        history[0].0,
-        history[history.len() - 1].0.max(history[0].0 + 1.0),
-    );
-    let (lo, hi) = history
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &(_, c)| {
-            (a.min(c), b.max(c))
-        });
-    let span = (hi - lo).max(1e-6);
-    let points: Vec<egui::Pos2> = history
-        .iter()
-        .map(|&(t, c)| {
-            egui::pos2(
-                rect.left() + ((t - t0) / (t1 - t0)) as f32 * rect.width(),
-                rect.bottom() - 6.0 - ((c - lo) / span) as f32 * (rect.height() - 12.0),
-            )
-        })
-        .collect();
-    painter.add(egui::Shape::line(
-        points,
-        egui::Stroke::new(1.5, egui::Color32::from_rgb(230, 20, 20)),
-    ));
-    painter.text(
-        rect.left_top() + egui::vec2(4.0, 2.0),
-        egui::Align2::LEFT_TOP,
-        format!("route cost {lo:.0}–{hi:.0}"),
-        egui::FontId::proportional(11.0),
-        egui::Color32::GRAY,
-    );
+    ui.small("simulated time, s");
 }
 
-/// Replays the current scenario headless into an .rrd file.
-fn record_rrd(world: &World, path: &Path) -> String {
-    let mut replay = match World::new(world.scenario().clone()) {
+/// Replays `scenario` from the start into `sink`; the message for the status line.
+fn replay_into(scenario: Scenario, sink: &crate::record::Sink, done_s: &AtomicU64) -> String {
+    let mut replay = match World::new(scenario) {
         Ok(w) => w,
-        Err(e) => return format!("cannot record: {e}"),
+        Err(e) => return format!("cannot replay the run: {e}"),
     };
-    let sink = crate::record::Sink::File(path.to_path_buf());
-    let mut recorder = match crate::record::Recorder::open(&sink, &replay) {
+    let mut recorder = match crate::record::Recorder::open(sink, &replay) {
         Ok(r) => r,
-        Err(e) => return format!("cannot record: {e}"),
+        Err(e) => return e.to_string(),
     };
     while !replay.is_finished() {
         replay.step();
+        done_s.store(replay.time_s().to_bits(), Ordering::Relaxed);
         if let Err(e) = recorder.log_step(&replay) {
-            return format!("recording failed: {e}");
+            return e.to_string();
         }
     }
-    match recorder.finish() {
-        Ok(()) => format!("recorded {} steps to {}", replay.steps(), path.display()),
-        Err(e) => format!("recording failed: {e}"),
-    }
-}
-
-fn spawn_rerun(world: &World) -> String {
-    let mut replay = match World::new(world.scenario().clone()) {
-        Ok(w) => w,
-        Err(e) => return format!("cannot stream: {e}"),
-    };
-    let mut recorder = match crate::record::Recorder::open(&crate::record::Sink::Spawn, &replay) {
-        Ok(r) => r,
-        Err(e) => return format!("could not spawn the Rerun viewer: {e}"),
-    };
-    while !replay.is_finished() {
-        replay.step();
-        if let Err(e) = recorder.log_step(&replay) {
-            return format!("streaming failed: {e}");
+    let steps = replay.steps();
+    match (recorder.finish(), sink) {
+        (Ok(()), crate::record::Sink::File(path)) => {
+            format!("recorded {steps} steps to {}", path.display())
         }
-    }
-    match recorder.finish() {
-        Ok(()) => "streamed the run to the Rerun viewer".into(),
-        Err(e) => format!("streaming failed: {e}"),
+        (Ok(()), _) => format!("streamed {steps} steps to the Rerun viewer"),
+        (Err(e), _) => e.to_string(),
     }
 }
 

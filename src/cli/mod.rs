@@ -53,6 +53,12 @@ struct AppArgs {
     /// Start the simulation playing.
     #[arg(long)]
     play: bool,
+    /// Folder the panel's "Record .rrd", "Export route" and "Save view" write into.
+    #[arg(long, value_name = "DIR")]
+    out_dir: Option<std::path::PathBuf>,
+    /// The Rerun viewer "Spawn Rerun" starts (default: `rerun` on the PATH).
+    #[arg(long, value_name = "EXE")]
+    rerun_viewer: Option<std::path::PathBuf>,
 }
 
 #[derive(Debug, Subcommand)]
@@ -76,6 +82,8 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             frames: a.frames,
             screenshot: a.screenshot.clone(),
             play: a.play,
+            out_dir: a.out_dir,
+            rerun_viewer: a.rerun_viewer,
         })?;
         if let Some(path) = a.screenshot
             && !path.exists()

@@ -108,7 +108,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
     let mut world = World::new(scenario).context("planning the first route")?;
     let sink = match (&args.rrd, args.spawn, &args.connect) {
         (Some(p), _, _) => Some(Sink::File(p.clone())),
-        (_, true, _) => Some(Sink::Spawn),
+        (_, true, _) => Some(Sink::Spawn { viewer: None }),
         (_, _, Some(url)) => Some(Sink::Connect(url.clone())),
         _ => None,
     };
