@@ -834,6 +834,59 @@ fn the_side_panel_drives_the_simulation_and_writes_recordings_and_exports() {
         "the top row of the saved view should be sky from edge to edge"
     );
 
+    // The camera over the view: T top-down, R back to the overview, a drag orbits, the wheel
+    // zooms.
+    let [left, top, vw, vh] = harness.state().view_rect().expect("view laid out");
+    let centre = egui::pos2(left + vw / 2.0, top + vh / 2.0);
+    let terrain = harness.state().world().scenario().terrain.clone();
+    harness.hover_at(centre);
+    harness.run_steps(1);
+    harness.key_press(egui::Key::T);
+    harness.run_steps(2);
+    assert_eq!(
+        *harness.state().camera(),
+        OrbitCamera::top_down(&terrain),
+        "T: top-down"
+    );
+    harness.key_press(egui::Key::R);
+    harness.run_steps(2);
+    assert_eq!(
+        *harness.state().camera(),
+        OrbitCamera::overview_for_aspect(&terrain, vw / vh),
+        "R: the overview"
+    );
+    let before = *harness.state().camera();
+    harness.drag_at(centre);
+    harness.run_steps(1);
+    for dx in [20.0, 40.0, 60.0] {
+        harness.hover_at(centre + egui::vec2(dx, 0.0));
+        harness.run_steps(1);
+    }
+    harness.drop_at(centre + egui::vec2(60.0, 0.0));
+    harness.run_steps(1);
+    let orbited = *harness.state().camera();
+    assert!(
+        orbited.yaw_rad != before.yaw_rad && orbited.target == before.target,
+        "a drag orbits about the same target: {before:?} → {orbited:?}"
+    );
+    harness.hover_at(centre);
+    harness.event(egui::Event::MouseWheel {
+        unit: egui::MouseWheelUnit::Line,
+        delta: egui::vec2(0.0, 4.0),
+        phase: egui::TouchPhase::Move,
+        source: egui::MouseWheelSource::Wheel,
+        modifiers: egui::Modifiers::NONE,
+    });
+    harness.run_steps(CLICK_GAP_FRAMES);
+    let zoomed = *harness.state().camera();
+    assert!(
+        zoomed.distance_m < orbited.distance_m,
+        "the wheel up zooms in: {} → {} m",
+        orbited.distance_m,
+        zoomed.distance_m
+    );
+    gap(&mut harness);
+
     // The scenario picker and the path field.
     harness.get_by_label("Scenario").click();
     gap(&mut harness);
