@@ -566,6 +566,19 @@ fn run_until(
     }
 }
 
+/// Moves a slider of the panel as assistive technology does, and lets the app see it.
+fn set_slider(
+    harness: &mut egui_kittest::Harness<'_, emberpath::app::EmberApp>,
+    label: &str,
+    value: f64,
+) {
+    use egui_kittest::kittest::Queryable;
+    harness
+        .get_by_role_and_label(eframe::egui::accesskit::Role::Slider, label)
+        .set_value_accesskit(value);
+    harness.run_steps(2);
+}
+
 /// Clicks a button that starts a background job and checks that the job started (a job that
 /// fails at once, such as a missing viewer, says so in the status instead).
 fn start_job(harness: &mut egui_kittest::Harness<'_, emberpath::app::EmberApp>, label: &str) {
@@ -625,14 +638,8 @@ fn the_side_panel_drives_the_simulation_and_writes_recordings_and_exports() {
         |harness: &mut egui_kittest::Harness<'_, EmberApp>| harness.run_steps(CLICK_GAP_FRAMES);
 
     // What-if wind, before the run starts: the fire then spreads as under that wind.
-    harness
-        .get_by_role_and_label(Role::Slider, "speed m/s")
-        .set_value_accesskit(15.0);
-    harness.run_steps(2);
-    harness
-        .get_by_role_and_label(Role::Slider, "from °")
-        .set_value_accesskit(90.0);
-    harness.run_steps(2);
+    set_slider(&mut harness, "speed m/s", 15.0);
+    set_slider(&mut harness, "from °", 90.0);
     let wind = harness.state().world().scenario().wind_at(0.0);
     assert_eq!((wind.wind_speed_mps, wind.wind_from_deg), (15.0, 90.0));
     assert!(
@@ -694,14 +701,8 @@ fn the_side_panel_drives_the_simulation_and_writes_recordings_and_exports() {
     gap(&mut harness);
     harness.get_by_label("time-aware").click();
     gap(&mut harness);
-    harness
-        .get_by_role_and_label(Role::Slider, "safety margin s")
-        .set_value_accesskit(600.0);
-    harness.run_steps(2);
-    harness
-        .get_by_role_and_label(Role::Slider, "smoke threshold")
-        .set_value_accesskit(3.0);
-    harness.run_steps(2);
+    set_slider(&mut harness, "safety margin s", 600.0);
+    set_slider(&mut harness, "smoke threshold", 3.0);
     harness
         .get_by_role_and_label(Role::ComboBox, "fire model")
         .click();
@@ -773,7 +774,7 @@ fn the_side_panel_drives_the_simulation_and_writes_recordings_and_exports() {
         assert!(status.starts_with("streamed "), "{status}");
         rerun_check::wait_until_settled(&saved);
         let pid = std::fs::read_to_string(&pid_file).expect("the viewer was spawned");
-        rerun_check::interrupt(pid.trim().parse().expect("pid"));
+        rerun_check::stop_pid(pid.trim().parse().expect("pid"));
         let v = rerun_check::read_back(py, &saved);
         assert!(rerun_check::numbers(&v["steps"]).len() > 2);
     }

@@ -13,7 +13,7 @@ use std::time::Duration;
 
 use rerun_check::{
     assert_verifies, interrupt, numbers, python, read_back, rerun_binary, stand_in_viewer,
-    wait_for, wait_until_settled,
+    stop_pid, wait_for, wait_until_settled,
 };
 
 /// A Rerun server that saves what it receives to `save`, on `port` (or the default).
@@ -292,7 +292,7 @@ fn spawn_starts_a_viewer_and_streams_to_it() {
     wait_until_settled(&saved);
     // The stand-in keeps listening after the run (a viewer would stay open): stop it.
     let pid = std::fs::read_to_string(&pid_file).expect("the viewer was spawned");
-    interrupt(pid.trim().parse().expect("pid"));
+    stop_pid(pid.trim().parse().expect("pid"));
     let v = read_back(&py, &saved);
     assert_eq!(numbers(&v["steps"]), (0..=steps).collect::<Vec<_>>());
 }

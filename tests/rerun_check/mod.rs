@@ -97,6 +97,26 @@ pub fn interrupt(pid: u32) {
     assert!(status.success());
 }
 
+/// Stops a process that is not a `Child` of ours (a spawned viewer): SIGINT as Ctrl-C does, then
+/// SIGKILL if it is still there after 10 s (a process started in the background by a
+/// non-interactive shell ignores SIGINT), and waits until it is gone.
+pub fn stop_pid(pid: u32) {
+    // Gone, or a zombie (a viewer the test process spawned itself is never reaped by it).
+    let alive = || {
+        std::fs::read_to_string(format!("/proc/{pid}/stat")).is_ok_and(|stat| {
+            let state = stat.rsplit_once(") ").map(|(_, rest)| rest.chars().next());
+            state != Some(Some('Z'))
+        })
+    };
+    interrupt(pid);
+    if !wait_for(10, || !alive()) {
+        let _ = Command::new("kill")
+            .args(["-KILL", &pid.to_string()])
+            .status();
+        assert!(wait_for(10, || !alive()), "process {pid} did not stop");
+    }
+}
+
 /// Polls `done` every 50 ms for up to `secs` seconds.
 pub fn wait_for(secs: u64, mut done: impl FnMut() -> bool) -> bool {
     let until = Instant::now() + Duration::from_secs(secs);
