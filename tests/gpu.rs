@@ -630,6 +630,8 @@ fn the_side_panel_drives_the_simulation_and_writes_recordings_and_exports() {
     let start_scenario = scenario.clone();
     let mut harness = egui_kittest::Harness::builder()
         .with_size(egui::vec2(760.0, 1500.0))
+        // Frames of 1/60 s, as on a screen: a double-click spans several of them.
+        .with_step_dt(1.0 / 60.0)
         .with_accessibility_check(false)
         .wgpu()
         .build_eframe(|cc| EmberApp::new(cc, scenario, options).expect("app"));
@@ -885,6 +887,40 @@ fn the_side_panel_drives_the_simulation_and_writes_recordings_and_exports() {
         "the wheel up zooms in: {} → {} m",
         orbited.distance_m,
         zoomed.distance_m
+    );
+    gap(&mut harness);
+    // A double-click flies to the point under it and leaves the start where it was.
+    let start_before = harness.state().world().scenario().start;
+    let aim = Cell::new(w / 3, h / 3);
+    let (ax, ay) = zoomed
+        .project(cell_point(&terrain, aim), (vw, vh))
+        .expect("the aimed cell is in view");
+    let at = egui::pos2(left + ax, top + ay);
+    harness.hover_at(at);
+    harness.run_steps(1);
+    for pressed in [true, false, true, false] {
+        harness.event(egui::Event::PointerButton {
+            pos: at,
+            button: egui::PointerButton::Primary,
+            pressed,
+            modifiers: egui::Modifiers::NONE,
+        });
+        harness.run_steps(1);
+    }
+    harness.run_steps(60);
+    let flown = *harness.state().camera();
+    let goal_point = cell_point(&terrain, aim);
+    assert!(
+        (flown.target - goal_point).length() < (zoomed.target - goal_point).length() / 5.0,
+        "the camera should have flown to {aim}: target {:?} → {:?}, point {goal_point:?}",
+        zoomed.target,
+        flown.target
+    );
+    assert!(flown.distance_m < zoomed.distance_m, "and come closer");
+    assert_eq!(
+        harness.state().world().scenario().start,
+        start_before,
+        "a double-click does not set the start"
     );
     gap(&mut harness);
 

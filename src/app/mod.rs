@@ -245,6 +245,15 @@ struct Job {
     result: mpsc::Receiver<String>,
 }
 
+/// A click on the 3D view, in points from the view's top left, of a view of `view` points.
+#[derive(Clone, Copy, Debug)]
+struct PendingClick {
+    pixel: (f32, f32),
+    view: (f32, f32),
+    goal: bool,
+    at_s: f64,
+}
+
 /// One point of the metrics plot.
 #[derive(Clone, Copy, Debug)]
 struct Sample {
@@ -300,6 +309,8 @@ pub struct EmberApp {
     shot: Option<Shot>,
     has_gpu: bool,
     fly_to: Option<glam::Vec3>,
+    /// A click on the view that becomes a start or goal unless a second click follows.
+    pending_click: Option<PendingClick>,
     /// Where the 3D view was last laid out, in points: left, top, width, height.
     view_rect: Option<[f32; 4]>,
     /// Frame the overview to the view's shape once it is laid out (at start, after a load).
@@ -375,6 +386,7 @@ impl EmberApp {
             shot: None,
             has_gpu,
             fly_to: None,
+            pending_click: None,
             view_rect: None,
             fit_camera: true,
         })
@@ -838,6 +850,7 @@ impl EmberApp {
         if response.double_clicked()
             && let Some(p) = response.interact_pointer_pos()
         {
+            self.pending_click = None;
             let (o, d) = self.camera.ray(local(p), view);
             if let Some(cell) = pick_cell(&self.scenario.terrain, o, d) {
                 self.fly_to = Some(cell_point(&self.scenario.terrain, cell));
@@ -845,12 +858,29 @@ impl EmberApp {
         } else if response.clicked()
             && let Some(p) = response.interact_pointer_pos()
         {
-            let goal = ui.input(|i| i.modifiers.shift);
-            self.click(local(p), view, goal);
+            // Wait out the double-click delay: the first click of a double-click (fly there)
+            // must not move the start.
+            let (goal, at_s) = ui.input(|i| (i.modifiers.shift, i.time));
+            self.pending_click = Some(PendingClick {
+                pixel: local(p),
+                view,
+                goal,
+                at_s,
+            });
         } else if response.secondary_clicked()
             && let Some(p) = response.interact_pointer_pos()
         {
             self.click(local(p), view, true);
+        }
+        if let Some(c) = self.pending_click {
+            let now_s = ui.input(|i| i.time);
+            let delay_s = ui.ctx().options(|o| o.input_options.max_double_click_delay);
+            if now_s - c.at_s > delay_s {
+                self.pending_click = None;
+                self.click(c.pixel, c.view, c.goal);
+            } else {
+                ui.ctx().request_repaint();
+            }
         }
         if let Some(target) = self.fly_to {
             // Glide a fifth of the way each frame, and come closer.

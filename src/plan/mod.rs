@@ -208,7 +208,7 @@ pub enum PlanError {
 fn nearest_text(nearest: Option<(Cell, f64)>) -> String {
     match nearest {
         Some((c, d)) => {
-            format!("the nearest road cell is {c}, {d:.1} cells away (--snap moves it there)")
+            format!("the nearest road cell is {c}, {d:.1} cells away: use it (`plan --snap` does)")
         }
         None => "the map has no traversable road cell".into(),
     }
