@@ -108,24 +108,7 @@ impl SceneResources {
         });
         let blit_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("blit"),
-            entries: &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                        multisampled: false,
-                    },
-                    count: None,
-                },
-                wgpu::BindGroupLayoutEntry {
-                    binding: 1,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                    count: None,
-                },
-            ],
+            entries: &render::sampled_texture_entries(0),
         });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("blit"),
@@ -300,12 +283,9 @@ pub struct EmberApp {
     last_step_ms: Option<f64>,
     out_dir_field: String,
     job: Option<Job>,
-    /// For a job's thread to wake the UI when it ends.
-    ctx: Option<egui::Context>,
     status: String,
     frames: u64,
     options: AppOptions,
-    screenshot_asked: bool,
     shot: Option<Shot>,
     has_gpu: bool,
     fly_to: Option<glam::Vec3>,
@@ -378,11 +358,9 @@ impl EmberApp {
                 .map(|p| p.display().to_string())
                 .unwrap_or_default(),
             job: None,
-            ctx: None,
             status: String::new(),
             frames: 0,
             options,
-            screenshot_asked: false,
             shot: None,
             has_gpu,
             fly_to: None,
@@ -526,7 +504,6 @@ impl EmberApp {
     }
 
     fn controls_ui(&mut self, ui: &mut egui::Ui) {
-        self.ctx = Some(ui.ctx().clone());
         ui.heading("emberpath");
         ui.label(self.scenario.name.clone());
         ui.separator();
@@ -763,14 +740,11 @@ impl EmberApp {
         let done_s = Arc::new(AtomicU64::new(0f64.to_bits()));
         let (tx, rx) = mpsc::channel();
         let progress = Arc::clone(&done_s);
-        let waker = self.ctx.clone();
+        // No waking needed: the progress bar asks for a frame after frame while the job runs.
         let spawned = std::thread::Builder::new()
             .name(format!("emberpath {what}"))
             .spawn(move || {
                 let _ = tx.send(replay_into(scenario, &sink, &progress));
-                if let Some(ctx) = waker {
-                    ctx.request_repaint();
-                }
             });
         match spawned {
             Ok(_) => {
@@ -980,7 +954,6 @@ impl EmberApp {
             crop,
             close,
         });
-        self.screenshot_asked = true;
     }
 
     /// Saves a screenshot that arrived; `--frames N [--screenshot FILE]`: after N frames,
@@ -999,14 +972,13 @@ impl EmberApp {
                 Ok(()) => format!("saved {}", shot.path.display()),
                 Err(e) => format!("could not save {}: {e}", shot.path.display()),
             };
-            self.screenshot_asked = false;
             if shot.close {
                 ctx.send_viewport_cmd(egui::ViewportCommand::Close);
             }
             return;
         }
         if let Some(n) = self.options.frames {
-            if self.frames >= n && !self.screenshot_asked {
+            if self.frames >= n && self.shot.is_none() {
                 match self.options.screenshot.clone() {
                     Some(path) => self.ask_screenshot(&ctx, path, None, true),
                     None => ctx.send_viewport_cmd(egui::ViewportCommand::Close),
