@@ -1,8 +1,9 @@
 //! Simulation step benchmark: the default 1024×1024 scene, with smoke emission raised so that at
 //! least 50 000 particles are alive, timing whole steps (fire + smoke + blocked mask + walk +
 //! re-plan) on one core; then every shipped scenario in `assets/scenarios/` run to its end, with
-//! its median and worst step against the 16.7 ms of a 60 Hz frame (the app steps on the UI
-//! thread, so a step must fit in a frame). `cargo bench --bench step`.
+//! its median and worst step against the 16.7 ms of a 60 Hz frame (the app steps on a worker
+//! thread, so a longer step never holds up a frame, but playing at 60 steps a second needs steps
+//! that fit one). `cargo bench --bench step`.
 
 use std::path::Path;
 use std::time::Instant;

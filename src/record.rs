@@ -17,7 +17,8 @@ use rerun::blueprint::{
 
 use crate::grid::Cell;
 use crate::roads::mask;
-use crate::sim::World;
+use crate::sim::{FireState, World};
+use crate::style;
 
 #[derive(Debug, thiserror::Error)]
 pub enum RecordError {
@@ -56,7 +57,8 @@ pub struct Recorder {
     /// (temporary, final) paths of a file recording.
     file: Option<(PathBuf, PathBuf)>,
     last_route: Vec<Cell>,
-    last_burned: usize,
+    /// The fire image last logged (0 unburned, 1 burning, 2 burned per cell).
+    last_fire: Vec<u8>,
     logged_events: usize,
     cell_size_m: f32,
 }
@@ -124,7 +126,7 @@ impl Recorder {
             rec,
             file,
             last_route: Vec::new(),
-            last_burned: usize::MAX,
+            last_fire: Vec::new(),
             logged_events: 0,
             cell_size_m: world.scenario().map.cell_size_m() as f32,
         };
@@ -147,8 +149,8 @@ impl Recorder {
             .log_static(
                 "map/fire",
                 &rerun::AnnotationContext::new([
-                    (1, "burning", rerun::Rgba32::from_rgb(255, 120, 0)),
-                    (2, "burned", rerun::Rgba32::from_rgb(60, 20, 10)),
+                    (1, "burning", rgb32(style::BURNING_RGB)),
+                    (2, "burned", rgb32(style::BURNED_RGB)),
                 ]),
             )
             .map_err(log_err)?;
@@ -156,16 +158,16 @@ impl Recorder {
         self.rec
             .log_static(
                 "map/start",
-                &rerun::Points2D::new([point(s.start)])
-                    .with_colors([[0, 0, 255]])
+                &rerun::Points2D::new([point(world.start())])
+                    .with_colors([style::START_RGB])
                     .with_radii([4.0]),
             )
             .map_err(log_err)?;
         self.rec
             .log_static(
                 "map/goal",
-                &rerun::Points2D::new([point(s.goal)])
-                    .with_colors([[255, 255, 0]])
+                &rerun::Points2D::new([point(world.goal())])
+                    .with_colors([style::GOAL_RGB])
                     .with_radii([4.0]),
             )
             .map_err(log_err)?;
@@ -184,9 +186,9 @@ impl Recorder {
                     z,
                 ]);
                 colours.push(match s.map.class(c) {
-                    crate::RoadClass::Good => [0u8, 200, 0],
-                    crate::RoadClass::Bad => [230, 230, 230],
-                    crate::RoadClass::Background => [110, 100, 80],
+                    crate::RoadClass::Good => style::PAPER_GOOD_RGB,
+                    crate::RoadClass::Bad => style::PAPER_BAD_RGB,
+                    crate::RoadClass::Background => style::NATURAL_GROUND_RGB,
                 });
             }
         }
@@ -226,26 +228,23 @@ impl Recorder {
         let s = world.scenario();
         let (w, h) = (s.map.width(), s.map.height());
 
-        // Fire: only when more cells burn.
-        let burn = world.burn_time_s();
-        let burned = burn.as_slice().iter().filter(|t| t.is_finite()).count();
-        if burned != self.last_burned {
-            let now = world.time_s();
-            let step = s.file.run.step_s;
-            let ids: Vec<u8> = burn
-                .as_slice()
-                .iter()
-                .map(|&t| match t {
-                    t if !t.is_finite() => 0,
-                    t if now - t <= 3.0 * step => 1,
-                    _ => 2,
-                })
-                .collect();
+        // Fire: only when a cell's state changed (caught fire, or burned out).
+        let ids: Vec<u8> = s
+            .map
+            .classes()
+            .iter_cells()
+            .map(|(c, _)| match world.fire_state(c) {
+                FireState::Unburned => 0,
+                FireState::Burning => 1,
+                FireState::Burned => 2,
+            })
+            .collect();
+        if ids != self.last_fire {
             self.rec
                 .log(
                     "map/fire",
                     &rerun::SegmentationImage::new(
-                        ids,
+                        ids.clone(),
                         rerun::components::ImageFormat::segmentation(
                             [w, h],
                             rerun::ChannelDatatype::U8,
@@ -254,7 +253,7 @@ impl Recorder {
                     .with_opacity(0.8),
                 )
                 .map_err(log_err)?;
-            self.last_burned = burned;
+            self.last_fire = ids;
         }
 
         // Smoke: particles move every step.
@@ -309,7 +308,7 @@ impl Recorder {
                 .log(
                     "map/route",
                     &rerun::LineStrips2D::new([strip2])
-                        .with_colors([[255, 0, 0]])
+                        .with_colors([style::ROUTE_RGB])
                         .with_radii([1.5]),
                 )
                 .map_err(log_err)?;
@@ -317,7 +316,7 @@ impl Recorder {
                 .log(
                     "world/route",
                     &rerun::LineStrips3D::new([strip3])
-                        .with_colors([[255, 0, 0]])
+                        .with_colors([style::ROUTE_RGB])
                         .with_radii([8.0]),
                 )
                 .map_err(log_err)?;
@@ -326,7 +325,7 @@ impl Recorder {
                 .log(
                     "map/evacuee",
                     &rerun::Points2D::new([[e.x as f32 + 0.5, e.y as f32 + 0.5]])
-                        .with_colors([[0, 120, 255]])
+                        .with_colors([style::EVACUEE_ON_MAP_RGB])
                         .with_radii([3.0]),
                 )
                 .map_err(log_err)?;
@@ -334,7 +333,7 @@ impl Recorder {
                 .log(
                     "world/evacuee",
                     &rerun::Points3D::new([self.on_ground(world, e)])
-                        .with_colors([[0, 120, 255]])
+                        .with_colors([style::EVACUEE_ON_MAP_RGB])
                         .with_radii([20.0]),
                 )
                 .map_err(log_err)?;
@@ -349,7 +348,7 @@ impl Recorder {
             ("stats/route_length_m", route.map(|r| r.length_m)),
             ("stats/travel_time_s", Some(summary.travel_time_s)),
             ("stats/safety_margin_s", summary.min_margin_s),
-            ("stats/burned_area_cells", Some(burned as f64)),
+            ("stats/burned_area_cells", Some(summary.burned_cells as f64)),
             ("stats/replan_ms", Some(world.last_replan_ms())),
         ];
         for (path, value) in scalars {
@@ -393,4 +392,8 @@ impl Recorder {
     pub fn path(&self) -> Option<&Path> {
         self.file.as_ref().map(|(_, p)| p.as_path())
     }
+}
+
+fn rgb32([r, g, b]: [u8; 3]) -> rerun::Rgba32 {
+    rerun::Rgba32::from_rgb(r, g, b)
 }

@@ -2,9 +2,14 @@
 //! walk (turbulent diffusion), lifted by a simple plume rise, removed after their lifetime, and
 //! gathered every step into a concentration grid (particles per cell). Cells at or above a
 //! threshold are blocked for the planner; the paper's mode blocks any smoke (threshold 1).
+//!
+//! Particles leave their cell at random moments within the step, and each travels only for the
+//! rest of that step, so a plume is continuous rather than a train of puffs one step apart.
+
+use rand_distr::StandardNormal;
 
 use crate::grid::{BitGrid, Cell, Grid};
-use crate::rng::Rng;
+use crate::rng::{Rng as _, SimRng, seeded};
 
 /// Parameters of the smoke model.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -59,7 +64,7 @@ pub struct Smoke {
     /// Cells whose concentration is non-zero, so the next gather clears only those.
     touched: Vec<usize>,
     blocked: BitGrid,
-    rng: Rng,
+    rng: SimRng,
 }
 
 impl Smoke {
@@ -71,7 +76,7 @@ impl Smoke {
             concentration: Grid::new(width, height, 0.0),
             touched: Vec::new(),
             blocked: BitGrid::new(width, height),
-            rng: Rng::new(seed),
+            rng: seeded(seed),
         }
     }
 
@@ -88,15 +93,6 @@ impl Smoke {
         &self.params
     }
 
-    /// Two independent standard normal samples (both halves of Box–Muller).
-    fn normal_pair(&mut self) -> (f64, f64) {
-        let u1 = self.rng.uniform().max(f64::MIN_POSITIVE);
-        let u2 = self.rng.uniform();
-        let r = (-2.0 * u1.ln()).sqrt();
-        let (sin, cos) = (std::f64::consts::TAU * u2).sin_cos();
-        (r * cos, r * sin)
-    }
-
     /// Emits, moves, ages and gathers the particles over `dt_s` with the wind blowing towards
     /// (`wind_east_mps`, `wind_south_mps`).
     pub fn step(
@@ -106,43 +102,39 @@ impl Smoke {
         wind_south_mps: f64,
         emitters: &[Emitter],
     ) {
+        let wind = (wind_east_mps, wind_south_mps);
+        let mut particles = std::mem::take(&mut self.particles);
+        for p in &mut particles {
+            self.carry(p, dt_s, wind);
+        }
         let cs = self.cell_size_m;
         for e in emitters {
             // A fractional expectation emits its whole part and the rest by chance.
             let mut n = e.particles.floor() as usize;
-            if self.rng.uniform() < e.particles.fract() {
+            if self.rng.random::<f64>() < e.particles.fract() {
                 n += 1;
             }
             for _ in 0..n {
-                let jitter_x = self.rng.uniform();
-                let jitter_y = self.rng.uniform();
-                self.particles.push(Particle {
+                let jitter_x: f64 = self.rng.random();
+                let jitter_y: f64 = self.rng.random();
+                let mut p = Particle {
                     x_m: ((f64::from(e.cell.x) + jitter_x) * cs) as f32,
                     y_m: ((f64::from(e.cell.y) + jitter_y) * cs) as f32,
                     z_m: 0.0,
                     age_s: 0.0,
-                });
+                };
+                // Emitted at a random moment of the step: carried for what is left of it.
+                let left_s = dt_s * self.rng.random::<f64>();
+                self.carry(&mut p, left_s, wind);
+                particles.push(p);
             }
         }
-        if self.particles.len() > self.params.max_particles {
+        if particles.len() > self.params.max_particles {
             // Oldest first: they were pushed first.
-            let excess = self.particles.len() - self.params.max_particles;
-            self.particles.drain(..excess);
+            let excess = particles.len() - self.params.max_particles;
+            particles.drain(..excess);
         }
-        let spread = self.params.diffusion_m_per_sqrt_s * dt_s.sqrt();
-        let rise = self.params.plume_rise_mps;
         let lifetime = self.params.lifetime_s as f32;
-        let mut particles = std::mem::take(&mut self.particles);
-        for p in &mut particles {
-            let (nx, ny) = self.normal_pair();
-            let dx = wind_east_mps * dt_s + spread * nx;
-            let dy = wind_south_mps * dt_s + spread * ny;
-            p.x_m += dx as f32;
-            p.y_m += dy as f32;
-            // Buoyant rise that decays with age (e-folding over a minute).
-            p.z_m += (rise * dt_s * (-f64::from(p.age_s) / 60.0).exp()) as f32;
-            p.age_s += dt_s as f32;
-        }
         let (w, h) = (self.concentration.width(), self.concentration.height());
         let (w_m, h_m) = ((f64::from(w) * cs) as f32, (f64::from(h) * cs) as f32);
         particles.retain(|p| {
@@ -150,6 +142,18 @@ impl Smoke {
         });
         self.particles = particles;
         self.gather();
+    }
+
+    /// Moves a particle for `dt_s`: the wind (east, south), a random walk and buoyant rise.
+    fn carry(&mut self, p: &mut Particle, dt_s: f64, (east_mps, south_mps): (f64, f64)) {
+        let spread = self.params.diffusion_m_per_sqrt_s * dt_s.sqrt();
+        let nx: f64 = self.rng.sample(StandardNormal);
+        let ny: f64 = self.rng.sample(StandardNormal);
+        p.x_m += (east_mps * dt_s + spread * nx) as f32;
+        p.y_m += (south_mps * dt_s + spread * ny) as f32;
+        // Buoyant rise that decays with age (e-folding over a minute).
+        p.z_m += (self.params.plume_rise_mps * dt_s * (-f64::from(p.age_s) / 60.0).exp()) as f32;
+        p.age_s += dt_s as f32;
     }
 
     fn gather(&mut self) {

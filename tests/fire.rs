@@ -4,7 +4,8 @@ use std::path::Path;
 use std::process::Command;
 
 use emberpath::fire::fuel_models;
-use emberpath::fire::rothermel::{FT_PER_MIN_PER_MPH, Moisture, surface_fire};
+use emberpath::fire::rothermel::{Moisture, surface_fire};
+use emberpath::units::FT_PER_MIN_PER_MPH;
 
 fn reference_rows() -> Option<Vec<Vec<f64>>> {
     let path =

@@ -4,13 +4,15 @@
 //! makes); without one the read-back is skipped with a printed line, and
 //! `EMBERPATH_REQUIRE_RERUN=1` turns that into a failure.
 
+mod common;
 mod rerun_check;
 
 use std::net::{TcpListener, TcpStream};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::Duration;
 
+use common::{emberpath, scratch, stderr};
 use rerun_check::{
     assert_verifies, interrupt, numbers, python, read_back, rerun_binary, stand_in_viewer,
     stop_pid, wait_for, wait_until_settled,
@@ -38,12 +40,6 @@ fn stop(mut child: std::process::Child) {
     let _ = child.wait();
 }
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("emberpath-rrd-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("dir");
-    dir
-}
 
 #[test]
 fn a_recording_reads_back_with_every_step_and_route() {
@@ -57,7 +53,7 @@ fn a_recording_reads_back_with_every_step_and_route() {
     assert!(
         out.status.success(),
         "{}",
-        String::from_utf8_lossy(&out.stderr)
+        stderr(&out)
     );
     let summary: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
     let steps = summary["steps"].as_u64().expect("steps");
@@ -128,11 +124,8 @@ fn a_recording_reads_back_with_every_step_and_route() {
 
 #[test]
 fn an_unwritable_recording_path_fails_before_the_run() {
-    let out = Command::new(env!("CARGO_BIN_EXE_emberpath"))
-        .args(["simulate", "--rrd", "/nonexistent-dir/run.rrd"])
-        .output()
-        .expect("run");
-    let err = String::from_utf8_lossy(&out.stderr);
+    let out = emberpath(&["simulate", "--rrd", "/nonexistent-dir/run.rrd"]);
+    let err = stderr(&out);
     assert!(!out.status.success());
     assert!(
         err.contains("cannot write the recording /nonexistent-dir/run.rrd"),
@@ -204,7 +197,7 @@ fn ctrl_c_leaves_a_complete_recording() {
     std::thread::sleep(Duration::from_millis(700));
     interrupt(child.id());
     let out = child.wait_with_output().expect("wait");
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = stderr(&out);
     assert_eq!(out.status.code(), Some(130), "{err}");
     assert!(err.contains("interrupted at step"), "{err}");
     assert!(!err.contains("panicked"), "{err}");
@@ -246,7 +239,7 @@ fn connect_streams_the_run_to_a_rerun_server() {
     assert!(
         out.status.success(),
         "{}",
-        String::from_utf8_lossy(&out.stderr)
+        stderr(&out)
     );
     let summary: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
     let steps = summary["steps"].as_u64().expect("steps");
@@ -285,7 +278,7 @@ fn spawn_starts_a_viewer_and_streams_to_it() {
     assert!(
         out.status.success(),
         "{}",
-        String::from_utf8_lossy(&out.stderr)
+        stderr(&out)
     );
     let summary: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
     let steps = summary["steps"].as_u64().expect("steps");

@@ -1,23 +1,18 @@
 //! Scenarios and the simulation: determinism, live re-planning, outcomes and clear errors.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
+use std::path::{Path, PathBuf};
+
+use common::{assert_fails_with, emberpath};
 use emberpath::scenario::Scenario;
 use emberpath::sim::{Outcome, World};
 
-fn emberpath(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_emberpath"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("run emberpath")
-}
-
-fn scratch(name: &str, text: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("emberpath-sim-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("dir");
-    // Scenario paths are relative to the file: point at the demo map in assets/.
+/// Writes scenario `text` as `name` in this test binary's scratch folder, with `DEMO` standing
+/// for the demo map in assets/ (scenario paths are relative to the file).
+fn scenario_file(name: &str, text: &str) -> PathBuf {
+    static DIR: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    let dir = DIR.get_or_init(|| common::scratch("sim"));
     let demo = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/demo_roads.png");
     let path = dir.join(name);
     std::fs::write(&path, text.replace("DEMO", &demo.display().to_string())).expect("write");
@@ -57,7 +52,7 @@ duration_s = 2000.0
 
 #[test]
 fn the_route_bends_away_from_the_fire() {
-    let path = scratch("demo.toml", DEMO_SCENARIO);
+    let path = scenario_file("demo.toml", DEMO_SCENARIO);
     let scenario = Scenario::load(&path).expect("valid scenario");
     let mut world = World::new(scenario).expect("first route");
     let first = world.route().expect("route").clone();
@@ -196,18 +191,12 @@ fn rothermel_fire_spreads_on_the_default_terrain() {
 }
 
 fn assert_fails(args: &[&str], words: &[&str]) {
-    let out = emberpath(args);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success(), "{args:?} should fail");
-    assert!(!err.contains("panicked"), "{err}");
-    for w in words {
-        assert!(err.contains(w), "{args:?}: stderr lacks {w:?}: {err}");
-    }
+    assert_fails_with(&emberpath(args), words);
 }
 
 #[test]
 fn scenario_errors_name_the_file_line_column_and_field() {
-    let unknown = scratch(
+    let unknown = scenario_file(
         "unknown.toml",
         &DEMO_SCENARIO.replace(
             "[smoke]\nenabled = false",
@@ -218,7 +207,7 @@ fn scenario_errors_name_the_file_line_column_and_field() {
         &["simulate", "--scenario", unknown.to_str().expect("utf8")],
         &["unknown.toml", "line 20", "column 1", "thickness"],
     );
-    let not_number = scratch(
+    let not_number = scenario_file(
         "nan.toml",
         &DEMO_SCENARIO.replace("wind_from_deg = 180.0", "wind_from_deg = \"south\""),
     );
@@ -226,7 +215,7 @@ fn scenario_errors_name_the_file_line_column_and_field() {
         &["simulate", "--scenario", not_number.to_str().expect("utf8")],
         &["nan.toml", "line 17", "wind_from_deg"],
     );
-    let out_of_range = scratch(
+    let out_of_range = scenario_file(
         "range.toml",
         &DEMO_SCENARIO.replace("wind_from_deg = 180.0", "wind_from_deg = 400.0"),
     );
@@ -238,7 +227,7 @@ fn scenario_errors_name_the_file_line_column_and_field() {
         ],
         &["range.toml:17:17", "weather[0].wind_from_deg", "0–360"],
     );
-    let off_road = scratch(
+    let off_road = scenario_file(
         "offroad.toml",
         &DEMO_SCENARIO.replace("start = [17, 200]", "start = [30, 200]"),
     );
@@ -251,7 +240,7 @@ fn scenario_errors_name_the_file_line_column_and_field() {
             "nearest road cell",
         ],
     );
-    let burning = scratch(
+    let burning = scenario_file(
         "burning.toml",
         &DEMO_SCENARIO.replace("start = [17, 200]", "start = [17, 121]"),
     );
@@ -259,13 +248,22 @@ fn scenario_errors_name_the_file_line_column_and_field() {
         &["simulate", "--scenario", burning.to_str().expect("utf8")],
         &["burning.toml:21:9", "evacuee.start", "burning"],
     );
-    let outside = scratch(
+    let outside = scenario_file(
         "outside.toml",
         &DEMO_SCENARIO.replace("x = 17\ny = 120", "x = 999\ny = 120"),
     );
     assert_fails(
         &["simulate", "--scenario", outside.to_str().expect("utf8")],
         &["outside.toml:10:1", "fire.sources[0]", "outside"],
+    );
+    // The planner is typed: an unknown one is refused where it is written, with the choices.
+    let planner = scenario_file(
+        "planner.toml",
+        &DEMO_SCENARIO.replace("[run]", "[planner]\nkind = \"fastest\"\n[run]"),
+    );
+    assert_fails(
+        &["simulate", "--scenario", planner.to_str().expect("utf8")],
+        &["planner.toml", "line 26", "fastest", "optimal", "time-aware"],
     );
     assert_fails(
         &["simulate", "--wind-from-deg", "361"],
@@ -341,7 +339,7 @@ fn arrival_times(
 fn time_aware_route_keeps_the_margin() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios/paper_3_sources.toml");
     let mut scenario = Scenario::load(&path).expect("scenario");
-    scenario.file.planner.kind = "time-aware".into();
+    scenario.file.planner.kind = emberpath::PlannerKind::TimeAware;
     let margin = scenario.file.planner.safety_margin_s;
     let (good, bad) = (
         scenario.file.evacuee.speed_good_mps,
@@ -362,7 +360,7 @@ fn time_aware_route_keeps_the_margin() {
     }
     // The plain optimal route ignores the prediction and runs into it.
     let mut plain = Scenario::load(&path).expect("scenario");
-    plain.file.planner.kind = "optimal".into();
+    plain.file.planner.kind = emberpath::PlannerKind::Optimal;
     let w2 = World::new(plain).expect("route");
     let plain_route = &w2.route().expect("route").cells;
     let times = arrival_times(map, plain_route, good, bad);

@@ -8,7 +8,7 @@ use clap::Args;
 
 use emberpath::PlannerKind;
 use emberpath::scenario::Scenario;
-use emberpath::sim::compare;
+use emberpath::sim::compare::compare;
 
 /// Compare the planners over many varied runs of a scenario.
 ///

@@ -43,7 +43,7 @@ pub fn run(args: DetectFireArgs) -> anyhow::Result<ExitCode> {
         let mut img = RgbImage::new(detection.width as u32, detection.height as u32);
         for (x, y, p) in img.enumerate_pixels_mut() {
             if detection.mask.get(emberpath::Cell::new(x, y)) {
-                *p = Rgb([255, 40, 0]);
+                *p = Rgb(emberpath::style::DETECTED_FIRE_RGB);
             }
         }
         mask::write_png(&img, out).with_context(|| format!("writing {}", out.display()))?;

@@ -7,7 +7,8 @@ use clap::Args;
 use serde_json::json;
 
 use emberpath::fire::fuel_models;
-use emberpath::fire::rothermel::{FT_PER_MIN_PER_MPH, M_PER_FT, Moisture, surface_fire};
+use emberpath::fire::rothermel::{Moisture, surface_fire};
+use emberpath::units::{FT_PER_MIN_PER_MPH, M_PER_FT};
 
 /// Surface fire spread of a standard fuel model (Rothermel).
 ///

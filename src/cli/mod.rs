@@ -84,6 +84,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             play: a.play,
             out_dir: a.out_dir,
             rerun_viewer: a.rerun_viewer,
+            ..Default::default()
         })?;
         if let Some(path) = a.screenshot
             && !path.exists()

@@ -43,8 +43,8 @@ pub struct RenderArgs {
     /// Camera.
     #[arg(long, value_enum, default_value = "orbit")]
     view: View,
-    /// Ground colours.
-    #[arg(long, value_enum, default_value = "paper")]
+    /// Ground colours (the app opens in the natural palette too).
+    #[arg(long, value_enum, default_value = "natural")]
     palette: PaletteArg,
     /// Image size, WIDTHxHEIGHT pixels.
     #[arg(long, default_value = "1280x720", value_parser = parse_size)]

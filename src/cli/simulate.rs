@@ -55,8 +55,8 @@ pub struct SimulateArgs {
     #[arg(long)]
     fire_geojson: Option<PathBuf>,
     /// Draw the end of the run as a PNG: the map in the paper's colours, burned ground dark red,
-    /// the last ten minutes' fire orange, smoke-blocked cells grey, the route travelled red,
-    /// start blue, goal yellow.
+    /// cells still burning orange, smoke-blocked cells grey, the route travelled red, start
+    /// blue, goal yellow.
     #[arg(long)]
     out: Option<PathBuf>,
     /// Seconds between two fire perimeters in --fire-geojson.
@@ -212,30 +212,19 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
 
 /// The end of the run as a picture (see `--out`).
 fn draw_end(world: &World) -> image::RgbImage {
-    const RECENT_S: f64 = 600.0;
-    let now = world.time_s();
-    let burn = world.burn_time_s();
+    use emberpath::sim::FireState;
+    use emberpath::style;
     let smoke = world.smoke().map(|s| s.blocked());
-    let scenario = world.scenario();
     emberpath::roads::mask::draw_route_over(
-        &scenario.map,
-        |c| {
-            let t = burn[c];
-            if t <= now {
-                Some(if now - t <= RECENT_S {
-                    [255, 140, 0]
-                } else {
-                    [110, 25, 10]
-                })
-            } else if smoke.is_some_and(|b| b.get(c)) {
-                Some([130, 130, 130])
-            } else {
-                None
-            }
+        &world.scenario().map,
+        |c| match world.fire_state(c) {
+            FireState::Burning => Some(style::BURNING_RGB),
+            FireState::Burned => Some(style::BURNED_RGB),
+            FireState::Unburned => smoke.is_some_and(|b| b.get(c)).then_some(style::SMOKE_RGB),
         },
         &world.travelled(),
-        scenario.start,
-        scenario.goal,
+        world.start(),
+        world.goal(),
     )
 }
 

@@ -20,11 +20,9 @@ pub struct FuelModel {
 }
 
 impl FuelModel {
-    /// Tons per acre to pounds per square foot.
-    pub const TONS_PER_ACRE_TO_LB_PER_FT2: f64 = 2000.0 / 43560.0;
-
+    /// The load of one of the five classes, lb/ft².
     pub fn load_lb_per_ft2(&self, class: usize) -> f64 {
-        self.load_tons_per_acre[class] * Self::TONS_PER_ACRE_TO_LB_PER_FT2
+        self.load_tons_per_acre[class] * crate::units::LB_PER_FT2_PER_TON_PER_ACRE
     }
 }
 

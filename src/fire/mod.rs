@@ -1,9 +1,13 @@
 //! Fire behaviour. [`rothermel`] computes surface spread from fuel, moisture, wind and slope
-//! with the [`fuel_models`] of Anderson (1982); [`model`] puts the paper's circles and the
-//! Rothermel spread behind one [`model::FireModel`] trait.
+//! with the [`fuel_models`] of Anderson (1982); [`spread`] turns spread rates into arrival times
+//! over a map; [`model`] is the one [`model::FireModel`] trait that the paper's circles
+//! ([`paper`], whose moving circles are [`source::Source`]s) and the Rothermel spread on a map
+//! ([`surface`]) implement.
 
 pub mod fuel_models;
 pub mod model;
 pub mod paper;
 pub mod rothermel;
+pub mod source;
 pub mod spread;
+pub mod surface;

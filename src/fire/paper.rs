@@ -4,10 +4,16 @@
 //! filled circle of the current radius intersected with a random mask (cells with `rand < p`,
 //! p = 0.2, dilated 3×3, so about 87 % of the circle) catches fire and stays burned, and the
 //! radius grows by one cell. Seeded: the same seed gives the same fire.
+//!
+//! [`PaperModel`] drives it as a [`FireModel`]: the paper gives its wind speed in cells per step,
+//! which the model derives from the scenario's m/s, the step and the cell size.
 
-use crate::fire::model::{Ignition, paper_smoke_weight};
-use crate::grid::{BitGrid, Cell};
-use crate::rng::Rng;
+pub use crate::fire::source::Source;
+
+use crate::fire::model::{FireModel, Ignition, paper_smoke_weight};
+use crate::grid::{BitGrid, Cell, Grid};
+use crate::rng::{Rng as _, SimRng, seeded};
+use crate::weather::Wind;
 
 /// Parameters of the paper's model.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -30,25 +36,23 @@ impl Default for PaperFireParams {
     }
 }
 
-/// One moving, growing fire source.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Source {
-    pub x: f64,
-    pub y: f64,
-    pub radius_cells: f64,
-    /// Accumulated random turn relative to the wind heading, radians.
-    pub turn_rad: f64,
-    /// Steps before the source starts (its start time, in steps).
-    pub starts_in_steps: u32,
-}
-
 /// The paper's fire: sources and the cells they have burned.
 #[derive(Clone, Debug)]
 pub struct PaperFire {
     params: PaperFireParams,
     sources: Vec<Source>,
     burned: BitGrid,
-    rng: Rng,
+    rng: SimRng,
+}
+
+/// Where a source at (`x`, `y`) stands after one step along `heading_rad` (clockwise from north)
+/// at `speed_cells_per_step`: the published code moves it by whole cells.
+fn moved(x: f64, y: f64, heading_rad: f64, speed_cells_per_step: f64) -> (f64, f64) {
+    // Clockwise from north with y growing south: east is +x, north is −y.
+    (
+        x + (speed_cells_per_step * heading_rad.sin()).round(),
+        y - (speed_cells_per_step * heading_rad.cos()).round(),
+    )
 }
 
 impl PaperFire {
@@ -63,7 +67,7 @@ impl PaperFire {
             params,
             sources,
             burned: BitGrid::new(width, height),
-            rng: Rng::new(seed),
+            rng: seeded(seed),
         }
     }
 
@@ -87,12 +91,14 @@ impl PaperFire {
                 s.starts_in_steps -= 1;
                 continue;
             }
-            let heading = wind_heading_rad + s.turn_rad;
-            // Clockwise from north with y growing south: east is +x, north is −y.
-            s.x += (wind_speed_cells_per_step * heading.sin()).round();
-            s.y -= (wind_speed_cells_per_step * heading.cos()).round();
+            (s.x, s.y) = moved(
+                s.x,
+                s.y,
+                wind_heading_rad + s.turn_rad,
+                wind_speed_cells_per_step,
+            );
             if max_turn > 0 {
-                let turn = self.rng.int_inclusive(-max_turn, max_turn) as f64;
+                let turn = self.rng.random_range(-max_turn..=max_turn) as f64;
                 s.turn_rad += turn.to_radians();
             }
             // Random mask over the circle's box (one cell wider for the dilation), dilated 3×3.
@@ -102,7 +108,7 @@ impl PaperFire {
             let bw = (x1 - x0 + 1) as usize;
             let bh = (y1 - y0 + 1) as usize;
             let seeds: Vec<bool> = (0..bw * bh)
-                .map(|_| self.rng.uniform() < self.params.spread_probability)
+                .map(|_| self.rng.random::<f64>() < self.params.spread_probability)
                 .collect();
             for by in 0..bh {
                 for bx in 0..bw {
@@ -132,5 +138,150 @@ impl PaperFire {
             s.radius_cells += self.params.growth_cells_per_step;
         }
         caught
+    }
+}
+
+/// The paper's moving, growing circles as a [`FireModel`].
+#[derive(Clone, Debug)]
+pub struct PaperModel {
+    fire: PaperFire,
+    cell_size_m: f64,
+    /// How far ahead the circles are projected for a prediction, steps.
+    prediction_steps: u32,
+}
+
+impl PaperModel {
+    /// `cell_size_m` turns the wind's m/s into the paper's cells per step.
+    pub fn new(fire: PaperFire, cell_size_m: f64, prediction_steps: u32) -> Self {
+        Self {
+            fire,
+            cell_size_m,
+            prediction_steps,
+        }
+    }
+
+    /// The wind's speed in the paper's unit: cells per step of `dt_s`.
+    fn cells_per_step(&self, wind: Wind, dt_s: f64) -> f64 {
+        wind.speed_mps * dt_s / self.cell_size_m
+    }
+}
+
+impl FireModel for PaperModel {
+    fn name(&self) -> &'static str {
+        "paper"
+    }
+
+    fn advance(&mut self, _now_s: f64, dt_s: f64, wind: Wind, _: &Grid<f64>) -> Vec<Ignition> {
+        let speed = self.cells_per_step(wind, dt_s);
+        self.fire.step(wind.heading_rad(), speed)
+    }
+
+    /// What has burned keeps its time; the circles are projected forward along the present wind
+    /// (no random turns) for the model's prediction horizon.
+    fn predicted_arrival_s(
+        &self,
+        burn_time_s: &Grid<f64>,
+        now_s: f64,
+        dt_s: f64,
+        wind: Wind,
+    ) -> Grid<f64> {
+        let mut predicted = burn_time_s.clone();
+        let (w, h) = (i64::from(predicted.width()), i64::from(predicted.height()));
+        let speed = self.cells_per_step(wind, dt_s);
+        for s in self.fire.sources() {
+            let heading = wind.heading_rad() + s.turn_rad;
+            let (mut x, mut y) = (s.x, s.y);
+            let mut r = s.radius_cells;
+            for k in 1..=self.prediction_steps {
+                if k <= s.starts_in_steps {
+                    continue;
+                }
+                (x, y) = moved(x, y, heading, speed);
+                let t = now_s + f64::from(k) * dt_s;
+                let (x0, x1) = ((x - r).floor() as i64, (x + r).ceil() as i64);
+                let (y0, y1) = ((y - r).floor() as i64, (y + r).ceil() as i64);
+                for cy in y0.max(0)..=y1.min(h - 1) {
+                    for cx in x0.max(0)..=x1.min(w - 1) {
+                        let (dx, dy) = (cx as f64 - x, cy as f64 - y);
+                        if dx * dx + dy * dy <= r * r {
+                            let c = Cell::new(cx as u32, cy as u32);
+                            predicted[c] = predicted[c].min(t);
+                        }
+                    }
+                }
+                r += self.fire.params.growth_cells_per_step;
+            }
+        }
+        predicted
+    }
+
+    fn blocks_neighbours(&self) -> bool {
+        false
+    }
+
+    fn paper_sources(&self) -> &[Source] {
+        self.fire.sources()
+    }
+
+    fn boxed_clone(&self) -> Box<dyn FireModel> {
+        Box::new(self.clone())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn one_source(radius_cells: f64) -> PaperFire {
+        let params = PaperFireParams {
+            max_turn_deg: 0.0,
+            ..PaperFireParams::default()
+        };
+        let source = Source {
+            x: 100.0,
+            y: 100.0,
+            radius_cells,
+            turn_rad: 0.0,
+            starts_in_steps: 0,
+        };
+        PaperFire::new(200, 200, vec![source], params, 1)
+    }
+
+    #[test]
+    fn paper_smoke_grows_with_the_source_radius() {
+        let mut model = PaperModel::new(one_source(5.0), 1.0, 10);
+        let burn = Grid::new(200, 200, f64::INFINITY);
+        let wind = Wind {
+            speed_mps: 1.0,
+            from_deg: 270.0,
+        };
+        let first = model.advance(1.0, 1.0, wind, &burn);
+        for _ in 0..30 {
+            model.advance(1.0, 1.0, wind, &burn);
+        }
+        let later = model.advance(1.0, 1.0, wind, &burn);
+        assert!((first[0].smoke_weight - paper_smoke_weight(5.0)).abs() < 1e-12);
+        assert!((later[0].smoke_weight - paper_smoke_weight(36.0)).abs() < 1e-12);
+        assert!(later[0].smoke_weight > 5.0 * first[0].smoke_weight);
+        assert_eq!(model.paper_sources().len(), 1);
+        assert!(!model.blocks_neighbours());
+    }
+
+    #[test]
+    fn sources_move_by_the_wind_in_metres_per_second() {
+        // 2 m/s for a 30 s step on 10 m cells: 6 cells a step, east for a west wind.
+        let mut model = PaperModel::new(one_source(2.0), 10.0, 10);
+        let burn = Grid::new(200, 200, f64::INFINITY);
+        let wind = Wind {
+            speed_mps: 2.0,
+            from_deg: 270.0,
+        };
+        model.advance(30.0, 30.0, wind, &burn);
+        let s = model.paper_sources()[0];
+        assert_eq!((s.x, s.y), (106.0, 100.0));
+        // The prediction moves the circle the same way: 3 steps ahead its centre is 18 cells on.
+        let predicted = model.predicted_arrival_s(&burn, 30.0, 30.0, wind);
+        assert!(predicted[Cell::new(124, 100)] <= 30.0 + 3.0 * 30.0);
+        assert!(predicted[Cell::new(124, 100)] > 30.0 + 2.0 * 30.0);
     }
 }

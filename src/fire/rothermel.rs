@@ -1,37 +1,26 @@
 //! Surface fire spread: Rothermel (1972) with Albini's (1976) corrections, as the BehavePlus core
 //! (firelab/behave) computes it.
 //!
-//! Units are the model's own (feet, pounds, BTU, minutes) inside; results carry their units in
-//! their names. Equations, with the symbols of Rothermel (1972):
-//! - surface-area weights: `f_ij = σ_ij w_ij / ρ_p ÷ A_i` within dead (i = 0) and live (i = 1),
-//!   `f_i = A_i / A_T`; net loads are weighted by Albini's size-sorted surface-area fractions;
-//! - packing ratio `β = Σw / ρ_p / δ`, optimum `β_op = 3.348 σ^−0.8189`;
-//! - reaction velocity `Γ' = Γ'max (β/β_op)^A exp(A(1 − β/β_op))`,
-//!   `Γ'max = σ^1.5 / (495 + 0.0594 σ^1.5)`, `A = 133 σ^−0.7913`;
-//! - moisture damping `η_M = 1 − 2.59 r + 5.11 r² − 3.52 r³` (r = M / M_x, capped at 1); live
-//!   moisture of extinction `M_x,live = 2.9 W' (1 − M_f / M_x,dead) − 0.226`, at least `M_x,dead`;
-//! - mineral damping `η_s = 0.174 S_e^−0.19` (S_e = 0.01), total mineral content 0.0555;
-//! - propagating flux ratio `ξ = exp((0.792 + 0.681 σ^0.5)(β + 0.1)) / (192 + 0.2595 σ)`;
-//! - heat sink `ρ_b Σ f_i Σ f_ij exp(−138/σ_ij) (250 + 1116 M_ij)`;
-//! - wind factor `φ_w = C U^B (β/β_op)^−E`, `C = 7.47 exp(−0.133 σ^0.55)`, `B = 0.02526 σ^0.54`,
-//!   `E = 0.715 exp(−3.59·10⁻⁴ σ)`; slope factor `φ_s = 5.275 β^−0.3 tan²θ`; the two are added as
-//!   vectors (wind direction, upslope direction);
-//! - effective wind from `φ_e`; length-to-width (Anderson 1983)
-//!   `LW = 0.936 e^{0.1147 U} + 0.461 e^{−0.0692 U} − 0.397` (U in mph, capped at 8);
-//! - Byram: fireline intensity `I_B = I_R (384/σ) R / 60`, flame length `0.45 I_B^0.46`.
+//! One small function per quantity, each with its source and units on its doc line. Units are
+//! the model's own inside (ft, lb, BTU, min; [`crate::units`] converts); results carry their units
+//! in their names. Symbols are Rothermel's: σ surface-area-to-volume ratio, β packing ratio,
+//! w load, M moisture, δ depth. "R72 eq N" is Rothermel (1972), Res. Pap. INT-115; "A76" is
+//! Albini (1976), Gen. Tech. Rep. INT-30; Andrews (2018), RMRS-GTR-371, restates both.
+//!
+//! Fuel particles come in five classes, the dead 1-h, 10-h and 100-h (category 0) and the live
+//! herbaceous and woody (category 1).
 
 use super::fuel_models::FuelModel;
+use crate::units::{FT_PER_MIN_PER_CH_PER_H, FT_PER_MIN_PER_MPH, M_PER_FT};
 
-/// Particle density, lb/ft³.
-const PARTICLE_DENSITY: f64 = 32.0;
+/// Oven-dry particle density ρ_p, lb/ft³ (R72, all standard models).
+const PARTICLE_DENSITY_LB_PER_FT3: f64 = 32.0;
+/// Total mineral content S_T, fraction (R72, all standard models).
 const TOTAL_MINERAL: f64 = 0.0555;
+/// Effective (silica-free) mineral content S_e, fraction (R72, all standard models).
 const EFFECTIVE_MINERAL: f64 = 0.01;
-/// ft/min in one mph.
-pub const FT_PER_MIN_PER_MPH: f64 = 88.0;
-/// m/min in one ft/min.
-pub const M_PER_FT: f64 = 0.3048;
-/// ft/min in one chain per hour (66 ft / 60 min).
-pub const FT_PER_MIN_PER_CH_PER_H: f64 = 66.0 / 60.0;
+/// The classes of each category: dead 0..3, live 3..5.
+const CATEGORIES: [std::ops::Range<usize>; 2] = [0..3, 3..5];
 
 /// Fuel moisture as fractions (0.06 = 6 %).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -91,7 +80,7 @@ impl SurfaceFire {
         self.head_ros_ft_per_min / FT_PER_MIN_PER_CH_PER_H
     }
 
-    /// Eccentricity of the fire ellipse.
+    /// Eccentricity of the fire ellipse, `e = √(LW² − 1) / LW`.
     pub fn eccentricity(&self) -> f64 {
         let lw = self.length_to_width;
         (lw * lw - 1.0).max(0.0).sqrt() / lw
@@ -105,12 +94,258 @@ impl SurfaceFire {
     }
 }
 
-/// Albini's size classes for weighting net loads by surface area: SAV ≥ 1200, 192, 96, 48, 16.
-fn size_class(sav: f64) -> usize {
+// ---- The fuel bed ----------------------------------------------------------------------------
+
+/// Mean surface area of a class per unit of bed area, `A_ij = σ_ij w_ij / ρ_p`, ft²/ft² (R72).
+fn surface_area(sav_per_ft: f64, load_lb_per_ft2: f64) -> f64 {
+    sav_per_ft * load_lb_per_ft2 / PARTICLE_DENSITY_LB_PER_FT3
+}
+
+/// Oven-dry bulk density `ρ_b = w_0 / δ`, lb/ft³ (R72 eq 40).
+fn bulk_density_lb_per_ft3(total_load_lb_per_ft2: f64, depth_ft: f64) -> f64 {
+    total_load_lb_per_ft2 / depth_ft
+}
+
+/// Packing ratio `β = ρ_b / ρ_p`, dimensionless (R72 eq 31).
+fn packing_ratio(bulk_density_lb_per_ft3: f64) -> f64 {
+    bulk_density_lb_per_ft3 / PARTICLE_DENSITY_LB_PER_FT3
+}
+
+/// Optimum packing ratio `β_op = 3.348 σ^−0.8189`, dimensionless (R72 eq 37).
+fn optimum_packing_ratio(sav_per_ft: f64) -> f64 {
+    3.348 * sav_per_ft.powf(-0.8189)
+}
+
+/// Albini's size class for weighting net loads by surface area: σ ≥ 1200, 192, 96, 48, 16
+/// ft⁻¹, or smaller (A76).
+fn size_class(sav_per_ft: f64) -> usize {
     [1200.0, 192.0, 96.0, 48.0, 16.0]
         .iter()
-        .position(|&limit| sav >= limit)
+        .position(|&limit| sav_per_ft >= limit)
         .unwrap_or(5)
+}
+
+/// Net (mineral-free) load `w_n = w_0 (1 − S_T)`, lb/ft² (R72; A76 weights it by size class).
+fn net_load_lb_per_ft2(load_lb_per_ft2: f64) -> f64 {
+    load_lb_per_ft2 * (1.0 - TOTAL_MINERAL)
+}
+
+/// Effective heating number `ε = exp(−138 / σ)`, dimensionless (R72 eq 14).
+fn effective_heating_number(sav_per_ft: f64) -> f64 {
+    (-138.0 / sav_per_ft).exp()
+}
+
+/// Heat of pre-ignition `Q_ig = 250 + 1116 M_f`, BTU/lb (R72 eq 12).
+fn heat_of_preignition_btu_per_lb(moisture: f64) -> f64 {
+    250.0 + 1116.0 * moisture
+}
+
+// ---- Reaction intensity ----------------------------------------------------------------------
+
+/// Maximum reaction velocity `Γ'_max = σ^1.5 / (495 + 0.0594 σ^1.5)`, min⁻¹ (R72 eq 36).
+fn max_reaction_velocity_per_min(sav_per_ft: f64) -> f64 {
+    let s15 = sav_per_ft.powf(1.5);
+    s15 / (495.0 + 0.0594 * s15)
+}
+
+/// Exponent `A = 133 σ^−0.7913` of the optimum reaction velocity, dimensionless (A76, replacing
+/// R72 eq 39).
+fn reaction_velocity_exponent(sav_per_ft: f64) -> f64 {
+    133.0 * sav_per_ft.powf(-0.7913)
+}
+
+/// Optimum reaction velocity `Γ' = Γ'_max (β/β_op)^A exp(A (1 − β/β_op))`, min⁻¹ (R72 eq 38).
+fn optimum_reaction_velocity_per_min(sav_per_ft: f64, relative_packing: f64) -> f64 {
+    let a = reaction_velocity_exponent(sav_per_ft);
+    max_reaction_velocity_per_min(sav_per_ft)
+        * relative_packing.powf(a)
+        * (a * (1.0 - relative_packing)).exp()
+}
+
+/// Moisture damping `η_M = 1 − 2.59 r + 5.11 r² − 3.52 r³`, r = M_f / M_x capped at 1,
+/// dimensionless (R72 eq 29).
+fn moisture_damping(moisture: f64, extinction_moisture: f64) -> f64 {
+    let r = (moisture / extinction_moisture).min(1.0);
+    1.0 - 2.59 * r + 5.11 * r * r - 3.52 * r * r * r
+}
+
+/// Mineral damping `η_s = 0.174 S_e^−0.19`, at most 1, dimensionless (R72 eq 30).
+fn mineral_damping() -> f64 {
+    (0.174 * EFFECTIVE_MINERAL.powf(-0.19)).min(1.0)
+}
+
+/// Live fuel moisture of extinction `M_x,live = 2.9 W (1 − M_f,dead / M_x,dead) − 0.226`, at least
+/// `M_x,dead`, fraction, where W is the ratio of fine dead to fine live load, each weighted by
+/// `exp(−138/σ)` (dead) or `exp(−500/σ)` (live) (A76, as behave computes it).
+fn live_extinction_moisture(fuel: &FuelModel, moisture: &[f64; 5]) -> f64 {
+    let dead_x = fuel.dead_extinction_moisture_pct / 100.0;
+    let load = |j: usize| fuel.load_lb_per_ft2(j);
+    let fine_dead_by_class = |j: usize| load(j) * effective_heating_number(fuel.sav_per_ft[j]);
+    let fine_dead: f64 = (0..3).map(fine_dead_by_class).sum();
+    let fine_live: f64 = (3..5)
+        .map(|j| load(j) * (-500.0 / fuel.sav_per_ft[j]).exp())
+        .sum();
+    if !(fine_live > 0.0 && fine_dead > 0.0) {
+        return dead_x;
+    }
+    let fine_dead_moisture: f64 = (0..3)
+        .map(|j| fine_dead_by_class(j) * moisture[j])
+        .sum::<f64>()
+        / fine_dead;
+    (2.9 * (fine_dead / fine_live) * (1.0 - fine_dead_moisture / dead_x) - 0.226).max(dead_x)
+}
+
+// ---- Spread ----------------------------------------------------------------------------------
+
+/// Propagating flux ratio `ξ = exp((0.792 + 0.681 σ^0.5)(β + 0.1)) / (192 + 0.2595 σ)`,
+/// dimensionless (R72 eq 42).
+fn propagating_flux_ratio(sav_per_ft: f64, packing_ratio: f64) -> f64 {
+    ((0.792 + 0.681 * sav_per_ft.sqrt()) * (packing_ratio + 0.1)).exp()
+        / (192.0 + 0.2595 * sav_per_ft)
+}
+
+/// The wind factor's coefficients (C, B, E) of `φ_w = C U^B (β/β_op)^−E`: `C = 7.47
+/// exp(−0.133 σ^0.55)`, `B = 0.02526 σ^0.54`, `E = 0.715 exp(−3.59·10⁻⁴ σ)` (R72 eqs 48–50).
+fn wind_coefficients(sav_per_ft: f64) -> (f64, f64, f64) {
+    (
+        7.47 * (-0.133 * sav_per_ft.powf(0.55)).exp(),
+        0.02526 * sav_per_ft.powf(0.54),
+        0.715 * (-3.59e-4 * sav_per_ft).exp(),
+    )
+}
+
+/// Wind factor `φ_w = C U^B (β/β_op)^−E`, U the midflame wind in ft/min, dimensionless (R72 eq 47).
+fn wind_factor(sav_per_ft: f64, relative_packing: f64, midflame_wind_ft_per_min: f64) -> f64 {
+    if midflame_wind_ft_per_min <= 0.0 {
+        return 0.0;
+    }
+    let (c, b, e) = wind_coefficients(sav_per_ft);
+    c * midflame_wind_ft_per_min.powf(b) * relative_packing.powf(-e)
+}
+
+/// Slope factor `φ_s = 5.275 β^−0.3 tan²θ`, `slope_fraction` = tan θ, dimensionless (R72 eq 51).
+fn slope_factor(packing_ratio: f64, slope_fraction: f64) -> f64 {
+    5.275 * packing_ratio.powf(-0.3) * slope_fraction * slope_fraction
+}
+
+/// The effective wind: the midflame wind that alone would give the combined factor `φ_e`,
+/// `U_e = (φ_e (β/β_op)^E / C)^(1/B)`, ft/min (R72 eq 47 solved for U, as A76 and behave do).
+fn effective_wind_ft_per_min(sav_per_ft: f64, relative_packing: f64, phi_e: f64) -> f64 {
+    if phi_e <= 0.0 {
+        return 0.0;
+    }
+    let (c, b, e) = wind_coefficients(sav_per_ft);
+    (phi_e * relative_packing.powf(e) / c).powf(1.0 / b)
+}
+
+/// Length-to-width ratio of the fire ellipse `LW = 0.936 e^{0.1147 U} + 0.461 e^{−0.0692 U} −
+/// 0.397`, U the effective wind in mph, within 1–8, dimensionless (Anderson 1983).
+fn length_to_width(effective_wind_mph: f64) -> f64 {
+    (0.936 * (0.1147 * effective_wind_mph).exp() + 0.461 * (-0.0692 * effective_wind_mph).exp()
+        - 0.397)
+        .clamp(1.0, 8.0)
+}
+
+/// Heat per unit area `H_A = I_R t_r`, residence time `t_r = 384 / σ` min, BTU/ft² (Anderson 1969).
+fn heat_per_unit_area_btu_per_ft2(reaction_intensity: f64, sav_per_ft: f64) -> f64 {
+    reaction_intensity * 384.0 / sav_per_ft
+}
+
+/// Byram's fireline intensity `I_B = H_A R / 60`, R in ft/min, BTU/ft/s (Byram 1959).
+fn fireline_intensity_btu_per_ft_s(heat_per_area: f64, ros_ft_per_min: f64) -> f64 {
+    heat_per_area * ros_ft_per_min / 60.0
+}
+
+/// Byram's flame length `L = 0.45 I_B^0.46`, ft (Byram 1959).
+fn flame_length_ft(fireline_intensity_btu_per_ft_s: f64) -> f64 {
+    0.45 * fireline_intensity_btu_per_ft_s.powf(0.46)
+}
+
+/// The characteristic values of a fuel bed with its moisture: what the spread equations need.
+struct Bed {
+    /// Characteristic σ, surface-area weighted over categories, ft⁻¹ (R72).
+    sav_per_ft: f64,
+    packing_ratio: f64,
+    bulk_density_lb_per_ft3: f64,
+    /// Reaction intensity `I_R = Γ' Σ_i w_n,i h η_M,i η_s`, BTU/ft²/min (R72 eq 27, per
+    /// category as A76).
+    reaction_intensity: f64,
+    /// The heat sink `ρ_b Σ_i f_i Σ_j f_ij ε_ij Q_ig,ij`, BTU/ft³ (R72's denominator of eq 52).
+    heat_sink_btu_per_ft3: f64,
+}
+
+fn bed(fuel: &FuelModel, moisture: &Moisture) -> Bed {
+    let m = moisture.by_class();
+    let load = |j: usize| fuel.load_lb_per_ft2(j);
+    let sav = |j: usize| fuel.sav_per_ft[j];
+    let area = |j: usize| surface_area(sav(j), load(j));
+    let cat_area: [f64; 2] = CATEGORIES.map(|c| c.map(area).sum());
+    let total_area: f64 = cat_area.iter().sum();
+    // Weighting factors: f_i = A_i / A_T, f_ij = A_ij / A_i (R72).
+    let f_cat = cat_area.map(|a| a / total_area);
+    let f_in = |i: usize, j: usize| {
+        if cat_area[i] > 0.0 {
+            area(j) / cat_area[i]
+        } else {
+            0.0
+        }
+    };
+    let mut net_load = [0.0; 2];
+    let mut cat_moisture = [0.0; 2];
+    let mut cat_sav = [0.0; 2];
+    for (i, c) in CATEGORIES.iter().enumerate() {
+        let mut size_weights = [0.0; 6];
+        for j in c.clone().filter(|&j| load(j) > 0.0) {
+            size_weights[size_class(sav(j))] += f_in(i, j);
+        }
+        for j in c.clone().filter(|&j| load(j) > 0.0) {
+            net_load[i] += size_weights[size_class(sav(j))] * net_load_lb_per_ft2(load(j));
+            cat_moisture[i] += f_in(i, j) * m[j];
+            cat_sav[i] += f_in(i, j) * sav(j);
+        }
+    }
+    let sigma = f_cat[0] * cat_sav[0] + f_cat[1] * cat_sav[1];
+    let total_load: f64 = (0..5).map(load).sum();
+    let bulk_density = bulk_density_lb_per_ft3(total_load, fuel.depth_ft);
+    let beta = packing_ratio(bulk_density);
+    let relative_packing = beta / optimum_packing_ratio(sigma);
+    let extinction = [
+        fuel.dead_extinction_moisture_pct / 100.0,
+        live_extinction_moisture(fuel, &m),
+    ];
+    let reaction_intensity = (0..2)
+        .filter(|&i| cat_area[i] > 0.0)
+        .map(|i| {
+            net_load[i]
+                * fuel.heat_content_btu_per_lb
+                * moisture_damping(cat_moisture[i], extinction[i])
+                * mineral_damping()
+        })
+        .sum::<f64>()
+        * optimum_reaction_velocity_per_min(sigma, relative_packing);
+    let heat_sink = bulk_density
+        * CATEGORIES
+            .iter()
+            .enumerate()
+            .map(|(i, c)| {
+                f_cat[i]
+                    * c.clone()
+                        .filter(|&j| load(j) > 0.0)
+                        .map(|j| {
+                            f_in(i, j)
+                                * effective_heating_number(sav(j))
+                                * heat_of_preignition_btu_per_lb(m[j])
+                        })
+                        .sum::<f64>()
+            })
+            .sum::<f64>();
+    Bed {
+        sav_per_ft: sigma,
+        packing_ratio: beta,
+        bulk_density_lb_per_ft3: bulk_density,
+        reaction_intensity,
+        heat_sink_btu_per_ft3: heat_sink,
+    }
 }
 
 /// Surface head fire in `fuel` with `moisture`, a midflame wind heading `wind_heading_from_upslope_rad`
@@ -123,133 +358,65 @@ pub fn surface_fire(
     wind_heading_from_upslope_rad: f64,
     slope_fraction: f64,
 ) -> SurfaceFire {
-    let m = moisture.by_class();
-    // Classes 0..3 dead, 3..5 live.
-    let cats = [0..3usize, 3..5usize];
-    let load = |j: usize| fuel.load_lb_per_ft2(j);
-    let sav = |j: usize| fuel.sav_per_ft[j];
-    let area = |j: usize| sav(j) * load(j) / PARTICLE_DENSITY;
-    let cat_area: Vec<f64> = cats.iter().map(|c| c.clone().map(area).sum()).collect();
-    let total_area: f64 = cat_area.iter().sum();
-    let f_cat: Vec<f64> = cat_area.iter().map(|a| a / total_area).collect();
-    let f_in = |i: usize, j: usize| {
-        if cat_area[i] > 0.0 {
-            area(j) / cat_area[i]
-        } else {
-            0.0
-        }
-    };
-
-    let mut net_load = [0.0; 2];
-    let mut cat_moisture = [0.0; 2];
-    let mut cat_sav = [0.0; 2];
-    for (i, c) in cats.iter().enumerate() {
-        let mut size_weights = [0.0; 6];
-        for j in c.clone().filter(|&j| load(j) > 0.0) {
-            size_weights[size_class(sav(j))] += f_in(i, j);
-        }
-        for j in c.clone().filter(|&j| load(j) > 0.0) {
-            net_load[i] += size_weights[size_class(sav(j))] * load(j) * (1.0 - TOTAL_MINERAL);
-            cat_moisture[i] += f_in(i, j) * m[j];
-            cat_sav[i] += f_in(i, j) * sav(j);
-        }
-    }
-    let sigma = f_cat[0] * cat_sav[0] + f_cat[1] * cat_sav[1];
-    let total_load: f64 = (0..5).map(load).sum();
-    let bulk_density = total_load / fuel.depth_ft;
-    let beta = bulk_density / PARTICLE_DENSITY;
-    let beta_op = 3.348 * sigma.powf(-0.8189);
-    let ratio = beta / beta_op;
-
-    // Live moisture of extinction from the fine dead and live loads.
-    let dead_x = fuel.dead_extinction_moisture_pct / 100.0;
-    let fine_dead: f64 = (0..3).map(|j| load(j) * (-138.0 / sav(j)).exp()).sum();
-    let fine_live: f64 = (3..5).map(|j| load(j) * (-500.0 / sav(j)).exp()).sum();
-    let live_x = if fine_live > 0.0 && fine_dead > 0.0 {
-        let fine_dead_moisture: f64 = (0..3)
-            .map(|j| load(j) * (-138.0 / sav(j)).exp() * m[j])
-            .sum::<f64>()
-            / fine_dead;
-        (2.9 * (fine_dead / fine_live) * (1.0 - fine_dead_moisture / dead_x) - 0.226).max(dead_x)
-    } else {
-        dead_x
-    };
-    let damping = |moisture: f64, extinction: f64| {
-        let r = (moisture / extinction).min(1.0);
-        1.0 - 2.59 * r + 5.11 * r * r - 3.52 * r * r * r
-    };
-    let mineral_damping = (0.174 * EFFECTIVE_MINERAL.powf(-0.19)).min(1.0);
-
-    let s15 = sigma.powf(1.5);
-    let gamma_max = s15 / (495.0 + 0.0594 * s15);
-    let a = 133.0 * sigma.powf(-0.7913);
-    let gamma = gamma_max * ratio.powf(a) * (a * (1.0 - ratio)).exp();
-    let extinction = [dead_x, live_x];
-    let reaction_intensity: f64 = (0..2)
-        .filter(|&i| cat_area[i] > 0.0)
-        .map(|i| {
-            net_load[i]
-                * fuel.heat_content_btu_per_lb
-                * damping(cat_moisture[i], extinction[i])
-                * mineral_damping
-        })
-        .sum::<f64>()
-        * gamma;
-
-    let xi = ((0.792 + 0.681 * sigma.sqrt()) * (beta + 0.1)).exp() / (192.0 + 0.2595 * sigma);
-    let heat_sink = bulk_density
-        * cats
-            .iter()
-            .enumerate()
-            .map(|(i, c)| {
-                f_cat[i]
-                    * c.clone()
-                        .filter(|&j| load(j) > 0.0)
-                        .map(|j| f_in(i, j) * (-138.0 / sav(j)).exp() * (250.0 + 1116.0 * m[j]))
-                        .sum::<f64>()
-            })
-            .sum::<f64>();
-    let no_wind_ros = reaction_intensity * xi / heat_sink;
-
-    let c = 7.47 * (-0.133 * sigma.powf(0.55)).exp();
-    let b = 0.02526 * sigma.powf(0.54);
-    let e = 0.715 * (-3.59e-4 * sigma).exp();
-    let phi_w = if midflame_wind_ft_per_min > 0.0 {
-        c * midflame_wind_ft_per_min.powf(b) * ratio.powf(-e)
-    } else {
-        0.0
-    };
-    let phi_s = 5.275 * beta.powf(-0.3) * slope_fraction * slope_fraction;
-    // Vector sum: slope along upslope (angle 0), wind along its heading.
-    let (sx, sy) = (phi_s, 0.0);
-    let (wx, wy) = (
-        phi_w * wind_heading_from_upslope_rad.cos(),
+    let bed = bed(fuel, moisture);
+    let sigma = bed.sav_per_ft;
+    let relative_packing = bed.packing_ratio / optimum_packing_ratio(sigma);
+    debug_assert!(bed.bulk_density_lb_per_ft3 > 0.0);
+    // No wind, no slope: R_0 = I_R ξ / (ρ_b ε Q_ig) (R72 eq 52 with φ_w = φ_s = 0).
+    let no_wind_ros = bed.reaction_intensity * propagating_flux_ratio(sigma, bed.packing_ratio)
+        / bed.heat_sink_btu_per_ft3;
+    let phi_w = wind_factor(sigma, relative_packing, midflame_wind_ft_per_min);
+    let phi_s = slope_factor(bed.packing_ratio, slope_fraction);
+    // Wind and slope add as vectors: the slope along upslope (angle 0), the wind along its
+    // heading (Rothermel 1983; behave's direction of maximum spread).
+    let (px, py) = (
+        phi_s + phi_w * wind_heading_from_upslope_rad.cos(),
         phi_w * wind_heading_from_upslope_rad.sin(),
     );
-    let (px, py) = (sx + wx, sy + wy);
     let phi_e = px.hypot(py);
     let head_from_upslope_rad = if phi_e > 0.0 { py.atan2(px) } else { 0.0 };
+    // R = R_0 (1 + φ_e) (R72 eq 52).
     let head_ros = no_wind_ros * (1.0 + phi_e);
-    let effective_wind_ft_per_min = if phi_e > 0.0 {
-        (phi_e * ratio.powf(e) / c).powf(1.0 / b)
-    } else {
-        0.0
-    };
-    let effective_wind_mph = effective_wind_ft_per_min / FT_PER_MIN_PER_MPH;
-    let length_to_width = (0.936 * (0.1147 * effective_wind_mph).exp()
-        + 0.461 * (-0.0692 * effective_wind_mph).exp()
-        - 0.397)
-        .clamp(1.0, 8.0);
-    let heat_per_area = reaction_intensity * 384.0 / sigma;
-    let fireline_intensity = heat_per_area * head_ros / 60.0;
+    let effective_wind_mph =
+        effective_wind_ft_per_min(sigma, relative_packing, phi_e) / FT_PER_MIN_PER_MPH;
+    let heat_per_area = heat_per_unit_area_btu_per_ft2(bed.reaction_intensity, sigma);
+    let fireline_intensity = fireline_intensity_btu_per_ft_s(heat_per_area, head_ros);
     SurfaceFire {
         no_wind_ros_ft_per_min: no_wind_ros,
         head_ros_ft_per_min: head_ros,
         head_from_upslope_rad,
         effective_wind_mph,
-        length_to_width,
-        reaction_intensity,
+        length_to_width: length_to_width(effective_wind_mph),
+        reaction_intensity: bed.reaction_intensity,
         fireline_intensity_btu_per_ft_s: fireline_intensity,
-        flame_length_ft: 0.45 * fireline_intensity.powf(0.46),
+        flame_length_ft: flame_length_ft(fireline_intensity),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quantities_at_known_points() {
+        // β = β_op gives Γ' = Γ'_max.
+        let s = 2000.0;
+        assert!(
+            (optimum_reaction_velocity_per_min(s, 1.0) - max_reaction_velocity_per_min(s)).abs()
+                < 1e-12
+        );
+        // Dry fuel is undamped; at extinction it is fully damped.
+        assert_eq!(moisture_damping(0.0, 0.25), 1.0);
+        assert!(moisture_damping(0.25, 0.25).abs() < 1e-12);
+        assert!(moisture_damping(0.5, 0.25).abs() < 1e-12, "capped at r = 1");
+        // No wind means no wind factor and no effective wind; a still fire is a circle.
+        assert_eq!(wind_factor(s, 0.5, 0.0), 0.0);
+        assert_eq!(effective_wind_ft_per_min(s, 0.5, 0.0), 0.0);
+        assert_eq!(length_to_width(0.0), 1.0);
+        // The effective wind inverts the wind factor.
+        let phi = wind_factor(s, 0.7, 300.0);
+        assert!((effective_wind_ft_per_min(s, 0.7, phi) - 300.0).abs() < 1e-9);
+        assert_eq!(slope_factor(0.01, 0.0), 0.0);
+        assert!((heat_of_preignition_btu_per_lb(0.1) - 361.6).abs() < 1e-12);
     }
 }

@@ -8,8 +8,8 @@
 //! can only raise true costs, so the bounds stay valid under any blocked mask: they are computed
 //! once per map and cost model and reused by every re-plan.
 
-use super::CostModel;
-use super::astar::RadixHeap;
+use super::cost::CostModel;
+use crate::queue::RadixHeap;
 use crate::roads::{RoadGraph, RoadMap};
 
 /// Number of landmarks. Each costs two full Dijkstra passes to build and 16 bytes a road cell.

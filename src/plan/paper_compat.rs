@@ -22,7 +22,7 @@
 //! - A neighbour already open is updated only when its new f is smaller than its open f; its
 //!   place in the open list is kept.
 
-use super::Found;
+use super::request::Found;
 use crate::grid::{BitGrid, Cell, NEIGHBOURS_8};
 use crate::roads::{RoadClass, RoadMap};
 

@@ -12,7 +12,7 @@
 
 use std::collections::BinaryHeap;
 
-use super::{Endpoint, PlanError, check_request, path_length_cells};
+use super::request::{Endpoint, PlanError, check_request, path_length_cells};
 use crate::grid::{BitGrid, Cell, Grid, NEIGHBOURS_8};
 use crate::queue::Smallest;
 use crate::roads::{RoadClass, RoadMap};
@@ -25,7 +25,8 @@ pub struct Speeds {
 }
 
 impl Speeds {
-    fn on(&self, class: RoadClass) -> f64 {
+    /// The speed on a cell of `class`, m/s.
+    pub fn on(&self, class: RoadClass) -> f64 {
         match class {
             RoadClass::Good => self.good_mps,
             _ => self.bad_mps,

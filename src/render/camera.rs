@@ -1,15 +1,12 @@
-//! The orbit camera and picking by a ray against the height field (no GPU here).
+//! The orbit camera (no GPU here): where it looks from, its matrices, rays through pixels.
 //!
-//! World axes: x east, y up, z south, in metres; cell (x, y) covers
-//! `[x·s, (x+1)·s] × [y·s, (y+1)·s]` in (x, z) for cell size `s`.
+//! World axes ([`super::world_space`]): x east, y up, z south, in metres.
 
 use glam::{Mat4, Vec3, Vec4};
 
+use super::world_space::{VERTICAL_EXAGGERATION, world_from_cell};
 use crate::grid::Cell;
 use crate::terrain::Heightfield;
-
-/// How much the terrain's heights are stretched, so that relief reads on a 10 km scene.
-pub const VERTICAL_EXAGGERATION: f32 = 1.5;
 
 /// An orbit camera: it looks at `target` from `distance_m` away, `yaw_rad` round the vertical
 /// (0 = from the south) and `pitch_rad` above the horizon.
@@ -28,7 +25,7 @@ const TOP_PITCH_RAD: f32 = 1.5697;
 impl OrbitCamera {
     /// The whole terrain in view, from the south-south-west and above.
     pub fn overview(terrain: &Heightfield) -> Self {
-        let (w_m, h_m) = extent_m(terrain);
+        let (w_m, h_m) = extents_m(terrain);
         let mid = terrain_mid_m(terrain);
         Self {
             target: Vec3::new(w_m / 2.0, mid, h_m / 2.0),
@@ -51,7 +48,7 @@ impl OrbitCamera {
             Cell::new(0, h),
             Cell::new(w, h),
         ]
-        .map(|c| cell_point(terrain, c));
+        .map(|c| world_from_cell(terrain, c));
         let size = (1000.0 * aspect.max(0.1), 1000.0);
         let fits = |camera: &Self| {
             corners.iter().all(|&p| {
@@ -74,7 +71,7 @@ impl OrbitCamera {
         let mut camera = Self::overview(terrain);
         camera.yaw_rad = 0.0;
         camera.pitch_rad = TOP_PITCH_RAD;
-        let (w_m, h_m) = extent_m(terrain);
+        let (w_m, h_m) = extents_m(terrain);
         camera.distance_m = w_m.max(h_m) * 1.25;
         camera
     }
@@ -150,7 +147,7 @@ impl OrbitCamera {
     }
 }
 
-fn extent_m(terrain: &Heightfield) -> (f32, f32) {
+fn extents_m(terrain: &Heightfield) -> (f32, f32) {
     let g = terrain.elevations();
     let s = terrain.cell_size_m() as f32;
     (g.width() as f32 * s, g.height() as f32 * s)
@@ -170,82 +167,11 @@ fn terrain_mid_m(terrain: &Heightfield) -> f32 {
     }
 }
 
-/// The world position of a cell's centre on the (exaggerated) terrain.
-pub fn cell_point(terrain: &Heightfield, cell: Cell) -> Vec3 {
-    let s = terrain.cell_size_m() as f32;
-    Vec3::new(
-        (cell.x as f32 + 0.5) * s,
-        terrain.elevation_m(cell) as f32 * VERTICAL_EXAGGERATION,
-        (cell.y as f32 + 0.5) * s,
-    )
-}
-
-/// The first cell the ray meets on the terrain, marching a third of a cell at a time and
-/// refining the crossing by bisection; `None` when it misses the terrain.
-pub fn pick_cell(terrain: &Heightfield, origin: Vec3, direction: Vec3) -> Option<Cell> {
-    let g = terrain.elevations();
-    let s = terrain.cell_size_m() as f32;
-    let (w, h) = (g.width(), g.height());
-    let ground = |p: Vec3| -> Option<f32> {
-        let (cx, cy) = ((p.x / s).floor(), (p.z / s).floor());
-        if cx < 0.0 || cy < 0.0 || cx >= w as f32 || cy >= h as f32 {
-            return None;
-        }
-        Some(terrain.elevation_m(Cell::new(cx as u32, cy as u32)) as f32 * VERTICAL_EXAGGERATION)
-    };
-    let cell_of = |p: Vec3| {
-        let (cx, cy) = ((p.x / s).floor(), (p.z / s).floor());
-        (cx >= 0.0 && cy >= 0.0 && cx < w as f32 && cy < h as f32)
-            .then(|| Cell::new(cx as u32, cy as u32))
-    };
-    // Start where the ray enters the terrain's box in (x, z), or at the origin if inside.
-    let (w_m, h_m) = (w as f32 * s, h as f32 * s);
-    let mut t_enter = 0.0f32;
-    let mut t_exit = f32::INFINITY;
-    for (o, d, max) in [(origin.x, direction.x, w_m), (origin.z, direction.z, h_m)] {
-        if d.abs() < 1e-9 {
-            if o < 0.0 || o > max {
-                return None;
-            }
-        } else {
-            let (a, b) = ((0.0 - o) / d, (max - o) / d);
-            t_enter = t_enter.max(a.min(b));
-            t_exit = t_exit.min(a.max(b));
-        }
-    }
-    if t_enter > t_exit {
-        return None;
-    }
-    let step = s / 3.0;
-    let mut t = t_enter;
-    let mut previous = t;
-    while t <= t_exit {
-        let p = origin + direction * t;
-        if let Some(z) = ground(p)
-            && p.y <= z
-        {
-            // Bisect between the last point above the ground and this one.
-            let (mut lo, mut hi) = (previous, t);
-            for _ in 0..20 {
-                let mid = (lo + hi) / 2.0;
-                let q = origin + direction * mid;
-                match ground(q) {
-                    Some(z) if q.y <= z => hi = mid,
-                    _ => lo = mid,
-                }
-            }
-            return cell_of(origin + direction * hi);
-        }
-        previous = t;
-        t += step;
-    }
-    None
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::grid::Grid;
+    use crate::render::world_space::pick_cell;
 
     #[test]
     fn a_ray_through_a_projected_cell_picks_that_cell() {
@@ -270,7 +196,7 @@ mod tests {
                 Cell::new(60, 40),
                 Cell::new(32, 24),
             ] {
-                let p = cell_point(&terrain, cell);
+                let p = world_from_cell(&terrain, cell);
                 let px = camera.project(p, size).expect("in front");
                 let (o, d) = camera.ray(px, size);
                 let got = pick_cell(&terrain, o, d).expect("hits the terrain");

@@ -5,7 +5,8 @@ use std::time::Duration;
 
 use image::RgbaImage;
 
-use super::{DEPTH_FORMAT, Frame, RenderError, Renderer};
+use super::frame::Frame;
+use super::{DEPTH_FORMAT, RenderError, Renderer};
 
 /// The colour format offscreen images are drawn in (gamma-space values, as egui's are).
 pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
@@ -16,6 +17,8 @@ pub struct Gpu {
     pub queue: wgpu::Queue,
     /// The adapter's name and backend, for reports.
     pub adapter_info: String,
+    /// What kind of adapter it is (a discrete GPU, a CPU rasteriser, …).
+    pub device_type: wgpu::DeviceType,
 }
 
 impl Gpu {
@@ -42,12 +45,13 @@ impl Gpu {
             device,
             queue,
             adapter_info: format!("{} ({:?}, {:?})", info.name, info.backend, info.device_type),
+            device_type: info.device_type,
         })
     }
 
-    /// Whether the adapter is a software rasteriser (lavapipe, llvmpipe).
+    /// Whether the adapter is a software rasteriser (lavapipe, llvmpipe, WARP).
     pub fn is_software(&self) -> bool {
-        self.adapter_info.contains("Cpu") || self.adapter_info.contains("llvmpipe")
+        self.device_type == wgpu::DeviceType::Cpu
     }
 }
 

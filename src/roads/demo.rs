@@ -2,7 +2,8 @@
 //! a good-condition ring road with a good east–west main road, bad tracks across it, a bad
 //! diagonal shortcut, and one bad loop that no other road touches.
 
-use super::{RoadClass, RoadMap};
+use super::class::RoadClass;
+use super::map::RoadMap;
 use crate::grid::{Cell, Grid};
 
 /// Side of the square demo map, in cells.

@@ -8,7 +8,7 @@
 //! below) that are road follow it in order, and the node's move mask says which of them exist.
 //! That is 24 bytes a node instead of eight neighbour indices.
 
-use super::RoadClass;
+use super::class::RoadClass;
 use crate::grid::{Cell, Grid, NEIGHBOURS_8, diagonal_allowed};
 
 /// No road cell in that direction.

@@ -12,16 +12,12 @@ use std::path::Path;
 
 use image::{ImageReader, Rgb, RgbImage};
 
-use super::{LoadedMap, MapError, RoadClass, RoadMap};
+use super::class::RoadClass;
+use super::map::{LoadedMap, MapError, RoadMap};
 use crate::grid::{Cell, Grid};
 
-pub const GOOD_RGB: [u8; 3] = [0, 255, 0];
-pub const BAD_RGB: [u8; 3] = [255, 255, 255];
-pub const BACKGROUND_RGB: [u8; 3] = [0, 0, 0];
-/// The paper draws the route red, the start blue and the goal yellow.
-pub const ROUTE_RGB: [u8; 3] = [255, 0, 0];
-pub const START_RGB: [u8; 3] = [0, 0, 255];
-pub const GOAL_RGB: [u8; 3] = [255, 255, 0];
+// The paper's mask colours; it draws the route red, the start blue and the goal yellow.
+pub use crate::style::mask::{BACKGROUND_RGB, BAD_RGB, GOAL_RGB, GOOD_RGB, ROUTE_RGB, START_RGB};
 
 /// Largest RGB distance to a palette colour that still counts as that colour.
 pub const DEFAULT_TOLERANCE: f64 = 100.0;

@@ -9,7 +9,8 @@
 
 use std::path::{Path, PathBuf};
 
-use super::{MapError, RoadClass, RoadMap};
+use super::class::RoadClass;
+use super::map::{MapError, RoadMap};
 use crate::grid::{Cell, Grid};
 
 fn read_text(path: &Path) -> Result<String, MapError> {

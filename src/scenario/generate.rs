@@ -14,7 +14,7 @@ use std::collections::BinaryHeap;
 
 use crate::grid::{Cell, Grid};
 use crate::queue::Smallest;
-use crate::rng::Rng;
+use crate::rng::{Rng as _, seeded};
 use crate::roads::demo::draw_line_4;
 use crate::roads::{RoadClass, RoadMap};
 use crate::terrain::Heightfield;
@@ -37,37 +37,62 @@ pub struct GeneratedScene {
     pub goal: Cell,
 }
 
-/// Smooth value noise on a lattice of `period` cells.
-fn value_noise(rng_seed: u64, x: f64, y: f64) -> f64 {
-    let hash = |ix: i64, iy: i64| -> f64 {
-        let mut r = Rng::new(
-            rng_seed
-                ^ (ix as u64).wrapping_mul(0x9E37_79B9)
-                ^ (iy as u64).wrapping_mul(0x85EB_CA6B) << 1,
-        );
-        r.uniform()
-    };
-    let (ix, iy) = (x.floor() as i64, y.floor() as i64);
-    let (fx, fy) = (x - x.floor(), y - y.floor());
-    let smooth = |t: f64| t * t * (3.0 - 2.0 * t);
-    let (sx, sy) = (smooth(fx), smooth(fy));
-    let a = hash(ix, iy) + (hash(ix + 1, iy) - hash(ix, iy)) * sx;
-    let b = hash(ix, iy + 1) + (hash(ix + 1, iy + 1) - hash(ix, iy + 1)) * sx;
-    a + (b - a) * sy
+/// Smooth value noise: random values on the integer points of a lattice, blended smoothly
+/// between them. The values are drawn once, row by row, from a seeded stream.
+struct ValueNoise {
+    /// Lattice points a side.
+    side: usize,
+    values: Vec<f64>,
+}
+
+impl ValueNoise {
+    /// Noise over `[0, extent]²` in lattice units.
+    fn new(seed: u64, extent: f64) -> Self {
+        let side = extent.ceil() as usize + 2;
+        let mut rng = seeded(seed);
+        let values = (0..side * side).map(|_| rng.random::<f64>()).collect();
+        Self { side, values }
+    }
+
+    fn at(&self, ix: usize, iy: usize) -> f64 {
+        let (ix, iy) = (ix.min(self.side - 1), iy.min(self.side - 1));
+        self.values[iy * self.side + ix]
+    }
+
+    /// The noise at (`x`, `y`) ≥ 0, lattice units: in [0, 1].
+    fn sample(&self, x: f64, y: f64) -> f64 {
+        let (ix, iy) = (x.floor() as usize, y.floor() as usize);
+        let (fx, fy) = (x - x.floor(), y - y.floor());
+        let smooth = |t: f64| t * t * (3.0 - 2.0 * t);
+        let (sx, sy) = (smooth(fx), smooth(fy));
+        let a = self.at(ix, iy) + (self.at(ix + 1, iy) - self.at(ix, iy)) * sx;
+        let b = self.at(ix, iy + 1) + (self.at(ix + 1, iy + 1) - self.at(ix, iy + 1)) * sx;
+        a + (b - a) * sy
+    }
 }
 
 fn terrain(size: u32, cell_size_m: f64, seed: u64) -> Heightfield {
+    const OCTAVES: u64 = 6;
+    const BASE_FREQUENCY: f64 = 1.0 / 256.0;
+    let octaves: Vec<(ValueNoise, f64)> = (0..OCTAVES)
+        .map(|octave| {
+            let freq = BASE_FREQUENCY * f64::from(1u32 << octave);
+            (
+                ValueNoise::new(seed.wrapping_add(octave), f64::from(size) * freq),
+                freq,
+            )
+        })
+        .collect();
     let cells = (0..size * size)
         .map(|i| {
             let (x, y) = (f64::from(i % size), f64::from(i / size));
             let mut fbm = 0.0;
             let mut ridge = 0.0;
-            let (mut freq, mut amp) = (1.0 / 256.0, 1.0);
-            for octave in 0..6 {
-                let n = value_noise(seed.wrapping_add(octave), x * freq, y * freq);
+            let mut amp = 1.0;
+            for (noise, freq) in &octaves {
+                let n = noise.sample(x * freq, y * freq);
                 fbm += amp * n;
                 ridge += amp * (1.0 - (2.0 * n - 1.0).abs());
-                freq *= 2.0;
                 amp *= 0.5;
             }
             // Both sums lie in [0, 1.97]; mix and map onto 200–1600 m.
@@ -253,16 +278,16 @@ pub fn generate(size: u32, seed: u64) -> GeneratedScene {
             }
         }
     }
-    let mut rng = Rng::new(seed ^ 0xF1E);
+    let mut rng = seeded(crate::rng::substream(seed, 0xF1E));
     let mut ignitions = Vec::new();
     let mid = Cell::new((start.x + goal.x) / 2, (start.y + goal.y) / 2);
     let mut tries = 0;
     while ignitions.len() < 3 && tries < 10_000 {
         tries += 1;
         let r = f64::from(size) * 0.15;
-        let x = (f64::from(mid.x) + (rng.uniform() - 0.5) * 2.0 * r).clamp(0.0, f64::from(size - 1))
+        let x = (f64::from(mid.x) + r * (2.0 * rng.random::<f64>() - 1.0)).clamp(0.0, f64::from(size - 1))
             as u32;
-        let y = (f64::from(mid.y) + (rng.uniform() - 0.5) * 2.0 * r).clamp(0.0, f64::from(size - 1))
+        let y = (f64::from(mid.y) + r * (2.0 * rng.random::<f64>() - 1.0)).clamp(0.0, f64::from(size - 1))
             as u32;
         let c = Cell::new(x, y);
         if fuel[c] != 0

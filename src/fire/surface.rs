@@ -1,0 +1,193 @@
+//! Rothermel surface spread over a map: a [`FireModel`] whose arrival-time map comes from the
+//! surface rate of spread of each cell's fuel, slope and wind ([`super::rothermel`]) by minimum
+//! travel time ([`super::spread`]), recomputed from everything already burning when the wind
+//! changes.
+
+use std::sync::Arc;
+
+use crate::fire::fuel_models;
+use crate::fire::model::{
+    FireModel, Ignition, REFERENCE_INTENSITY_KW_PER_M, WIND_ADJUSTMENT, clamp_weight,
+};
+use crate::fire::rothermel::{Moisture, surface_fire};
+use crate::fire::spread::{CellSpread, Stencil, arrival_times};
+use crate::grid::{Cell, Grid};
+use crate::terrain::Heightfield;
+use crate::units::{FT_PER_MIN_PER_MPS, KW_PER_M_PER_BTU_PER_FT_S};
+use crate::weather::Wind;
+
+/// Rothermel surface spread on fuel and terrain: an arrival-time map by minimum travel time,
+/// recomputed from everything already burning when the wind changes.
+#[derive(Clone, Debug)]
+pub struct RothermelModel {
+    /// Shared with every copy of the model (the app's snapshots): they never change.
+    fuel: Arc<Grid<u8>>,
+    terrain: Arc<Heightfield>,
+    moisture: Moisture,
+    horizon_s: f64,
+    wind: Wind,
+    arrival_s: Grid<f64>,
+    /// Head fireline intensity per cell under the present wind, kW/m.
+    intensity_kw_per_m: Grid<f32>,
+}
+
+impl RothermelModel {
+    /// `ignitions`: cells and the time they start burning; `horizon_s`: how far ahead arrival
+    /// times are computed (the run's duration).
+    pub fn new(
+        fuel: impl Into<Arc<Grid<u8>>>,
+        terrain: impl Into<Arc<Heightfield>>,
+        ignitions: &[(Cell, f64)],
+        wind: Wind,
+        horizon_s: f64,
+    ) -> Self {
+        let (fuel, terrain) = (fuel.into(), terrain.into());
+        let (w, h) = (fuel.width(), fuel.height());
+        let mut model = Self {
+            fuel,
+            terrain,
+            moisture: Moisture::REFERENCE,
+            horizon_s,
+            wind,
+            arrival_s: Grid::new(w, h, f64::INFINITY),
+            intensity_kw_per_m: Grid::new(w, h, 0.0),
+        };
+        model.spread_from(ignitions);
+        model
+    }
+
+    /// Arrival times under the present wind from the given burning cells.
+    fn spread_from(&mut self, burning: &[(Cell, f64)]) {
+        let (w, h) = (self.fuel.width(), self.fuel.height());
+        let heading = self.wind.heading_rad();
+        let midflame = self.wind.speed_mps * WIND_ADJUSTMENT * FT_PER_MIN_PER_MPS;
+        let mut spread = Grid::new(w, h, CellSpread::default());
+        for y in 0..h {
+            for x in 0..w {
+                let c = Cell::new(x, y);
+                let Some(fuel) = fuel_models::standard(self.fuel[c]) else {
+                    self.intensity_kw_per_m[c] = 0.0;
+                    continue;
+                };
+                let upslope = self.terrain.upslope_heading_rad(c);
+                let slope = self.terrain.slope_fraction(c);
+                let fire = surface_fire(fuel, &self.moisture, midflame, heading - upslope, slope);
+                spread[c] = CellSpread {
+                    head_ros_mps: fire.head_ros_m_per_min() / 60.0,
+                    head_heading_rad: upslope + fire.head_from_upslope_rad,
+                    eccentricity: fire.eccentricity(),
+                };
+                self.intensity_kw_per_m[c] =
+                    (fire.fireline_intensity_btu_per_ft_s * KW_PER_M_PER_BTU_PER_FT_S) as f32;
+            }
+        }
+        self.arrival_s = arrival_times(
+            &spread,
+            self.terrain.cell_size_m(),
+            burning,
+            Stencil::THIRTY_TWO,
+            self.horizon_s,
+        );
+    }
+
+    pub fn arrival_s(&self) -> &Grid<f64> {
+        &self.arrival_s
+    }
+
+    pub fn intensity_kw_per_m(&self) -> &Grid<f32> {
+        &self.intensity_kw_per_m
+    }
+}
+
+impl FireModel for RothermelModel {
+    fn name(&self) -> &'static str {
+        "rothermel"
+    }
+
+    fn advance(
+        &mut self,
+        now_s: f64,
+        _dt_s: f64,
+        wind: Wind,
+        burn_time_s: &Grid<f64>,
+    ) -> Vec<Ignition> {
+        if wind != self.wind {
+            // A new wind: spread again from the current perimeter (everything burning by now).
+            let burning: Vec<(Cell, f64)> = self
+                .arrival_s
+                .iter_cells()
+                .filter(|(_, t)| **t <= now_s)
+                .map(|(c, t)| (c, *t))
+                .collect();
+            self.wind = wind;
+            self.spread_from(&burning);
+        }
+        self.arrival_s
+            .iter_cells()
+            .filter(|&(c, &t)| t <= now_s && burn_time_s[c] == f64::INFINITY)
+            .map(|(cell, _)| Ignition {
+                cell,
+                smoke_weight: clamp_weight(
+                    f64::from(self.intensity_kw_per_m[cell]) / REFERENCE_INTENSITY_KW_PER_M,
+                ),
+            })
+            .collect()
+    }
+
+    fn predicted_arrival_s(&self, _: &Grid<f64>, _: f64, _: f64, _: Wind) -> Grid<f64> {
+        self.arrival_s.clone()
+    }
+
+    fn blocks_neighbours(&self) -> bool {
+        true
+    }
+
+    fn boxed_clone(&self) -> Box<dyn FireModel> {
+        Box::new(self.clone())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rothermel_smoke_grows_with_fireline_intensity() {
+        // Left half short grass (FM 1), right half chaparral (FM 4), flat; one ignition on each.
+        let (w, h) = (60u32, 30u32);
+        let mut fuel = Grid::new(w, h, 1u8);
+        for y in 0..h {
+            for x in w / 2..w {
+                fuel[Cell::new(x, y)] = 4;
+            }
+        }
+        let wind = Wind {
+            speed_mps: 2.0,
+            from_deg: 0.0,
+        };
+        let ignitions = [(Cell::new(15, 15), 0.0), (Cell::new(45, 15), 0.0)];
+        let mut model = RothermelModel::new(
+            fuel,
+            Heightfield::flat(w, h, 10.0),
+            &ignitions,
+            wind,
+            3600.0,
+        );
+        let burn = Grid::new(w, h, f64::INFINITY);
+        let lit = model.advance(600.0, 600.0, wind, &burn);
+        let mean = |left: bool| {
+            let side: Vec<f64> = lit
+                .iter()
+                .filter(|i| (i.cell.x < w / 2) == left)
+                .map(|i| i.smoke_weight)
+                .collect();
+            assert!(!side.is_empty());
+            side.iter().sum::<f64>() / side.len() as f64
+        };
+        let (grass, brush) = (mean(true), mean(false));
+        let ratio = f64::from(model.intensity_kw_per_m()[Cell::new(45, 15)])
+            / f64::from(model.intensity_kw_per_m()[Cell::new(15, 15)]);
+        assert!(ratio > 2.0, "chaparral burns hotter: {ratio}");
+        assert!(brush > 2.0 * grass, "grass {grass}, brush {brush}");
+    }
+}

@@ -1,0 +1,135 @@
+//! The terrain: its mesh (sampled to at most [`MAX_MESH_SIDE`] vertices a side) and the colour
+//! of every cell (road class, palette, fire), built on the CPU for the GPU to draw.
+
+use glam::Vec3;
+
+use super::frame::Palette;
+use super::gpu_data::TerrainVertex;
+use super::world_space::{VERTICAL_EXAGGERATION, world_from_cell};
+use crate::grid::Cell;
+use crate::roads::RoadClass;
+use crate::sim::{FireState, World};
+use crate::style;
+use crate::terrain::Heightfield;
+
+/// Terrain meshes keep at most this many vertices a side (larger maps are sampled).
+pub const MAX_MESH_SIDE: u32 = 512;
+
+/// Alpha of a burning cell's colour: the shader makes such cells glow and flicker.
+pub const BURNING_ALPHA: u8 = 128;
+
+/// The terrain mesh: vertices on every `stride`-th cell (and the last row and column), two
+/// triangles a quad.
+pub fn terrain_mesh(terrain: &Heightfield) -> (Vec<TerrainVertex>, Vec<u32>) {
+    let (w, h) = (terrain.elevations().width(), terrain.elevations().height());
+    let stride = w.max(h).div_ceil(MAX_MESH_SIDE).max(1);
+    let axis = |n: u32| {
+        let mut v: Vec<u32> = (0..n).step_by(stride as usize).collect();
+        if v.last() != Some(&(n - 1)) {
+            v.push(n - 1);
+        }
+        v
+    };
+    let (xs, ys) = (axis(w), axis(h));
+    let mut vertices = Vec::with_capacity(xs.len() * ys.len());
+    for &y in &ys {
+        for &x in &xs {
+            let cell = Cell::new(x, y);
+            let p = world_from_cell(terrain, cell);
+            let (gx, gy) = terrain.gradient(cell);
+            let n = Vec3::new(
+                -gx as f32 * VERTICAL_EXAGGERATION,
+                1.0,
+                -gy as f32 * VERTICAL_EXAGGERATION,
+            )
+            .normalize_or_zero();
+            vertices.push(TerrainVertex {
+                position: p.to_array(),
+                normal: n.to_array(),
+                uv: [(x as f32 + 0.5) / w as f32, (y as f32 + 0.5) / h as f32],
+            });
+        }
+    }
+    let cols = xs.len() as u32;
+    let mut indices = Vec::with_capacity(xs.len() * ys.len() * 6);
+    for r in 0..ys.len().saturating_sub(1) as u32 {
+        for c in 0..cols.saturating_sub(1) {
+            let i = r * cols + c;
+            indices.extend([i, i + cols, i + 1, i + 1, i + cols, i + cols + 1]);
+        }
+    }
+    (vertices, indices)
+}
+
+/// The colour of every cell into `out` (RGBA, row-major); alpha [`BURNING_ALPHA`] marks a
+/// burning cell.
+pub fn fill_cell_colours(out: &mut Vec<u8>, world: &World, palette: Palette, fire: bool) {
+    let scenario = world.scenario();
+    let classes = scenario.map.classes();
+    let terrain = scenario.terrain.elevations();
+    let (lo, hi) = terrain
+        .as_slice()
+        .iter()
+        .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &z| {
+            (a.min(z), b.max(z))
+        });
+    let span = (hi - lo).max(1.0);
+    out.clear();
+    out.reserve(classes.as_slice().len() * 4);
+    for (cell, class) in classes.iter_cells() {
+        let state = if fire {
+            world.fire_state(cell)
+        } else {
+            FireState::Unburned
+        };
+        let (rgb, alpha) = match state {
+            FireState::Burning => (style::BURNING_RGB, BURNING_ALPHA),
+            FireState::Burned => (style::BURNED_RGB, 255),
+            FireState::Unburned => {
+                let rgb = match (palette, class) {
+                    (Palette::Paper, RoadClass::Good) => style::PAPER_GOOD_RGB,
+                    (Palette::Paper, RoadClass::Bad) => style::PAPER_BAD_RGB,
+                    (Palette::Paper, _) => style::PAPER_GROUND_RGB,
+                    (Palette::Natural, RoadClass::Good) => style::NATURAL_GOOD_RGB,
+                    (Palette::Natural, RoadClass::Bad) => style::NATURAL_BAD_RGB,
+                    (Palette::Natural, _) => {
+                        let z = terrain.get(cell).copied().unwrap_or(lo);
+                        style::natural_ground((z - lo) / span)
+                    }
+                };
+                (rgb, 255)
+            }
+        };
+        out.extend([rgb[0], rgb[1], rgb[2], alpha]);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::Grid;
+
+    #[test]
+    fn the_mesh_covers_the_map_with_two_triangles_a_quad() {
+        let terrain = Heightfield::new(Grid::new(5, 4, 10.0f32), 2.0);
+        let (vertices, indices) = terrain_mesh(&terrain);
+        assert_eq!(vertices.len(), 20);
+        assert_eq!(indices.len(), 4 * 3 * 6);
+        assert!(indices.iter().all(|&i| (i as usize) < vertices.len()));
+        let first = vertices[0];
+        assert_eq!(first.position, [1.0, 15.0, 1.0]);
+        assert_eq!(first.normal, [0.0, 1.0, 0.0], "flat ground faces up");
+        assert_eq!(vertices[19].uv, [0.9, 0.875]);
+    }
+
+    #[test]
+    fn large_maps_are_sampled_but_keep_their_edges() {
+        let terrain = Heightfield::flat(1500, 700, 10.0);
+        let (vertices, _) = terrain_mesh(&terrain);
+        // Stride 3: 500 + the last column, 234 rows with the last.
+        let cols = vertices.iter().filter(|v| v.position[2] == 5.0).count();
+        assert_eq!(cols, 501);
+        let last = vertices.last().expect("vertices");
+        assert_eq!((last.position[0], last.position[2]), (14_995.0, 6_995.0));
+    }
+}

@@ -1,0 +1,325 @@
+//! The scenario file's schema: every section and field, with its default. Unknown keys are
+//! rejected; the values are checked in [`super::load`].
+
+use std::path::PathBuf;
+
+use serde::Deserialize;
+
+use super::generate;
+use crate::plan::PlannerKind;
+use crate::plan::time_aware::Speeds;
+pub use crate::weather::WeatherEntry;
+
+fn default_cell_size() -> f64 {
+    generate::DEFAULT_CELL_SIZE_M
+}
+fn default_size() -> u32 {
+    generate::DEFAULT_SIZE
+}
+
+/// Where the road map comes from.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, tag = "kind", rename_all = "kebab-case")]
+pub enum MapSource {
+    /// The generated mountain scene (with terrain, fuels, towns and ignitions of its own).
+    Generated {
+        #[serde(default = "default_size")]
+        size: u32,
+        #[serde(default)]
+        seed: u64,
+    },
+    /// A colour mask (green good, white bad, black background) or a Moving AI `.map`; the path is
+    /// relative to the scenario file.
+    File {
+        path: PathBuf,
+        #[serde(default = "default_cell_size")]
+        cell_size_m: f64,
+    },
+    /// An OpenStreetMap extract (`.osm`, `.osm.gz`, `.osm.pbf`), drawn into a georeferenced
+    /// grid (see `geo::osm` for the road classes); relative to the scenario file.
+    Osm {
+        path: PathBuf,
+        #[serde(default = "default_osm_cell_size")]
+        cell_size_m: f64,
+        /// `[west, south, east, north]`, degrees.
+        bbox: Option<[f64; 4]>,
+        #[serde(default)]
+        include_paths: bool,
+    },
+}
+fn default_osm_cell_size() -> f64 {
+    10.0
+}
+
+/// Real terrain for a georeferenced map (an OSM import, or a mask with a `.geo.json` beside it).
+#[derive(Clone, Debug, Deserialize, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct TerrainSection {
+    /// An elevation model (`.hgt`, `.hgt.zip`, `.asc`, `.tif`), relative to the scenario file.
+    pub dem: Option<PathBuf>,
+}
+
+/// A fire source.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct FireSource {
+    pub x: u32,
+    pub y: u32,
+    #[serde(default)]
+    pub start_s: f64,
+    /// Initial radius in cells (paper model).
+    #[serde(default = "default_radius")]
+    pub radius_cells: f64,
+}
+pub(super) fn default_radius() -> f64 {
+    2.0
+}
+
+/// Which fire model runs.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum FireModelKind {
+    #[default]
+    Paper,
+    Rothermel,
+}
+
+impl FireModelKind {
+    pub const ALL: [FireModelKind; 2] = [FireModelKind::Paper, FireModelKind::Rothermel];
+
+    /// The name scenarios use.
+    pub fn name(self) -> &'static str {
+        match self {
+            FireModelKind::Paper => "paper",
+            FireModelKind::Rothermel => "rothermel",
+        }
+    }
+}
+
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct FireSection {
+    #[serde(default)]
+    pub model: FireModelKind,
+    /// Sources; the generated scene supplies its own when this is empty.
+    #[serde(default)]
+    pub sources: Vec<FireSource>,
+    /// Paper model: largest random turn of a source's heading per step, degrees.
+    #[serde(default = "default_turn")]
+    pub max_turn_deg: f64,
+    /// Paper model: probability of a cell in the random mask.
+    #[serde(default = "default_p")]
+    pub spread_probability: f64,
+    /// Rothermel model: fuel model used where a file map has no fuel raster.
+    #[serde(default = "default_fuel")]
+    pub fuel_model: u8,
+    /// Ignitions from a Sentinel-2 fire detection (a GeoTIFF, relative to the scenario file):
+    /// one source at each cluster's centroid that falls on a georeferenced map.
+    pub detection: Option<PathBuf>,
+    /// The detection file's bands in order (default: the names in its metadata).
+    #[serde(default)]
+    pub detection_bands: Vec<String>,
+}
+fn default_turn() -> f64 {
+    45.0
+}
+fn default_p() -> f64 {
+    0.2
+}
+fn default_fuel() -> u8 {
+    1
+}
+
+impl Default for FireSection {
+    fn default() -> Self {
+        Self {
+            model: FireModelKind::default(),
+            sources: Vec::new(),
+            max_turn_deg: default_turn(),
+            spread_probability: default_p(),
+            fuel_model: default_fuel(),
+            detection: None,
+            detection_bands: Vec::new(),
+        }
+    }
+}
+
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SmokeSection {
+    #[serde(default = "yes")]
+    pub enabled: bool,
+    /// Particles per cell at which a cell blocks the planner (1: any smoke blocks).
+    #[serde(default = "default_threshold")]
+    pub threshold: f32,
+    #[serde(default = "default_lifetime")]
+    pub lifetime_s: f64,
+    /// Particles per second from each newly burning cell of the reference fire, scaled by its
+    /// fireline intensity (rothermel: 1.0 at 2000 kW/m) or its source radius (paper: 1.0 at 40
+    /// cells), within 0.1–10×.
+    #[serde(default = "default_emission")]
+    pub particles_per_burning_cell: f64,
+}
+fn yes() -> bool {
+    true
+}
+fn default_threshold() -> f32 {
+    1.0
+}
+fn default_lifetime() -> f64 {
+    300.0
+}
+fn default_emission() -> f64 {
+    0.05
+}
+impl Default for SmokeSection {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            threshold: default_threshold(),
+            lifetime_s: default_lifetime(),
+            particles_per_burning_cell: default_emission(),
+        }
+    }
+}
+
+/// When the evacuee re-plans.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum ReplanPolicy {
+    /// When fire or smoke blocks the route ahead.
+    #[default]
+    WhenBlocked,
+    EveryStep,
+}
+
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct EvacueeSection {
+    /// Start cell `[x, y]`; the generated scene supplies one when absent.
+    pub start: Option<[u32; 2]>,
+    pub goal: Option<[u32; 2]>,
+    /// Start and goal as `[longitude, latitude]` on a georeferenced map, snapped to the
+    /// nearest road cell.
+    pub start_lonlat: Option<[f64; 2]>,
+    pub goal_lonlat: Option<[f64; 2]>,
+    #[serde(default = "default_good_speed")]
+    pub speed_good_mps: f64,
+    #[serde(default = "default_bad_speed")]
+    pub speed_bad_mps: f64,
+}
+fn default_good_speed() -> f64 {
+    8.0
+}
+fn default_bad_speed() -> f64 {
+    2.0
+}
+impl EvacueeSection {
+    /// The evacuee's speeds on each road class.
+    pub fn speeds(&self) -> Speeds {
+        Speeds {
+            good_mps: self.speed_good_mps,
+            bad_mps: self.speed_bad_mps,
+        }
+    }
+}
+
+impl Default for EvacueeSection {
+    fn default() -> Self {
+        Self {
+            start: None,
+            goal: None,
+            start_lonlat: None,
+            goal_lonlat: None,
+            speed_good_mps: default_good_speed(),
+            speed_bad_mps: default_bad_speed(),
+        }
+    }
+}
+
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct PlannerSection {
+    #[serde(default)]
+    pub kind: PlannerKind,
+    #[serde(default = "default_bad_cost")]
+    pub bad_road_cost: f64,
+    #[serde(default)]
+    pub replan: ReplanPolicy,
+    /// Time-aware planner: how long before the predicted fire the evacuee must pass each cell.
+    #[serde(default = "default_margin")]
+    pub safety_margin_s: f64,
+}
+fn default_margin() -> f64 {
+    120.0
+}
+fn default_bad_cost() -> f64 {
+    crate::plan::DEFAULT_BAD_ROAD_COST
+}
+impl Default for PlannerSection {
+    fn default() -> Self {
+        Self {
+            kind: PlannerKind::default(),
+            bad_road_cost: default_bad_cost(),
+            replan: ReplanPolicy::default(),
+            safety_margin_s: default_margin(),
+        }
+    }
+}
+
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RunSection {
+    #[serde(default)]
+    pub seed: u64,
+    #[serde(default = "default_step")]
+    pub step_s: f64,
+    #[serde(default = "default_duration")]
+    pub duration_s: f64,
+}
+fn default_step() -> f64 {
+    10.0
+}
+fn default_duration() -> f64 {
+    3600.0
+}
+impl Default for RunSection {
+    fn default() -> Self {
+        Self {
+            seed: 0,
+            step_s: default_step(),
+            duration_s: default_duration(),
+        }
+    }
+}
+
+/// What a scenario file says.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioFile {
+    #[serde(default)]
+    pub name: String,
+    pub map: MapSource,
+    #[serde(default)]
+    pub terrain: TerrainSection,
+    #[serde(default)]
+    pub fire: FireSection,
+    #[serde(default = "default_weather")]
+    pub weather: Vec<WeatherEntry>,
+    #[serde(default)]
+    pub smoke: SmokeSection,
+    #[serde(default)]
+    pub evacuee: EvacueeSection,
+    #[serde(default)]
+    pub planner: PlannerSection,
+    #[serde(default)]
+    pub run: RunSection,
+}
+fn default_weather() -> Vec<WeatherEntry> {
+    vec![WeatherEntry {
+        time_s: 0.0,
+        wind_speed_mps: 4.0,
+        wind_from_deg: 250.0,
+    }]
+}
+

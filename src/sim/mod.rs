@@ -1,0 +1,542 @@
+//! The simulation: a [`World`] steps fire, smoke and the evacuee forward in fixed steps and
+//! re-plans the evacuee's route as the fire and smoke close roads.
+//!
+//! Each step: the wind of the moment ([`World::wind`], from the [`Weather`]) → the fire advances
+//! → smoke is emitted from the cells that caught fire, carried and gathered → the blocked mask
+//! (fire ∪ smoke) is updated → the evacuee walks along its route at the speed of the road it is
+//! on → the route is re-planned from where the evacuee stands when it is blocked (or every step)
+//! → the outcome is decided: `escaped` (at the goal), `overtaken` (fire reached the evacuee's
+//! cell) or `trapped` (no route left, or time ran out).
+//!
+//! The scenario is shared and never changed: what changes during a run (the wind's what-if, a
+//! moved goal) lives in the World. A World is `Clone`, so the app can show a snapshot while a
+//! worker steps the next one ([`worker`]).
+
+pub mod compare;
+pub mod fire_state;
+mod replan;
+pub mod worker;
+
+use std::sync::Arc;
+
+use serde::Serialize;
+
+use crate::fire::model::{FireModel, Ignition};
+use crate::fire::paper::{PaperFire, PaperFireParams, PaperModel, Source};
+use crate::fire::surface::RothermelModel;
+use crate::grid::{BitGrid, Cell, Grid};
+use crate::plan::{PlanError, Planner, Route};
+use crate::scenario::{FireModelKind, ReplanPolicy, Scenario};
+use crate::smoke::{Emitter, Smoke, SmokeParams};
+use crate::weather::{Weather, Wind};
+
+pub use fire_state::FireState;
+
+/// How a run ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Outcome {
+    Running,
+    Escaped,
+    Trapped,
+    Overtaken,
+}
+
+impl Outcome {
+    pub fn name(self) -> &'static str {
+        match self {
+            Outcome::Running => "running",
+            Outcome::Escaped => "escaped",
+            Outcome::Trapped => "trapped",
+            Outcome::Overtaken => "overtaken",
+        }
+    }
+}
+
+/// Something worth a line in a log.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Event {
+    pub step: u64,
+    pub time_s: f64,
+    pub text: String,
+}
+
+/// How far ahead the paper model's circles are projected for the time-aware planner, steps.
+pub const PREDICTION_STEPS: u32 = 60;
+
+/// Seeds of the run's random streams, apart from each other ([`crate::rng::substream`]).
+const SMOKE_STREAM: u64 = 0x5A0E;
+
+/// The state of a run.
+#[derive(Clone, Debug)]
+pub struct World {
+    scenario: Arc<Scenario>,
+    weather: Weather,
+    /// The wind of the present step, computed once a step from `weather`.
+    wind: Wind,
+    goal: Cell,
+    time_s: f64,
+    step: u64,
+    fire: Box<dyn FireModel>,
+    /// When fire reached each cell, seconds; infinity where it has not.
+    burn_time_s: Grid<f64>,
+    burned_cells: usize,
+    smoke: Option<Smoke>,
+    /// Cells closed by fire: burned cells and, for models that stop at roads, their neighbours.
+    /// Only grows, so it is updated from each step's ignitions.
+    fire_blocked: BitGrid,
+    blocked: BitGrid,
+    planner: Planner,
+    route: Option<Route>,
+    /// Index of the evacuee's cell in `route.cells`.
+    route_index: usize,
+    /// Seconds already spent on the step from `route_index` to the next cell.
+    step_progress_s: f64,
+    evacuee: Cell,
+    /// Cells the evacuee has stood on, with the time it got there.
+    visited: Vec<(Cell, f64)>,
+    outcome: Outcome,
+    replans: u64,
+    last_replan_ms: f64,
+    events: Vec<Event>,
+    initial_cost: Option<f64>,
+}
+
+/// The summary of a run, as `simulate --json` prints it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Summary {
+    pub outcome: Outcome,
+    pub steps: u64,
+    pub replans: u64,
+    /// Cost of the first route, planned before any fire: the paper's "without fire" f-value.
+    pub route_cost_without_fire: Option<f64>,
+    /// Cost of the route actually travelled (start to where the evacuee ended).
+    pub route_cost: f64,
+    pub route_length_m: f64,
+    pub travel_time_s: f64,
+    /// Smallest time between the evacuee passing a cell and fire reaching it; `None` when fire
+    /// reached none of the cells it passed.
+    pub min_margin_s: Option<f64>,
+    pub burned_cells: usize,
+    pub smoke_blocked_cells: usize,
+}
+
+impl World {
+    /// A run of `scenario` at t = 0 under its own weather schedule, its first route planned.
+    pub fn new(scenario: impl Into<Arc<Scenario>>) -> Result<Self, PlanError> {
+        let scenario: Arc<Scenario> = scenario.into();
+        let weather = Weather::new(scenario.file.weather.clone());
+        Self::with_weather(scenario, weather)
+    }
+
+    /// A run of `scenario` at t = 0 under `weather` (a schedule with a what-if wind, as another
+    /// run's [`World::weather`] has it: a replay of that run).
+    pub fn with_weather(
+        scenario: impl Into<Arc<Scenario>>,
+        weather: Weather,
+    ) -> Result<Self, PlanError> {
+        let scenario: Arc<Scenario> = scenario.into();
+        let (w, h) = (scenario.map.width(), scenario.map.height());
+        let mut planner = Planner::new(
+            scenario.file.planner.kind,
+            scenario.file.planner.bad_road_cost,
+        )?;
+        planner.prepare(&scenario.map);
+        let wind = weather.wind_at(0.0);
+        let fire = build_fire_model(&scenario, wind);
+        let smoke = scenario.file.smoke.enabled.then(|| {
+            Smoke::new(
+                w,
+                h,
+                scenario.map.cell_size_m(),
+                SmokeParams {
+                    block_threshold: scenario.file.smoke.threshold,
+                    lifetime_s: scenario.file.smoke.lifetime_s,
+                    ..SmokeParams::default()
+                },
+                crate::rng::substream(scenario.file.run.seed, SMOKE_STREAM),
+            )
+        });
+        let start = scenario.start;
+        let mut world = Self {
+            weather,
+            wind,
+            goal: scenario.goal,
+            time_s: 0.0,
+            step: 0,
+            fire,
+            burn_time_s: Grid::new(w, h, f64::INFINITY),
+            burned_cells: 0,
+            smoke,
+            fire_blocked: BitGrid::new(w, h),
+            blocked: BitGrid::new(w, h),
+            planner,
+            route: None,
+            route_index: 0,
+            step_progress_s: 0.0,
+            evacuee: start,
+            visited: vec![(start, 0.0)],
+            outcome: Outcome::Running,
+            replans: 0,
+            last_replan_ms: 0.0,
+            events: Vec::new(),
+            initial_cost: None,
+            scenario,
+        };
+        world.replan("initial route");
+        world.initial_cost = world.route.as_ref().map(|r| r.cost);
+        Ok(world)
+    }
+
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+    /// The scenario, shared (for another run of it).
+    pub fn scenario_arc(&self) -> &Arc<Scenario> {
+        &self.scenario
+    }
+    pub fn weather(&self) -> &Weather {
+        &self.weather
+    }
+    /// The wind of the present step.
+    pub fn wind(&self) -> Wind {
+        self.wind
+    }
+    pub fn start(&self) -> Cell {
+        self.scenario.start
+    }
+    pub fn goal(&self) -> Cell {
+        self.goal
+    }
+    pub fn time_s(&self) -> f64 {
+        self.time_s
+    }
+    pub fn steps(&self) -> u64 {
+        self.step
+    }
+    pub fn outcome(&self) -> Outcome {
+        self.outcome
+    }
+    pub fn evacuee(&self) -> Cell {
+        self.evacuee
+    }
+    pub fn route(&self) -> Option<&Route> {
+        self.route.as_ref()
+    }
+    /// The remaining route from the evacuee on.
+    pub fn route_ahead(&self) -> &[Cell] {
+        self.route
+            .as_ref()
+            .map_or(&[], |r| &r.cells[self.route_index.min(r.cells.len())..])
+    }
+    pub fn blocked(&self) -> &BitGrid {
+        &self.blocked
+    }
+    pub fn burn_time_s(&self) -> &Grid<f64> {
+        &self.burn_time_s
+    }
+    /// Whether `cell` is unburned, burning or burned now (one rule for every view:
+    /// [`fire_state::fire_state`]).
+    pub fn fire_state(&self, cell: Cell) -> FireState {
+        let burn = self
+            .burn_time_s
+            .get(cell)
+            .copied()
+            .unwrap_or(f64::INFINITY);
+        fire_state::fire_state(burn, self.time_s, self.scenario.file.run.step_s)
+    }
+    pub fn smoke(&self) -> Option<&Smoke> {
+        self.smoke.as_ref()
+    }
+    pub fn paper_sources(&self) -> &[Source] {
+        self.fire.paper_sources()
+    }
+    /// The fire model driving this run.
+    pub fn fire_model(&self) -> &dyn FireModel {
+        self.fire.as_ref()
+    }
+    /// The cells the evacuee has stood on, in order.
+    pub fn travelled(&self) -> Vec<Cell> {
+        self.visited.iter().map(|(c, _)| *c).collect()
+    }
+    pub fn events(&self) -> &[Event] {
+        &self.events
+    }
+    pub fn last_replan_ms(&self) -> f64 {
+        self.last_replan_ms
+    }
+    pub fn is_finished(&self) -> bool {
+        self.outcome != Outcome::Running
+    }
+
+    fn log(&mut self, text: String) {
+        self.events.push(Event {
+            step: self.step,
+            time_s: self.time_s,
+            text,
+        });
+    }
+
+    fn finish(&mut self, outcome: Outcome, why: &str) {
+        self.outcome = outcome;
+        self.log(format!("outcome: {} ({why})", outcome.name()));
+    }
+
+    /// Time the evacuee needs for the rest of its route at the scenario's speeds, seconds.
+    pub fn travel_time_ahead_s(&self) -> f64 {
+        crate::plan::time_aware::travel_time_along(
+            &self.scenario.map,
+            self.route_ahead(),
+            self.scenario.file.evacuee.speeds(),
+        )
+    }
+
+    /// Predicted fire arrival per cell, seconds, as the fire model projects it from now.
+    pub fn predicted_fire_arrival_s(&self) -> Grid<f64> {
+        self.fire.predicted_arrival_s(
+            &self.burn_time_s,
+            self.time_s,
+            self.scenario.file.run.step_s,
+            self.wind,
+        )
+    }
+
+    /// Moves the goal (a road cell) and re-plans from where the evacuee is now.
+    pub fn set_goal(&mut self, goal: Cell) {
+        self.goal = goal;
+        if !self.is_finished() {
+            self.replan("goal moved");
+        }
+    }
+
+    /// What-if wind from now on: the schedule gives way to it, and the fire, smoke and
+    /// time-aware prediction follow it from the next step.
+    pub fn set_wind(&mut self, wind: Wind) {
+        self.weather.set_what_if(self.time_s, wind);
+        self.wind = self.weather.wind_at(self.time_s);
+        self.log(format!(
+            "wind set to {:.1} m/s from {:.0}°",
+            wind.speed_mps, wind.from_deg
+        ));
+        if self.planner.kind() == crate::plan::PlannerKind::TimeAware && !self.is_finished() {
+            self.replan("wind changed");
+        }
+    }
+
+    /// Advances one step. Does nothing once the run has ended.
+    pub fn step(&mut self) {
+        if self.is_finished() {
+            return;
+        }
+        let dt = self.scenario.file.run.step_s;
+        self.step += 1;
+        self.time_s += dt;
+        self.wind = self.weather.wind_at(self.time_s);
+        let caught = self.advance_fire();
+        self.advance_smoke(&caught);
+        self.update_blocked(&caught);
+        self.walk(dt);
+        if self.is_finished() {
+            return;
+        }
+        if self.blocked.get(self.evacuee) && self.burn_time_s[self.evacuee] <= self.time_s {
+            self.finish(Outcome::Overtaken, "fire reached the evacuee");
+            return;
+        }
+        let ahead_blocked = self
+            .route_ahead()
+            .iter()
+            .skip(1)
+            .any(|c| self.blocked.get(*c));
+        match (ahead_blocked, self.scenario.file.planner.replan) {
+            (true, _) => {
+                self.log("route blocked by fire or smoke".into());
+                self.replan("route blocked");
+            }
+            (false, ReplanPolicy::EveryStep) => self.replan("every step"),
+            _ => {}
+        }
+        if !self.is_finished() && self.time_s >= self.scenario.file.run.duration_s {
+            self.finish(Outcome::Trapped, "the run's duration ended before the goal");
+        }
+    }
+
+    /// Advances the fire to the current time; returns the cells that caught fire.
+    fn advance_fire(&mut self) -> Vec<Ignition> {
+        let now = self.time_s;
+        let caught = self.fire.advance(
+            now,
+            self.scenario.file.run.step_s,
+            self.wind,
+            &self.burn_time_s,
+        );
+        for c in &caught {
+            self.burn_time_s[c.cell] = now;
+        }
+        self.burned_cells += caught.len();
+        caught
+    }
+
+    fn advance_smoke(&mut self, caught: &[Ignition]) {
+        let Some(smoke) = &mut self.smoke else { return };
+        let rate = self.scenario.file.smoke.particles_per_burning_cell;
+        let dt = self.scenario.file.run.step_s;
+        // Smoke comes from the fire front, more where the fire is more intense (Rothermel) or the
+        // source larger (paper).
+        let emitters: Vec<Emitter> = caught
+            .iter()
+            .map(|c| Emitter {
+                cell: c.cell,
+                particles: rate * c.smoke_weight * dt,
+            })
+            .collect();
+        let (east, south) = self.wind.east_south_mps();
+        smoke.step(dt, east, south, &emitters);
+    }
+
+    /// Adds this step's fire to the closed cells and takes the smoke's blocked cells as they
+    /// are now.
+    fn update_blocked(&mut self, caught: &[Ignition]) {
+        let (w, h) = (self.blocked.width(), self.blocked.height());
+        // A road beside a burning slope is not passable either.
+        let reach: i64 = if self.fire.blocks_neighbours() { 1 } else { 0 };
+        for c in caught {
+            for dy in -reach..=reach {
+                for dx in -reach..=reach {
+                    let (x, y) = (i64::from(c.cell.x) + dx, i64::from(c.cell.y) + dy);
+                    if x >= 0 && y >= 0 && x < i64::from(w) && y < i64::from(h) {
+                        self.fire_blocked.set(Cell::new(x as u32, y as u32), true);
+                    }
+                }
+            }
+        }
+        match &self.smoke {
+            Some(smoke) => self.blocked.set_union(&self.fire_blocked, smoke.blocked()),
+            None => self.blocked.clone_from(&self.fire_blocked),
+        }
+    }
+
+    /// Moves the evacuee along its route for `dt_s` seconds.
+    fn walk(&mut self, dt_s: f64) {
+        // Taken out for the walk (and put back below) so it can be read while the evacuee moves.
+        let Some(route) = self.route.take() else {
+            return;
+        };
+        let cells = &route.cells;
+        let map = &self.scenario.map;
+        let speeds = self.scenario.file.evacuee.speeds();
+        let mut budget = dt_s + self.step_progress_s;
+        let start_time = self.time_s - dt_s;
+        let mut spent = 0.0;
+        while self.route_index + 1 < cells.len() {
+            let (a, b) = (cells[self.route_index], cells[self.route_index + 1]);
+            let length = if a.x != b.x && a.y != b.y {
+                std::f64::consts::SQRT_2
+            } else {
+                1.0
+            } * map.cell_size_m();
+            let needed = length / speeds.on(map.class(b));
+            if budget < needed || self.blocked.get(b) {
+                break;
+            }
+            budget -= needed;
+            spent += needed;
+            self.route_index += 1;
+            self.evacuee = b;
+            self.visited
+                .push((b, start_time + spent - self.step_progress_s));
+        }
+        self.step_progress_s = if self.route_index + 1 < cells.len() {
+            budget.min(dt_s * 10.0)
+        } else {
+            0.0
+        };
+        self.route = Some(route);
+        if self.evacuee == self.goal {
+            self.finish(Outcome::Escaped, "reached the goal");
+        }
+    }
+
+    /// Runs until the outcome is decided.
+    pub fn run(&mut self, mut on_step: impl FnMut(&World)) {
+        while !self.is_finished() {
+            self.step();
+            on_step(self);
+        }
+    }
+
+    pub fn summary(&self) -> Summary {
+        let path: Vec<Cell> = self.visited.iter().map(|(c, _)| *c).collect();
+        let cost = self
+            .planner
+            .cost_model()
+            .path_cost(&self.scenario.map, &path);
+        let length_cells = crate::plan::path_length_cells(&path);
+        let travel_time_s = self.visited.last().map_or(0.0, |(_, t)| *t);
+        let min_margin_s = self
+            .visited
+            .iter()
+            .filter_map(|(c, t)| {
+                let burn = self.burn_time_s[*c];
+                burn.is_finite().then_some(burn - t)
+            })
+            .min_by(f64::total_cmp);
+        Summary {
+            outcome: self.outcome,
+            steps: self.step,
+            replans: self.replans,
+            route_cost_without_fire: self.initial_cost,
+            route_cost: cost,
+            route_length_m: length_cells * self.scenario.map.cell_size_m(),
+            travel_time_s,
+            min_margin_s,
+            burned_cells: self.burned_cells,
+            smoke_blocked_cells: self.smoke.as_ref().map_or(0, |s| s.blocked().count_ones()),
+        }
+    }
+}
+
+/// The scenario's fire model, ready at time 0 under `wind`.
+fn build_fire_model(scenario: &Scenario, wind: Wind) -> Box<dyn FireModel> {
+    let (w, h) = (scenario.map.width(), scenario.map.height());
+    let run = &scenario.file.run;
+    match scenario.file.fire.model {
+        FireModelKind::Paper => {
+            let sources = scenario
+                .sources
+                .iter()
+                .map(|s| Source {
+                    x: f64::from(s.x),
+                    y: f64::from(s.y),
+                    radius_cells: s.radius_cells,
+                    turn_rad: 0.0,
+                    starts_in_steps: (s.start_s / run.step_s).ceil().max(0.0) as u32,
+                })
+                .collect();
+            let params = PaperFireParams {
+                spread_probability: scenario.file.fire.spread_probability,
+                max_turn_deg: scenario.file.fire.max_turn_deg,
+                ..PaperFireParams::default()
+            };
+            Box::new(PaperModel::new(
+                PaperFire::new(w, h, sources, params, run.seed),
+                scenario.map.cell_size_m(),
+                PREDICTION_STEPS,
+            ))
+        }
+        FireModelKind::Rothermel => {
+            let ignitions: Vec<(Cell, f64)> = scenario
+                .sources
+                .iter()
+                .map(|s| (Cell::new(s.x, s.y), s.start_s))
+                .collect();
+            Box::new(RothermelModel::new(
+                scenario.fuel.clone(),
+                scenario.terrain.clone(),
+                &ignitions,
+                wind,
+                run.duration_s,
+            ))
+        }
+    }
+}

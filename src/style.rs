@@ -1,0 +1,100 @@
+//! Every colour emberpath draws with, in one place (sRGB bytes). The 3D view, the app's legend,
+//! the Rerun recording and the PNG pictures of the CLI all take theirs from here, so a burning
+//! cell, a route or a start looks the same in each.
+
+/// The paper's mask colours: what its road-condition images use for good road, bad road and
+/// background, and what its route pictures draw the route, start and goal in. The mask reader
+/// classifies against these.
+pub mod mask {
+    pub const GOOD_RGB: [u8; 3] = [0, 255, 0];
+    pub const BAD_RGB: [u8; 3] = [255, 255, 255];
+    pub const BACKGROUND_RGB: [u8; 3] = [0, 0, 0];
+    pub const ROUTE_RGB: [u8; 3] = [255, 0, 0];
+    pub const START_RGB: [u8; 3] = [0, 0, 255];
+    pub const GOAL_RGB: [u8; 3] = [255, 255, 0];
+}
+
+/// The route ahead (red, as the paper draws it).
+pub const ROUTE_RGB: [u8; 3] = [230, 20, 20];
+/// The way already travelled.
+pub const TRAVELLED_RGB: [u8; 3] = [255, 110, 190];
+pub const START_RGB: [u8; 3] = [30, 60, 255];
+pub const GOAL_RGB: [u8; 3] = [255, 230, 0];
+pub const EVACUEE_RGB: [u8; 3] = [255, 255, 255];
+/// The evacuee on a flat map, where white bad roads would hide a white marker.
+pub const EVACUEE_ON_MAP_RGB: [u8; 3] = [0, 120, 255];
+/// Where a click landed before it snapped to a road.
+pub const PIN_RGB: [u8; 3] = [200, 200, 200];
+pub const BURNING_RGB: [u8; 3] = [255, 120, 10];
+/// Charred ground: dark red, so that it shows on the paper palette's near-black ground too.
+pub const BURNED_RGB: [u8; 3] = [96, 32, 20];
+pub const SMOKE_RGB: [u8; 3] = [185, 185, 190];
+/// The paper model's fire circles.
+pub const CIRCLE_RGB: [u8; 3] = [255, 170, 40];
+pub const WIND_RGB: [u8; 3] = [90, 200, 255];
+pub const SKY_RGB: [u8; 3] = [18, 22, 30];
+/// Fire detected in a satellite image.
+pub const DETECTED_FIRE_RGB: [u8; 3] = [255, 40, 0];
+
+/// Road and ground colours in the paper's palette: green good, white bad, near-black ground.
+pub const PAPER_GOOD_RGB: [u8; 3] = [0, 210, 0];
+pub const PAPER_BAD_RGB: [u8; 3] = [240, 240, 240];
+pub const PAPER_GROUND_RGB: [u8; 3] = [30, 30, 34];
+
+/// Road colours in the natural palette: asphalt and dirt; the ground goes by height
+/// ([`natural_ground`]).
+pub const NATURAL_GOOD_RGB: [u8; 3] = [205, 205, 195];
+pub const NATURAL_BAD_RGB: [u8; 3] = [176, 136, 88];
+/// Unshaded mid-slope ground of the natural palette (for a flat map and the recording's mesh).
+pub const NATURAL_GROUND_RGB: [u8; 3] = [92, 118, 60];
+
+/// The two series of the app's metrics plot.
+pub const PLOT_COST_RGB: [u8; 3] = [230, 40, 40];
+pub const PLOT_TIME_RGB: [u8; 3] = [80, 160, 255];
+
+/// Valley greens to rock and snow with height (`t` from 0 at the lowest to 1 at the highest).
+pub fn natural_ground(t: f32) -> [u8; 3] {
+    let stops: [(f32, [f32; 3]); 4] = [
+        (0.0, [62.0, 104.0, 48.0]),
+        (0.45, [92.0, 118.0, 60.0]),
+        (0.8, [128.0, 116.0, 98.0]),
+        (1.0, [235.0, 235.0, 240.0]),
+    ];
+    let mut c = stops[0].1;
+    for pair in stops.windows(2) {
+        let ((t0, a), (t1, b)) = (pair[0], pair[1]);
+        if t >= t0 && t <= t1 {
+            let f = (t - t0) / (t1 - t0).max(1e-6);
+            c = [
+                a[0] + (b[0] - a[0]) * f,
+                a[1] + (b[1] - a[1]) * f,
+                a[2] + (b[2] - a[2]) * f,
+            ];
+        }
+    }
+    [c[0] as u8, c[1] as u8, c[2] as u8]
+}
+
+/// An sRGB colour as floats in 0–1 with `alpha`, as the shaders take it.
+pub fn rgba(rgb: [u8; 3], alpha: f32) -> [f32; 4] {
+    [
+        f32::from(rgb[0]) / 255.0,
+        f32::from(rgb[1]) / 255.0,
+        f32::from(rgb[2]) / 255.0,
+        alpha,
+    ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_natural_ground_runs_from_green_valleys_to_white_peaks() {
+        assert_eq!(natural_ground(0.0), [62, 104, 48]);
+        assert_eq!(natural_ground(1.0), [235, 235, 240]);
+        let mid = natural_ground(0.45);
+        assert_eq!(mid, NATURAL_GROUND_RGB);
+        assert_eq!(rgba([255, 0, 51], 0.5), [1.0, 0.0, 0.2, 0.5]);
+    }
+}

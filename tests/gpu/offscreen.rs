@@ -1,0 +1,262 @@
+//! The offscreen renderer draws the route, the fire and the ground where the camera projects
+//! them; the render command writes that view as a PNG.
+
+use std::process::Command;
+
+use emberpath::app::{AppOptions, EmberApp};
+use emberpath::render::camera::OrbitCamera;
+use emberpath::render::offscreen::{COLOR_FORMAT, render_image};
+use emberpath::render::world_space::world_from_cell;
+use emberpath::render::{Frame, Layers, Palette, Renderer};
+use emberpath::style;
+use emberpath::{Cell, RoadClass};
+
+use crate::harness::{gpu, near_any, small_world};
+
+#[test]
+fn offscreen_render_puts_route_fire_and_ground_where_the_camera_projects_them() {
+    let Some(gpu) = gpu() else { return };
+    let world = small_world();
+    let mut renderer = Renderer::new(&gpu.device, COLOR_FORMAT);
+    let terrain = &world.scenario().terrain;
+    let camera = OrbitCamera::top_down(terrain);
+    let size = (1024u32, 1024u32);
+    let frame = Frame {
+        world: &world,
+        scene_id: 1,
+        camera,
+        size_px: size,
+        palette: Palette::Paper,
+        layers: Layers::default(),
+        clock_s: 0.0,
+        pins: &[],
+    };
+    let image = render_image(&gpu, &mut renderer, &frame).expect("render");
+    let at = |cell: Cell| {
+        let (x, y) = camera
+            .project(world_from_cell(terrain, cell), (size.0 as f32, size.1 as f32))
+            .expect("in view");
+        image.get_pixel(x.round() as u32, y.round() as u32).0
+    };
+    let scenario = world.scenario();
+    let route = world.route_ahead().to_vec();
+    let travelled = world.travelled();
+    let markers = [world.start(), world.goal(), world.evacuee()];
+    let clear_of_lines = |c: Cell| {
+        !near_any(c, &route, 4) && !near_any(c, &travelled, 4) && !near_any(c, &markers, 12)
+    };
+
+    // The route ribbon: red, in the middle of the route ahead, away from the markers.
+    let mid = route
+        .iter()
+        .copied()
+        .filter(|c| !near_any(*c, &markers, 12))
+        .nth(route.len() / 3)
+        .expect("a route cell clear of the markers");
+    let [r, g, b, _] = at(mid);
+    assert!(
+        r > 180 && g < 90 && b < 90,
+        "route at {mid} drawn as ({r}, {g}, {b})"
+    );
+
+    // Fire: a cell that caught fire in the last steps glows orange; one long burned is dark.
+    let now = world.time_s();
+    let burn = world.burn_time_s();
+    let mut burning = None;
+    let mut burned = None;
+    for (c, &t) in burn.iter_cells() {
+        if !clear_of_lines(c) || !t.is_finite() {
+            continue;
+        }
+        // Inside the fire, not on its edge (so a neighbour's colour cannot bleed in).
+        let interior = [(-1i64, 0i64), (1, 0), (0, -1), (0, 1)]
+            .iter()
+            .all(|(dx, dy)| {
+                let (x, y) = (i64::from(c.x) + dx, i64::from(c.y) + dy);
+                x >= 0
+                    && y >= 0
+                    && burn.get(Cell::new(x as u32, y as u32)).is_some_and(|&u| {
+                        let recent = |v: f64| now - v <= 120.0;
+                        u.is_finite() && recent(u) == recent(t)
+                    })
+            });
+        if !interior {
+            continue;
+        }
+        if now - t <= 120.0 {
+            burning.get_or_insert(c);
+        } else if now - t >= 240.0 {
+            burned.get_or_insert(c);
+        }
+    }
+    let burning = burning.expect("a burning cell");
+    let [r, g, b, _] = at(burning);
+    assert!(
+        r > 150 && r > g && b < 60,
+        "burning {burning} drawn as ({r}, {g}, {b})"
+    );
+    let burned = burned.expect("a burned cell");
+    let [r, g, b, _] = at(burned);
+    let dark = style::BURNED_RGB;
+    assert!(
+        r.abs_diff(dark[0]) < 16 && g.abs_diff(dark[1]) < 16 && b.abs_diff(dark[2]) < 16,
+        "burned {burned} drawn as ({r}, {g}, {b})"
+    );
+
+    // Background ground and a good road, far from everything else.
+    let classes = scenario.map.classes();
+    let unburnt = |c: Cell| !burn[c].is_finite() && clear_of_lines(c);
+    let ground = classes
+        .iter_cells()
+        .map(|(c, k)| (c, *k))
+        .find(|&(c, k)| {
+            k == RoadClass::Background
+                && unburnt(c)
+                && [(-2i64, 0i64), (2, 0), (0, -2), (0, 2)]
+                    .iter()
+                    .all(|(dx, dy)| {
+                        let (x, y) = (i64::from(c.x) + dx, i64::from(c.y) + dy);
+                        x >= 0
+                            && y >= 0
+                            && classes.get(Cell::new(x as u32, y as u32))
+                                == Some(&RoadClass::Background)
+                    })
+        })
+        .map(|(c, _)| c)
+        .expect("a background cell");
+    let [r, g, b, _] = at(ground);
+    let paper = style::PAPER_GROUND_RGB;
+    assert!(
+        r.abs_diff(paper[0]) < 10 && g.abs_diff(paper[1]) < 10 && b.abs_diff(paper[2]) < 10,
+        "ground {ground} drawn as ({r}, {g}, {b})"
+    );
+    // Outside the map: the sky.
+    let [r, g, b, _] = image.get_pixel(2, 2).0;
+    assert_eq!([r, g, b], style::SKY_RGB, "corner should be sky");
+}
+
+#[test]
+fn clicks_on_the_view_set_start_and_goal_and_the_route_follows() {
+    let world = small_world();
+    let scenario = world.scenario().clone();
+    let mut app = EmberApp::with_scenario(scenario, AppOptions::default(), false).expect("app");
+    let size = (1000.0f32, 700.0f32);
+    let camera = *app.camera();
+    let terrain = app.world().scenario().terrain.clone();
+    // Click just off a road: the start must snap onto the road, next to the click.
+    let asked_start = Cell::new(30, 30);
+    let asked_goal = Cell::new(220, 220);
+    let px = |c: Cell| {
+        camera
+            .project(world_from_cell(&terrain, c), size)
+            .expect("in view")
+    };
+    app.click(px(asked_start), size, false);
+    app.click(px(asked_goal), size, true);
+    assert!(app.sync(), "the simulation worker is stuck");
+    let w = app.world();
+    let (start, goal) = (w.start(), w.goal());
+    let map = &w.scenario().map;
+    assert!(map.is_traversable(start, None) && map.is_traversable(goal, None));
+    assert!(
+        start.x.abs_diff(asked_start.x) <= 20 && start.y.abs_diff(asked_start.y) <= 20,
+        "start {start}"
+    );
+    assert!(
+        goal.x.abs_diff(asked_goal.x) <= 20 && goal.y.abs_diff(asked_goal.y) <= 20,
+        "goal {goal}"
+    );
+    let route = w.route().expect("a route after the clicks");
+    assert_eq!(route.cells.first(), Some(&start));
+    assert_eq!(route.cells.last(), Some(&goal));
+
+    // And on screen: the renderer draws that route where the camera puts it.
+    let Some(gpu) = gpu() else { return };
+    let mut renderer = Renderer::new(&gpu.device, COLOR_FORMAT);
+    let size_px = (1000u32, 700u32);
+    let frame = Frame {
+        world: w,
+        scene_id: 1,
+        camera,
+        size_px,
+        palette: Palette::Paper,
+        layers: Layers::default(),
+        clock_s: 0.0,
+        pins: &[],
+    };
+    let image = render_image(&gpu, &mut renderer, &frame).expect("render");
+    let markers = [start, goal];
+    // Route cells inside the view (a few pixels from its edges), away from the markers.
+    let visible: Vec<(u32, u32)> = route
+        .cells
+        .iter()
+        .filter(|c| !near_any(**c, &markers, 12))
+        .filter_map(|&c| camera.project(world_from_cell(&terrain, c), size))
+        .filter(|&(x, y)| x >= 3.0 && y >= 3.0 && x < size.0 - 3.0 && y < size.1 - 3.0)
+        .map(|(x, y)| (x.round() as u32, y.round() as u32))
+        .collect();
+    let checked = visible.len();
+    assert!(checked > 50, "only {checked} route cells in view");
+    // Far away the ribbon is a pixel or two wide: red at or beside the projected point.
+    let red = visible
+        .iter()
+        .filter(|&&(x, y)| {
+            (x - 1..=x + 1).any(|px| {
+                (y - 1..=y + 1).any(|py| {
+                    let [r, g, b, _] = image.get_pixel(px, py).0;
+                    r > 180 && g < 90 && b < 90
+                })
+            })
+        })
+        .count();
+    assert!(
+        red * 10 >= checked * 9,
+        "only {red} of {checked} route cells drawn red"
+    );
+}
+
+#[test]
+fn the_render_command_writes_the_view_as_a_png() {
+    if gpu().is_none() {
+        return;
+    }
+    let dir = std::env::temp_dir().join(format!("emberpath-render-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let out = dir.join("view.png");
+    let run = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_emberpath"))
+            .args(args)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .expect("run emberpath")
+    };
+    let o = run(&[
+        "render",
+        "--step",
+        "3",
+        "--view",
+        "top",
+        "--size",
+        "320x200",
+        "--out",
+        out.to_str().expect("path"),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let img = image::open(&out).expect("png").to_rgb8();
+    assert_eq!(img.dimensions(), (320, 200));
+    let sky = img.pixels().filter(|p| p.0 == style::SKY_RGB).count();
+    assert!(sky < 320 * 200 / 2, "mostly sky: the terrain is missing");
+    // Bad sizes and non-PNG outputs are refused before any work, and leave no file.
+    let bad = dir.join("view.jpg");
+    let o = run(&["render", "--out", bad.to_str().expect("path")]);
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("PNG"));
+    assert!(!bad.exists());
+    let o = run(&[
+        "render",
+        "--size",
+        "0x10",
+        "--out",
+        out.to_str().expect("path"),
+    ]);
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("WIDTHxHEIGHT"));
+}
