@@ -130,7 +130,10 @@ mod tests {
             from_deg: 0.0,
         }
         .east_south_mps();
-        assert!(east.abs() < 1e-12 && (south - 3.0).abs() < 1e-12, "a north wind blows south");
+        assert!(
+            east.abs() < 1e-12 && (south - 3.0).abs() < 1e-12,
+            "a north wind blows south"
+        );
     }
 
     #[test]
@@ -144,7 +147,11 @@ mod tests {
             from_deg: 90.0,
         };
         weather.set_what_if(50.0, what_if);
-        assert_eq!(weather.wind_at(40.0).speed_mps, 1.0, "the past keeps its wind");
+        assert_eq!(
+            weather.wind_at(40.0).speed_mps,
+            1.0,
+            "the past keeps its wind"
+        );
         assert_eq!(weather.wind_at(50.0), what_if);
         assert_eq!(weather.wind_at(500.0), what_if, "later entries give way");
         assert_eq!(weather.schedule().len(), 2, "the schedule is untouched");

@@ -40,7 +40,6 @@ fn stop(mut child: std::process::Child) {
     let _ = child.wait();
 }
 
-
 #[test]
 fn a_recording_reads_back_with_every_step_and_route() {
     let dir = scratch("default");
@@ -50,11 +49,7 @@ fn a_recording_reads_back_with_every_step_and_route() {
         .arg(&rrd)
         .output()
         .expect("run");
-    assert!(
-        out.status.success(),
-        "{}",
-        stderr(&out)
-    );
+    assert!(out.status.success(), "{}", stderr(&out));
     let summary: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
     let steps = summary["steps"].as_u64().expect("steps");
     let size = std::fs::metadata(&rrd).expect("the .rrd exists").len();
@@ -236,11 +231,7 @@ fn connect_streams_the_run_to_a_rerun_server() {
         .arg(format!("rerun+http://127.0.0.1:{port}/proxy"))
         .output()
         .expect("run");
-    assert!(
-        out.status.success(),
-        "{}",
-        stderr(&out)
-    );
+    assert!(out.status.success(), "{}", stderr(&out));
     let summary: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
     let steps = summary["steps"].as_u64().expect("steps");
     wait_until_settled(&saved);
@@ -275,11 +266,7 @@ fn spawn_starts_a_viewer_and_streams_to_it() {
         .env("PATH", path)
         .output()
         .expect("run");
-    assert!(
-        out.status.success(),
-        "{}",
-        stderr(&out)
-    );
+    assert!(out.status.success(), "{}", stderr(&out));
     let summary: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
     let steps = summary["steps"].as_u64().expect("steps");
     wait_until_settled(&saved);

@@ -263,7 +263,13 @@ fn scenario_errors_name_the_file_line_column_and_field() {
     );
     assert_fails(
         &["simulate", "--scenario", planner.to_str().expect("utf8")],
-        &["planner.toml", "line 26", "fastest", "optimal", "time-aware"],
+        &[
+            "planner.toml",
+            "line 26",
+            "fastest",
+            "optimal",
+            "time-aware",
+        ],
     );
     assert_fails(
         &["simulate", "--wind-from-deg", "361"],

@@ -163,8 +163,8 @@ impl EmberApp {
         has_gpu: bool,
     ) -> Result<Self, AppError> {
         let scenario = Arc::new(scenario);
-        let world = World::new(Arc::clone(&scenario))
-            .map_err(|e| AppError::Scenario(e.to_string()))?;
+        let world =
+            World::new(Arc::clone(&scenario)).map_err(|e| AppError::Scenario(e.to_string()))?;
         let worker = Worker::spawn(
             world.clone(),
             WorkerOptions {

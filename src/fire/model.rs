@@ -78,4 +78,3 @@ pub(crate) fn clamp_weight(w: f64) -> f64 {
 pub fn paper_smoke_weight(radius_cells: f64) -> f64 {
     clamp_weight(radius_cells / REFERENCE_RADIUS_CELLS)
 }
-

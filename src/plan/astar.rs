@@ -10,8 +10,8 @@
 //! stack is LIFO, so the deepest cell goes first, which expands fewer cells on open road. Offers
 //! that merely tie a cell's g are dropped: on grids many paths tie, and each would cost an entry.
 
-use super::landmarks::Landmarks;
 use super::cost::CostModel;
+use super::landmarks::Landmarks;
 use super::request::Found;
 use crate::grid::{BitGrid, Cell, NEIGHBOURS_8};
 use crate::queue::RadixHeap;

@@ -25,6 +25,5 @@ pub use cost::{CostModel, DEFAULT_BAD_ROAD_COST};
 pub use kind::PlannerKind;
 pub use planner::Planner;
 pub use request::{
-    Endpoint, PlanError, Route, check_endpoint, check_request, count_corner_cuts,
-    path_length_cells,
+    Endpoint, PlanError, Route, check_endpoint, check_request, count_corner_cuts, path_length_cells,
 };

@@ -6,9 +6,9 @@ use std::time::Instant;
 use super::astar::AStar;
 use super::cost::CostModel;
 use super::kind::PlannerKind;
-use super::request::{PlanError, Route, check_request, count_corner_cuts, path_length_cells};
 use super::landmarks::Landmarks;
 use super::paper_compat::PaperCompat;
+use super::request::{PlanError, Route, check_request, count_corner_cuts, path_length_cells};
 use crate::grid::{BitGrid, Cell};
 use crate::roads::RoadMap;
 

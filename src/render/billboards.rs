@@ -12,7 +12,12 @@ use crate::terrain::Heightfield;
 
 /// One billboard per smoke particle over the terrain, into `out`; `base_half_m` is the half
 /// size of a fresh puff (it grows to 2.5× with age).
-pub fn push_smoke(out: &mut Vec<Billboard>, terrain: &Heightfield, smoke: &Smoke, base_half_m: f32) {
+pub fn push_smoke(
+    out: &mut Vec<Billboard>,
+    terrain: &Heightfield,
+    smoke: &Smoke,
+    base_half_m: f32,
+) {
     let conc = smoke.concentration();
     let threshold = smoke.params().block_threshold.max(1e-3);
     let lifetime = smoke.params().lifetime_s.max(1.0) as f32;
@@ -32,7 +37,12 @@ pub fn push_smoke(out: &mut Vec<Billboard>, terrain: &Heightfield, smoke: &Smoke
             ground + p.z_m * VERTICAL_EXAGGERATION + half * 0.5,
             p.y_m,
         );
-        out.push(Billboard::new(centre, half, [r, g, b, alpha], BillboardStyle::Smoke));
+        out.push(Billboard::new(
+            centre,
+            half,
+            [r, g, b, alpha],
+            BillboardStyle::Smoke,
+        ));
     }
 }
 
@@ -74,8 +84,12 @@ mod tests {
         }
         let mut old = Vec::new();
         push_smoke(&mut old, &terrain, &smoke, 5.0);
-        let mean_alpha = |v: &[Billboard]| v.iter().map(|b| b.colour[3]).sum::<f32>() / v.len() as f32;
-        assert!(mean_alpha(&old) < mean_alpha(&out), "older smoke is fainter");
+        let mean_alpha =
+            |v: &[Billboard]| v.iter().map(|b| b.colour[3]).sum::<f32>() / v.len() as f32;
+        assert!(
+            mean_alpha(&old) < mean_alpha(&out),
+            "older smoke is fainter"
+        );
         let m = marker(&terrain, Cell::new(2, 3), [255, 0, 0], 4.0);
         assert_eq!(m.centre_size, [25.0, 4.0, 35.0, 4.0]);
         assert_eq!(m.style, 1.0);

@@ -4,10 +4,10 @@
 //! As in egui's `custom3d_wgpu`, the resources are made once and kept in egui_wgpu's callback
 //! resources ([`SceneResources`]); the callback itself ([`Blit`]) carries nothing per frame.
 
+use super::Renderer;
 use super::frame::Frame;
 use super::gpu_data::sampled_texture_entries;
 use super::offscreen::{COLOR_FORMAT, Target};
-use super::Renderer;
 
 /// The renderer, its target and the blit pipeline, kept in egui_wgpu's callback resources.
 pub struct SceneResources {

@@ -45,7 +45,12 @@ pub struct Billboard {
 }
 
 impl Billboard {
-    pub fn new(centre: glam::Vec3, half_size_m: f32, colour: [f32; 4], style: BillboardStyle) -> Self {
+    pub fn new(
+        centre: glam::Vec3,
+        half_size_m: f32,
+        colour: [f32; 4],
+        style: BillboardStyle,
+    ) -> Self {
         Self {
             centre_size: [centre.x, centre.y, centre.z, half_size_m],
             colour,
@@ -151,10 +156,22 @@ mod tests {
     fn structs_match_the_shader() {
         let source = include_str!("../../shaders/scene.wgsl");
         let module = naga::front::wgsl::parse_str(source).expect("scene.wgsl parses");
-        assert_eq!(wgsl_struct_size(&module, "Globals") as usize, size_of::<Globals>());
-        assert_eq!(wgsl_struct_size(&module, "TerrainIn") as usize, size_of::<TerrainVertex>());
-        assert_eq!(wgsl_struct_size(&module, "FlatIn") as usize, size_of::<FlatVertex>());
-        assert_eq!(wgsl_struct_size(&module, "BillboardIn") as usize, size_of::<Billboard>());
+        assert_eq!(
+            wgsl_struct_size(&module, "Globals") as usize,
+            size_of::<Globals>()
+        );
+        assert_eq!(
+            wgsl_struct_size(&module, "TerrainIn") as usize,
+            size_of::<TerrainVertex>()
+        );
+        assert_eq!(
+            wgsl_struct_size(&module, "FlatIn") as usize,
+            size_of::<FlatVertex>()
+        );
+        assert_eq!(
+            wgsl_struct_size(&module, "BillboardIn") as usize,
+            size_of::<Billboard>()
+        );
         // Each attribute list covers its struct exactly.
         let covered = |attrs: &[wgpu::VertexAttribute]| {
             attrs

@@ -17,7 +17,13 @@ fn vertex(p: Vec3, colour: [f32; 4]) -> FlatVertex {
 }
 
 /// A flat quad from `a` to `b`, `half_width` to each side in the ground plane.
-pub fn push_segment(out: &mut Vec<FlatVertex>, a: Vec3, b: Vec3, half_width: f32, colour: [f32; 4]) {
+pub fn push_segment(
+    out: &mut Vec<FlatVertex>,
+    a: Vec3,
+    b: Vec3,
+    half_width: f32,
+    colour: [f32; 4],
+) {
     let along = Vec3::new(b.x - a.x, 0.0, b.z - a.z).normalize_or_zero();
     if along == Vec3::ZERO {
         return;
@@ -121,7 +127,10 @@ mod tests {
         assert_eq!(out.len(), 12);
         // The first quad runs east along row 1 (z = 15 m), 2 m to each side, 1 m up.
         let zs: Vec<f32> = out[..6].iter().map(|v| v.position[2]).collect();
-        assert!(zs.iter().all(|z| (*z - 13.0).abs() < 1e-4 || (*z - 17.0).abs() < 1e-4));
+        assert!(
+            zs.iter()
+                .all(|z| (*z - 13.0).abs() < 1e-4 || (*z - 17.0).abs() < 1e-4)
+        );
         assert!(out.iter().all(|v| v.position[1] == 1.0 && v.colour == RED));
         // A repeated cell adds nothing.
         let mut none = Vec::new();
@@ -154,7 +163,10 @@ mod tests {
         push_wind_arrow(&mut arrow, &terrain, west_wind, 200.0, RED);
         assert_eq!(arrow.len(), 9, "a shaft and a head");
         let tip = arrow[7].position;
-        let tail_x = arrow[..6].iter().map(|v| v.position[0]).fold(f32::MAX, f32::min);
+        let tail_x = arrow[..6]
+            .iter()
+            .map(|v| v.position[0])
+            .fold(f32::MAX, f32::min);
         assert!(tip[0] > tail_x + 10.0, "blows east: {tip:?}");
     }
 }

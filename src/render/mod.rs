@@ -309,7 +309,12 @@ impl Renderer {
         // Cells: road classes, burned and burning ground; rebuilt when the step changes.
         let key = (world.steps(), frame.palette, frame.layers.fire);
         if scene.cells_key != Some(key) {
-            terrain::fill_cell_colours(&mut self.cell_rgba, world, frame.palette, frame.layers.fire);
+            terrain::fill_cell_colours(
+                &mut self.cell_rgba,
+                world,
+                frame.palette,
+                frame.layers.fire,
+            );
             let (w, h) = (scenario.map.width(), scenario.map.height());
             queue.write_texture(
                 wgpu::TexelCopyTextureInfo {
@@ -391,10 +396,21 @@ impl Renderer {
             for &(cell, rgb) in frame.pins {
                 markers.push(billboards::marker(terrain, cell, rgb, half * 0.6));
             }
-            markers.push(billboards::marker(terrain, world.start(), style::START_RGB, half));
-            markers.push(billboards::marker(terrain, world.goal(), style::GOAL_RGB, half));
+            markers.push(billboards::marker(
+                terrain,
+                world.start(),
+                style::START_RGB,
+                half,
+            ));
+            markers.push(billboards::marker(
+                terrain,
+                world.goal(),
+                style::GOAL_RGB,
+                half,
+            ));
             // Smaller, so the start still shows round it before the evacuee leaves.
-            let evacuee = billboards::marker(terrain, world.evacuee(), style::EVACUEE_RGB, half * 0.5);
+            let evacuee =
+                billboards::marker(terrain, world.evacuee(), style::EVACUEE_RGB, half * 0.5);
             markers.push(evacuee);
         }
         self.markers.write(device, queue, markers);

@@ -33,7 +33,11 @@ pub fn ground_y(terrain: &Heightfield, x_m: f32, z_m: f32) -> Option<f32> {
 /// Width or height of the terrain, whichever is larger, metres.
 pub fn extent_m(terrain: &Heightfield) -> f32 {
     let s = terrain.cell_size_m() as f32;
-    terrain.elevations().width().max(terrain.elevations().height()) as f32 * s
+    terrain
+        .elevations()
+        .width()
+        .max(terrain.elevations().height()) as f32
+        * s
 }
 
 /// The world position of a cell's centre on the (exaggerated) terrain.
@@ -109,7 +113,11 @@ mod tests {
         z[Cell::new(3, 2)] = 100.0;
         let terrain = Heightfield::new(z, 10.0);
         let p = world_from_cell(&terrain, Cell::new(3, 2));
-        assert_eq!(p, Vec3::new(35.0, 150.0, 25.0), "x east, y up (×1.5), z south");
+        assert_eq!(
+            p,
+            Vec3::new(35.0, 150.0, 25.0),
+            "x east, y up (×1.5), z south"
+        );
         assert_eq!(cell_at(&terrain, p.x, p.z), Some(Cell::new(3, 2)));
         assert_eq!(ground_y(&terrain, p.x, p.z), Some(150.0));
         assert_eq!(cell_at(&terrain, -1.0, 5.0), None);

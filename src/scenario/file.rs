@@ -322,4 +322,3 @@ fn default_weather() -> Vec<WeatherEntry> {
         wind_from_deg: 250.0,
     }]
 }
-

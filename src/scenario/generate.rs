@@ -285,10 +285,10 @@ pub fn generate(size: u32, seed: u64) -> GeneratedScene {
     while ignitions.len() < 3 && tries < 10_000 {
         tries += 1;
         let r = f64::from(size) * 0.15;
-        let x = (f64::from(mid.x) + r * (2.0 * rng.random::<f64>() - 1.0)).clamp(0.0, f64::from(size - 1))
-            as u32;
-        let y = (f64::from(mid.y) + r * (2.0 * rng.random::<f64>() - 1.0)).clamp(0.0, f64::from(size - 1))
-            as u32;
+        let x = (f64::from(mid.x) + r * (2.0 * rng.random::<f64>() - 1.0))
+            .clamp(0.0, f64::from(size - 1)) as u32;
+        let y = (f64::from(mid.y) + r * (2.0 * rng.random::<f64>() - 1.0))
+            .clamp(0.0, f64::from(size - 1)) as u32;
         let c = Cell::new(x, y);
         if fuel[c] != 0
             && ignitions

@@ -34,4 +34,3 @@ pub(super) fn locate(text: &str, field: &str) -> Option<(usize, usize)> {
     let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
     Some((line, column))
 }
-

@@ -24,12 +24,11 @@ pub const MIN_BURNING_S: f64 = 120.0;
 
 /// The state at `now_s` of a cell that fire reached at `burn_time_s` (infinity: never).
 pub fn fire_state(burn_time_s: f64, now_s: f64, step_s: f64) -> FireState {
-    if !(burn_time_s <= now_s) {
-        FireState::Unburned
-    } else if now_s - burn_time_s <= burning_window_s(step_s) {
-        FireState::Burning
-    } else {
-        FireState::Burned
+    // NaN (no time) counts as never reached, like infinity.
+    match now_s - burn_time_s {
+        since if since >= 0.0 && since <= burning_window_s(step_s) => FireState::Burning,
+        since if since > 0.0 => FireState::Burned,
+        _ => FireState::Unburned,
     }
 }
 
@@ -40,9 +39,17 @@ mod tests {
     #[test]
     fn a_cell_burns_for_the_window_then_is_burned() {
         assert_eq!(fire_state(f64::INFINITY, 100.0, 10.0), FireState::Unburned);
-        assert_eq!(fire_state(200.0, 100.0, 10.0), FireState::Unburned, "not yet");
+        assert_eq!(
+            fire_state(200.0, 100.0, 10.0),
+            FireState::Unburned,
+            "not yet"
+        );
         assert_eq!(fire_state(100.0, 100.0, 10.0), FireState::Burning);
-        assert_eq!(fire_state(100.0, 220.0, 10.0), FireState::Burning, "120 s window");
+        assert_eq!(
+            fire_state(100.0, 220.0, 10.0),
+            FireState::Burning,
+            "120 s window"
+        );
         assert_eq!(fire_state(100.0, 221.0, 10.0), FireState::Burned);
         // Long steps: two of them.
         assert_eq!(burning_window_s(300.0), 600.0);

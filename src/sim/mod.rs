@@ -238,11 +238,7 @@ impl World {
     /// Whether `cell` is unburned, burning or burned now (one rule for every view:
     /// [`fire_state::fire_state`]).
     pub fn fire_state(&self, cell: Cell) -> FireState {
-        let burn = self
-            .burn_time_s
-            .get(cell)
-            .copied()
-            .unwrap_or(f64::INFINITY);
+        let burn = self.burn_time_s.get(cell).copied().unwrap_or(f64::INFINITY);
         fire_state::fire_state(burn, self.time_s, self.scenario.file.run.step_s)
     }
     pub fn smoke(&self) -> Option<&Smoke> {

@@ -20,7 +20,9 @@ use crate::weather::Wind;
 #[derive(Debug)]
 pub enum Command {
     /// Step at `steps_per_s` until paused or the run ends.
-    Play { steps_per_s: f32 },
+    Play {
+        steps_per_s: f32,
+    },
     Pause,
     /// One step now.
     Step,
@@ -300,7 +302,11 @@ mod tests {
         assert!(worker.wait_idle(Duration::from_secs(20)));
         let snap = worker.take_latest().expect("a snapshot");
         assert_eq!(snap.world.steps(), 2);
-        assert_eq!(snap.samples.len(), 2, "both steps' samples, though one snapshot");
+        assert_eq!(
+            snap.samples.len(),
+            2,
+            "both steps' samples, though one snapshot"
+        );
         assert!(worker.take_latest().is_none(), "taken");
         let wind = Wind {
             speed_mps: 7.0,

@@ -217,5 +217,4 @@ fn the_camera_keys_a_drag_the_wheel_and_a_double_click_move_the_view() {
         start_before,
         "a double-click does not set the start"
     );
-
 }

@@ -81,7 +81,11 @@ pub fn near_any(c: Cell, cells: &[Cell], d: u32) -> bool {
 
 /// The real app (its wgpu renderer included) over `scenario` in a harness of `size` points,
 /// with frames of 1/60 s as on a screen (a double-click spans several of them).
-pub fn app_harness(scenario: Scenario, options: AppOptions, size: egui::Vec2) -> AppHarness<'static> {
+pub fn app_harness(
+    scenario: Scenario,
+    options: AppOptions,
+    size: egui::Vec2,
+) -> AppHarness<'static> {
     let mut harness = Harness::builder()
         .with_size(size)
         .with_step_dt(1.0 / 60.0)

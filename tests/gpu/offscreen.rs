@@ -34,7 +34,10 @@ fn offscreen_render_puts_route_fire_and_ground_where_the_camera_projects_them() 
     let image = render_image(&gpu, &mut renderer, &frame).expect("render");
     let at = |cell: Cell| {
         let (x, y) = camera
-            .project(world_from_cell(terrain, cell), (size.0 as f32, size.1 as f32))
+            .project(
+                world_from_cell(terrain, cell),
+                (size.0 as f32, size.1 as f32),
+            )
             .expect("in view");
         image.get_pixel(x.round() as u32, y.round() as u32).0
     };

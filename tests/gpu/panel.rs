@@ -51,7 +51,11 @@ fn the_side_panel_drives_the_simulation_and_writes_recordings_and_exports() {
     };
     let start_scenario = scenario.clone();
     let mut harness = app_harness(scenario, options, egui::vec2(760.0, 1500.0));
-    assert_eq!(harness.state().palette(), Palette::Natural, "the app opens natural");
+    assert_eq!(
+        harness.state().palette(),
+        Palette::Natural,
+        "the app opens natural"
+    );
 
     // What-if wind, before the run starts: the fire then spreads as under that wind.
     set_slider(&mut harness, "speed m/s", 15.0);
@@ -318,14 +322,24 @@ fn the_panel_answers_while_a_slow_step_is_in_progress() {
         .get_by_role_and_label(Role::CheckBox, "smoke")
         .click();
     harness.run_steps(5);
-    assert!(!harness.state().layers().smoke, "a click during the step is taken at once");
+    assert!(
+        !harness.state().layers().smoke,
+        "a click during the step is taken at once"
+    );
     assert_eq!(
         harness.state().world().steps(),
         steps,
         "the frames so far showed the world before the step"
     );
-    assert!(harness.state().is_stepping(), "and the step is still running");
+    assert!(
+        harness.state().is_stepping(),
+        "and the step is still running"
+    );
     settle(&mut harness);
-    assert_eq!(harness.state().world().steps(), steps + 1, "the step landed");
+    assert_eq!(
+        harness.state().world().steps(),
+        steps + 1,
+        "the step landed"
+    );
     assert!(!harness.state().is_stepping());
 }

@@ -82,5 +82,8 @@ fn the_app_opens_a_real_window_and_shows_the_scene() {
         "only {} colours: blank window?",
         colours.len()
     );
-    assert!(green > 2000, "only {green} green ground pixels in the window");
+    assert!(
+        green > 2000,
+        "only {green} green ground pixels in the window"
+    );
 }
