@@ -132,7 +132,14 @@ fn arb_case() -> impl Strategy<Value = (RoadMap, BitGrid, usize, usize)> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(600))]
+    // About 60 % of random cases put an endpoint off the road and are rejected (≈ 900 rejects
+    // for 600 cases, near proptest's default limit of 1024): a larger limit keeps the run from
+    // failing on the draw rather than on the planners.
+    #![proptest_config(ProptestConfig {
+        cases: 600,
+        max_global_rejects: 10_000,
+        ..ProptestConfig::default()
+    })]
 
     #[test]
     fn optimal_and_paper_equal_dijkstra((map, blocked, s, g) in arb_case(), bad in 1.0f64..200.0) {
