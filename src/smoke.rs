@@ -232,6 +232,35 @@ mod tests {
     }
 
     #[test]
+    fn a_step_emits_along_the_step_not_in_one_puff() {
+        let mut smoke = Smoke::new(400, 100, 1.0, SmokeParams::default(), 5);
+        let source = Emitter {
+            cell: Cell::new(10, 50),
+            particles: 2000.0,
+        };
+        // 30 s at 3 m/s east: a particle that left at the step's start is 90 m downwind.
+        smoke.step(30.0, 3.0, 0.0, &[source]);
+        let ages: Vec<f32> = smoke.particles().iter().map(|p| p.age_s).collect();
+        let (lo, hi) = ages
+            .iter()
+            .fold((f32::MAX, f32::MIN), |(a, b), &t| (a.min(t), b.max(t)));
+        let mean = ages.iter().sum::<f32>() / ages.len() as f32;
+        assert!(lo < 1.0 && hi > 29.0, "ages {lo}–{hi} s cover the step");
+        assert!(
+            (mean - 15.0).abs() < 1.0,
+            "mean age {mean} s: uniform over the step"
+        );
+        // So the plume is a continuous streak from the source to 90 m downwind, not one puff.
+        let xs: Vec<f32> = smoke.particles().iter().map(|p| p.x_m).collect();
+        let near = xs.iter().filter(|&&x| x < 40.0).count();
+        let far = xs.iter().filter(|&&x| x > 70.0).count();
+        assert!(
+            near > 300 && far > 300,
+            "{near} near the source, {far} far downwind"
+        );
+    }
+
+    #[test]
     fn lifetime_and_seed() {
         let params = SmokeParams {
             lifetime_s: 5.0,
