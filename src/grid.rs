@@ -258,6 +258,11 @@ impl BitGrid {
         }
     }
 
+    /// The 64 bits of cells `64·i … 64·i + 63` (bit k is cell 64·i + k).
+    pub fn word(&self, i: usize) -> u64 {
+        self.words.get(i).copied().unwrap_or(0)
+    }
+
     pub fn clear(&mut self) {
         self.words.fill(0);
     }

@@ -11,6 +11,8 @@
 //! - [`fire`]: surface fire behaviour (Rothermel 1972 with Albini 1976), the 13 fuel models, and
 //!   the fire models behind one trait (the paper's circles, Rothermel spread on a map).
 //! - [`smoke`]: smoke particles carried by the wind and their concentration grid.
+//! - [`forecast`]: ensemble forecasts of fire and smoke (when each cell becomes unusable, per
+//!   member), their quantiles and a route's P(safe).
 //! - [`terrain`], [`scenario`] (TOML files and the generated default scene) and [`sim`] (the
 //!   `World`: fire, smoke, the evacuee and live re-planning; compare; the stepping worker).
 //! - [`geo`]: real-world inputs (OpenStreetMap, elevation models, Sentinel-2 fire detection),
@@ -25,6 +27,7 @@ pub mod app;
 #[cfg(test)]
 mod architecture;
 pub mod fire;
+pub mod forecast;
 pub mod geo;
 pub mod grid;
 pub mod io;

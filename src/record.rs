@@ -61,6 +61,8 @@ pub struct Recorder {
     last_fire: Vec<u8>,
     logged_events: usize,
     cell_size_m: f32,
+    /// The start of the forecast whose risk image was logged last.
+    last_forecast_t0_s: Option<f64>,
 }
 
 const APP_ID: &str = "emberpath";
@@ -127,6 +129,7 @@ impl Recorder {
             file,
             last_route: Vec::new(),
             last_fire: Vec::new(),
+            last_forecast_t0_s: None,
             logged_events: 0,
             cell_size_m: world.scenario().map.cell_size_m() as f32,
         };
@@ -169,6 +172,14 @@ impl Recorder {
                 &rerun::Points2D::new([point(world.goal())])
                     .with_colors([style::GOAL_RGB])
                     .with_radii([4.0]),
+            )
+            .map_err(log_err)?;
+        self.rec
+            .log_static(
+                "map/exits",
+                &rerun::Points2D::new(world.exits().iter().map(|c| point(*c)))
+                    .with_colors([style::GOAL_RGB])
+                    .with_radii([6.0]),
             )
             .map_err(log_err)?;
         // The terrain as a mesh on a grid of at most 128 × 128 vertices, in metres, z up.
@@ -350,6 +361,8 @@ impl Recorder {
             ("stats/safety_margin_s", summary.min_margin_s),
             ("stats/burned_area_cells", Some(summary.burned_cells as f64)),
             ("stats/replan_ms", Some(world.last_replan_ms())),
+            ("stats/p_safe", world.p_safe()),
+            ("stats/forecast_age_s", world.forecast_age_s()),
         ];
         for (path, value) in scalars {
             if let Some(v) = value.filter(|v| v.is_finite()) {
@@ -357,6 +370,28 @@ impl Recorder {
                     .log(path, &rerun::Scalars::single(v))
                     .map_err(log_err)?;
             }
+        }
+
+        // A new forecast: the chance each road cell is unusable by the time the evacuee could get
+        // there (grey 0 → red 1; off road, or out of reach, transparent black).
+        if let Some(o) = world.outlook()
+            && self.last_forecast_t0_s != Some(o.ensemble.t0_s())
+        {
+            if let Some(risk) = world.risk_on_arrival() {
+                let mut rgba = Vec::with_capacity(risk.len() * 4);
+                for &p in risk.as_slice() {
+                    if p.is_nan() {
+                        rgba.extend_from_slice(&[0, 0, 0, 0]);
+                    } else {
+                        let [r, g, b] = style::risk_rgb(p);
+                        rgba.extend_from_slice(&[r, g, b, 255]);
+                    }
+                }
+                self.rec
+                    .log("map/forecast/p_unusable_on_arrival", &rerun::Image::from_rgba32(rgba, [w, h]))
+                    .map_err(log_err)?;
+            }
+            self.last_forecast_t0_s = Some(o.ensemble.t0_s());
         }
 
         // Events since the last step.

@@ -11,6 +11,14 @@ use rand_distr::StandardNormal;
 use crate::grid::{BitGrid, Cell, Grid};
 use crate::rng::{Rng as _, SimRng, seeded};
 
+/// WUI-NITY's speed factor in smoke: β = −101.57·D³ + 49.43·D² − 9.2755·D + 1, with the
+/// optical density D clamped to [0, 0.2] m⁻¹ (WUI-NITY, `RoadSegment`, after Jin's walking
+/// speeds in irritant smoke); 1 in clear air, 0.31 at D = 0.2.
+pub fn visibility_speed_factor(optical_density_per_m: f64) -> f64 {
+    let d = optical_density_per_m.clamp(0.0, 0.2);
+    ((-101.57 * d + 49.43) * d - 9.2755) * d + 1.0
+}
+
 /// Parameters of the smoke model.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SmokeParams {
@@ -195,6 +203,24 @@ impl Smoke {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_visibility_factor_is_wui_nitys_polynomial() {
+        assert_eq!(visibility_speed_factor(0.0), 1.0);
+        let d: f64 = 0.1;
+        let want = -101.57 * d.powi(3) + 49.43 * d.powi(2) - 9.2755 * d + 1.0;
+        assert!((visibility_speed_factor(0.1) - want).abs() < 1e-12);
+        assert!((visibility_speed_factor(0.2) - 0.309_48).abs() < 1e-4);
+        assert_eq!(visibility_speed_factor(5.0), visibility_speed_factor(0.2), "clamped");
+        assert_eq!(visibility_speed_factor(-1.0), 1.0, "clamped");
+        // It only slows down, more in denser smoke.
+        let mut last = 1.0;
+        for k in 1..=20 {
+            let f = visibility_speed_factor(f64::from(k) * 0.01);
+            assert!(f < last && f > 0.0);
+            last = f;
+        }
+    }
 
     #[test]
     fn particles_drift_with_the_wind_and_block_above_the_threshold() {

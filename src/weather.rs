@@ -103,6 +103,24 @@ impl Weather {
     pub fn schedule(&self) -> &[WeatherEntry] {
         &self.schedule
     }
+
+    /// The wind at `t0_s` and every later change of it, as (from when, which wind): what a
+    /// forecast from `t0_s` follows (a what-if wind from before `t0_s` has no later change).
+    pub fn changes_from(&self, t0_s: f64) -> Vec<(f64, Wind)> {
+        let mut out = vec![(t0_s, self.wind_at(t0_s))];
+        let what_if_since = self.what_if.map(|(since, _)| since);
+        for e in &self.schedule {
+            if e.time_s > t0_s && what_if_since.is_none_or(|since| e.time_s < since) {
+                out.push((e.time_s, e.wind()));
+            }
+        }
+        if let Some((since, wind)) = self.what_if
+            && since > t0_s
+        {
+            out.push((since, wind));
+        }
+        out
+    }
 }
 
 #[cfg(test)]

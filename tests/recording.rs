@@ -276,3 +276,79 @@ fn spawn_starts_a_viewer_and_streams_to_it() {
     let v = read_back(&py, &saved);
     assert_eq!(numbers(&v["steps"]), (0..=steps).collect::<Vec<_>>());
 }
+
+/// A robust run records what it decides on: P(safe) and the forecast's age per step, the
+/// exits, and the risk image of each forecast.
+#[test]
+fn a_robust_recording_holds_the_forecast_and_p_safe() {
+    let dir = scratch("robust");
+    let demo = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/demo_roads.png");
+    let scen = dir.join("robust.toml");
+    std::fs::write(
+        &scen,
+        format!(
+            r#"
+[map]
+kind = "file"
+path = "{}"
+cell_size_m = 5.0
+[[fire.sources]]
+x = 60
+y = 150
+radius_cells = 3
+[[weather]]
+time_s = 0
+wind_speed_mps = 0.6
+wind_from_deg = 250.0
+[smoke]
+threshold = 2.0
+[evacuee]
+start = [17, 200]
+goal = [200, 17]
+speed_good_mps = 3.0
+speed_bad_mps = 1.0
+[[evacuee.exits]]
+cell = [120, 17]
+[planner]
+kind = "robust"
+[forecast]
+members = 6
+horizon_s = 600
+every_s = 100
+[run]
+step_s = 10.0
+duration_s = 400.0
+"#,
+            demo.display()
+        ),
+    )
+    .expect("write");
+    let rrd = dir.join("robust.rrd");
+    let out = Command::new(env!("CARGO_BIN_EXE_emberpath"))
+        .args(["simulate", "--json", "--scenario"])
+        .arg(&scen)
+        .arg("--rrd")
+        .arg(&rrd)
+        .output()
+        .expect("run");
+    assert!(out.status.success(), "{}", stderr(&out));
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    assert!(summary["p_safe_at_departure"].as_f64().is_some(), "{summary}");
+    let Some(py) = python() else { return };
+    let v = read_back(&py, &rrd);
+    let entities: Vec<&str> = v["entities"]
+        .as_array()
+        .expect("list")
+        .iter()
+        .filter_map(|e| e.as_str())
+        .collect();
+    for e in [
+        "/stats/p_safe",
+        "/stats/forecast_age_s",
+        "/map/exits",
+        "/map/forecast/p_unusable_on_arrival",
+    ] {
+        assert!(entities.contains(&e), "missing {e}: {entities:?}");
+    }
+    assert_verifies(&py, &rrd);
+}

@@ -7,6 +7,7 @@ use eframe::egui;
 
 use super::jobs::JobProgress;
 use super::settings::{PANEL_PLANNERS, RunSettings};
+use crate::plan::PlannerKind;
 use crate::render::{Layers, Palette};
 use crate::scenario::FireModelKind;
 use crate::sim::World;
@@ -180,7 +181,12 @@ impl Panel {
             .selected_text(s.planner.name())
             .show_ui(ui, |ui| {
                 for kind in PANEL_PLANNERS {
-                    ui.selectable_value(&mut s.planner, kind, kind.name());
+                    let label = if kind == PlannerKind::Clairvoyant {
+                        "clairvoyant (a bound: knows the future)"
+                    } else {
+                        kind.name()
+                    };
+                    ui.selectable_value(&mut s.planner, kind, label);
                 }
             });
         ui.add(egui::Slider::new(&mut s.safety_margin_s, 0.0..=1800.0).text("safety margin s"));
@@ -286,6 +292,12 @@ fn metrics_ui(ui: &mut egui::Ui, shown: &Shown<'_>) {
                     format!("{m:.0} s")
                 }),
         );
+        if let Some(p) = w.p_safe() {
+            row("P(safe)", format!("{:.0} % of the forecast's members", p * 100.0));
+        }
+        if let Some(age) = w.forecast_age_s() {
+            row("forecast age", format!("{age:.0} s"));
+        }
         row("burned", format!("{} cells", summary.burned_cells));
         row("re-plans", format!("{}", summary.replans));
         if let Some(ms) = shown.last_step_ms {

@@ -5,11 +5,13 @@ use crate::plan::PlannerKind;
 use crate::scenario::{FireModelKind, ScenarioFile};
 
 /// Planners the panel offers (paper-compat is a reproduction of published code, not a choice
-/// for a live run).
-pub const PANEL_PLANNERS: [PlannerKind; 3] = [
+/// for a live run; clairvoyant is offered as the bound it is).
+pub const PANEL_PLANNERS: [PlannerKind; 5] = [
     PlannerKind::Optimal,
     PlannerKind::Paper,
     PlannerKind::TimeAware,
+    PlannerKind::Robust,
+    PlannerKind::Clairvoyant,
 ];
 
 /// What the panel sets for a run.

@@ -1,4 +1,5 @@
-//! `emberpath compare`: which planner gets people out, over many varied runs of a scenario.
+//! `emberpath compare` and `emberpath compare-merge`: which planner gets people out, over many
+//! varied runs of a scenario, on one machine or as shards of a job array.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -8,14 +9,18 @@ use clap::Args;
 
 use emberpath::PlannerKind;
 use emberpath::scenario::Scenario;
-use emberpath::sim::compare::compare;
+use emberpath::sim::compare::{
+    CompareOptions, PlannerStats, RunRecord, Shard, merge, run_records, summarize,
+};
 
 /// Compare the planners over many varied runs of a scenario.
 ///
 /// Run a scenario many times, varying the ignitions (up to 5 % of the map) and the wind (±30°,
-/// ×0.7–1.3) by seed, with each planner: paper-compat, paper, optimal (re-planning) and
-/// time-aware. Prints per planner the escape rate, mean route cost and travel time of the
-/// escaped runs, and the smallest safety margin seen.
+/// ×0.7–1.3) by seed, with each planner. Prints per planner the people escaped with a 95 %
+/// Wilson interval, overtaken and trapped, the median and mean travel time of those who
+/// escaped, the 5th-percentile margin to the fire, and the mean P(safe) of the first route
+/// under the ensemble forecast at departure. `clairvoyant` is a bound no real planner can
+/// reach: it knows the run's future.
 #[derive(Debug, Args)]
 pub struct CompareArgs {
     /// Scenario file (TOML); default: the embedded default scene.
@@ -24,52 +29,159 @@ pub struct CompareArgs {
     /// Runs per planner.
     #[arg(long, default_value_t = 50)]
     runs: u32,
+    /// Planners, comma-separated (default: all).
+    #[arg(long, value_delimiter = ',', value_parser = parse_planner)]
+    planners: Vec<PlannerKind>,
+    /// Runs at once (threads); the table is the same for any number.
+    #[arg(long, default_value_t = 1)]
+    jobs: usize,
+    /// Only shard I of N (runs k with k mod N = I, I from 0), written with --out for
+    /// `compare-merge`.
+    #[arg(long, value_name = "I/N", value_parser = parse_shard, requires = "out")]
+    shard: Option<(u32, u32)>,
+    /// Write the runs' records (JSON) here, for `compare-merge`.
+    #[arg(long)]
+    out: Option<PathBuf>,
     /// Print the table as JSON.
     #[arg(long)]
     json: bool,
+}
+
+/// Merge the records of `compare --shard i/n --out part.json` and print the table.
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// The shards' files (every i/n once).
+    #[arg(required = true)]
+    parts: Vec<PathBuf>,
+    /// Print the table as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+fn parse_planner(text: &str) -> Result<PlannerKind, String> {
+    text.trim().parse()
+}
+
+/// `I/N` with 0 ≤ I < N.
+fn parse_shard(text: &str) -> Result<(u32, u32), String> {
+    let bad = || format!("expected I/N with 0 ≤ I < N (for example 0/4), got {text:?}");
+    let (i, n) = text.split_once('/').ok_or_else(bad)?;
+    let i: u32 = i.trim().parse().map_err(|_| bad())?;
+    let n: u32 = n.trim().parse().map_err(|_| bad())?;
+    if n == 0 || i >= n {
+        return Err(format!("shard {i}/{n}: I must be below N (shards are 0/{n} … {}/{n})", n.max(1) - 1));
+    }
+    Ok((i, n))
 }
 
 pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
     if args.runs == 0 {
         bail!("--runs 0: at least one run is needed");
     }
+    if args.jobs == 0 {
+        bail!("--jobs 0: at least one thread is needed");
+    }
     let base = match &args.scenario {
         Some(p) => Scenario::load(p)?,
         None => Scenario::default_scene().context("building the embedded default scene")?,
     };
-    let planners = [
-        PlannerKind::PaperCompat,
-        PlannerKind::Paper,
-        PlannerKind::Optimal,
-        PlannerKind::TimeAware,
-    ];
-    let bar = indicatif::ProgressBar::new(u64::from(args.runs) * planners.len() as u64);
-    let table =
-        compare(&base, args.runs, &planners, || bar.inc(1)).context("running the comparison")?;
+    let planners = if args.planners.is_empty() {
+        PlannerKind::ALL.to_vec()
+    } else {
+        args.planners.clone()
+    };
+    let options = CompareOptions {
+        runs: args.runs,
+        planners: planners.clone(),
+        shard: args.shard,
+    };
+    let my_runs = match args.shard {
+        Some((i, n)) => (0..args.runs).filter(|k| k % n == i).count() as u64,
+        None => u64::from(args.runs),
+    };
+    let bar = indicatif::ProgressBar::new(my_runs);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} runs ({eta} left)")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(args.jobs)
+        .build()
+        .context("starting the worker threads")?;
+    let records = pool
+        .install(|| run_records(&base, &options, || bar.inc(1)))
+        .context("running the comparison")?;
     bar.finish_and_clear();
-    if args.json {
-        println!("{}", serde_json::to_string(&table)?);
-        return Ok(ExitCode::SUCCESS);
+    let shard = Shard {
+        scenario: base.name.clone(),
+        runs: args.runs,
+        shard: args.shard.unwrap_or((0, 1)),
+        planners: planners.clone(),
+        records,
+    };
+    if let Some(out) = &args.out {
+        let json = serde_json::to_vec(&shard)?;
+        emberpath::io::write_atomically(out, &json)
+            .with_context(|| format!("writing {}", out.display()))?;
+        eprintln!("wrote {} records to {}", shard.records.len(), out.display());
+        if args.shard.is_some() {
+            return Ok(ExitCode::SUCCESS);
+        }
+    }
+    print_table(&shard, &summarize(&shard.records, &planners), args.json)?;
+    Ok(ExitCode::SUCCESS)
+}
+
+pub fn run_merge(args: MergeArgs) -> anyhow::Result<ExitCode> {
+    let mut shards = Vec::new();
+    for p in &args.parts {
+        let text = std::fs::read(p).with_context(|| format!("reading {}", p.display()))?;
+        let shard: Shard = serde_json::from_slice(&text).with_context(|| {
+            format!("{}: not the output of `compare --shard i/n --out`", p.display())
+        })?;
+        shards.push(shard);
+    }
+    let merged = merge(&shards).context("merging the shards")?;
+    let table = summarize(&merged.records, &merged.planners);
+    print_table(&merged, &table, args.json)?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn print_table(shard: &Shard, table: &[PlannerStats], json: bool) -> anyhow::Result<()> {
+    if json {
+        println!("{}", serde_json::to_string(table)?);
+        return Ok(());
     }
     let opt = |v: Option<f64>, digits: usize| {
         v.map_or_else(|| "–".to_string(), |x| format!("{x:.digits$}"))
     };
-    println!("{} ({} runs per planner)", base.name, args.runs);
+    let runs: Vec<&RunRecord> = shard.records.iter().collect();
+    let people = table.first().map_or(0, |s| s.people);
     println!(
-        "| planner | escaped | overtaken | trapped | mean route cost | mean travel time (s) | smallest margin (s) |"
+        "{} ({} runs, {} people per planner; clairvoyant is a bound no planner can reach)",
+        shard.scenario,
+        runs.len() / shard.planners.len().max(1),
+        people
     );
-    println!("|---|---:|---:|---:|---:|---:|---:|");
-    for s in &table {
+    println!(
+        "| planner | escaped | 95 % interval | overtaken | trapped | median travel (s) | mean travel (s) | p5 margin (s) | mean P(safe) at departure |"
+    );
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|");
+    for s in table {
         println!(
-            "| {} | {:.0} % | {} | {} | {} | {} | {} |",
+            "| {} | {:.0} % | {:.0}–{:.0} % | {} | {} | {} | {} | {} | {} |",
             s.planner,
             s.escape_rate() * 100.0,
+            s.escaped_ci95.0 * 100.0,
+            s.escaped_ci95.1 * 100.0,
             s.overtaken,
             s.trapped,
-            opt(s.mean_route_cost, 1),
+            opt(s.median_travel_time_s, 0),
             opt(s.mean_travel_time_s, 0),
-            opt(s.min_margin_s, 0),
+            opt(s.p5_margin_s, 0),
+            opt(s.mean_p_safe_at_departure.map(|p| p * 100.0), 0)
+                + if s.mean_p_safe_at_departure.is_some() { " %" } else { "" },
         );
     }
-    Ok(ExitCode::SUCCESS)
+    Ok(())
 }

@@ -2,6 +2,7 @@
 
 mod compare;
 mod demo_map;
+mod departure;
 mod detect_fire;
 mod fire_behavior;
 mod import_osm;
@@ -69,6 +70,8 @@ enum Command {
     FireBehavior(fire_behavior::FireBehaviorArgs),
     Simulate(simulate::SimulateArgs),
     Compare(compare::CompareArgs),
+    CompareMerge(compare::MergeArgs),
+    Departure(departure::DepartureArgs),
     ImportOsm(import_osm::ImportOsmArgs),
     DetectFire(detect_fire::DetectFireArgs),
     Render(render::RenderArgs),
@@ -103,6 +106,8 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::FireBehavior(args) => fire_behavior::run(args),
         Command::Simulate(args) => simulate::run(args),
         Command::Compare(args) => compare::run(args),
+        Command::CompareMerge(args) => compare::run_merge(args),
+        Command::Departure(args) => departure::run(args),
         Command::ImportOsm(args) => import_osm::run(args),
         Command::DetectFire(args) => detect_fire::run(args),
         Command::Render(args) => render::run(args),

@@ -173,7 +173,21 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
         println!("{}", serde_json::to_string(&summary)?);
     } else {
         println!("scenario      {name}");
+        let exits: Vec<String> = world.exits().iter().map(|c| c.to_string()).collect();
+        println!(
+            "planner       {} from {} to {} {}",
+            world.scenario().file.planner.kind,
+            world.start(),
+            if exits.len() == 1 { "exit" } else { "exits" },
+            exits.join(", ")
+        );
         println!("outcome       {:?}", summary.outcome);
+        if let Some(p) = summary.p_safe_at_departure {
+            println!(
+                "P(safe)       {:.0} % at departure (members in which the first route keeps the margin)",
+                p * 100.0
+            );
+        }
         println!(
             "steps         {} ({} re-plans)",
             summary.steps, summary.replans

@@ -27,6 +27,20 @@ const SMOKE_WEIGHT_RANGE: (f64, f64) = (0.1, 10.0);
 /// Midflame wind as a share of the scenario's (20-ft) wind: a mid-range wind adjustment factor.
 pub const WIND_ADJUSTMENT: f64 = 0.4;
 
+/// What makes one member of a forecast ensemble differ from the fire it starts from
+/// (`forecast`): its own random stream and a factor on the spread rate.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MemberSpec {
+    pub seed: u64,
+    /// Multiplies the spread rate (Rothermel); 1 leaves it.
+    pub ros_factor: f64,
+    /// Whether the member draws the paper model's random turns and mask (false: the circles
+    /// as the time-aware prediction projects them).
+    pub random_fire: bool,
+    /// The member is not asked past this time, seconds (a bound on its spread computation).
+    pub horizon_end_s: f64,
+}
+
 /// A fire model as the simulation drives it.
 pub trait FireModel: Debug + Send + Sync {
     /// The model's name, as scenarios spell it.
@@ -51,6 +65,12 @@ pub trait FireModel: Debug + Send + Sync {
         wind: Wind,
     ) -> Grid<f64>;
 
+    /// Whether `advance` reads its `burn_time_s` (a forecast member that says no is spared a copy
+    /// of the map's burn times).
+    fn reads_burn_times(&self) -> bool {
+        true
+    }
+
     /// Whether the cells beside a burning cell are closed too (a fire that stops at roads still
     /// makes the road beside it impassable).
     fn blocks_neighbours(&self) -> bool;
@@ -59,6 +79,10 @@ pub trait FireModel: Debug + Send + Sync {
     fn paper_sources(&self) -> &[Source] {
         &[]
     }
+
+    /// A copy of the model in its present state with a forecast member's randomness and spread
+    /// factor: the fire as it might go on from here.
+    fn forecast_member(&self, member: &MemberSpec) -> Box<dyn FireModel>;
 
     /// A copy of the model in its present state (the app's snapshots of a `World`).
     fn boxed_clone(&self) -> Box<dyn FireModel>;

@@ -10,7 +10,7 @@
 
 pub use crate::fire::source::Source;
 
-use crate::fire::model::{FireModel, Ignition, paper_smoke_weight};
+use crate::fire::model::{FireModel, Ignition, MemberSpec, paper_smoke_weight};
 use crate::grid::{BitGrid, Cell, Grid};
 use crate::rng::{Rng as _, SimRng, seeded};
 use crate::weather::Wind;
@@ -36,6 +36,17 @@ impl Default for PaperFireParams {
     }
 }
 
+/// How the random mask of a step is drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MaskDraw {
+    /// As the published code: one draw from the run's stream for every cell of the circle's box.
+    Stream,
+    /// The same distribution (independent seeds with probability p, dilated 3×3) from a
+    /// counter-based hash of (seed, step, source, cell), drawn only where a cell could still
+    /// catch fire: what a forecast member uses, many times faster on large circles.
+    Hashed { seed: u64 },
+}
+
 /// The paper's fire: sources and the cells they have burned.
 #[derive(Clone, Debug)]
 pub struct PaperFire {
@@ -43,6 +54,8 @@ pub struct PaperFire {
     sources: Vec<Source>,
     burned: BitGrid,
     rng: SimRng,
+    mask: MaskDraw,
+    steps: u64,
 }
 
 /// Where a source at (`x`, `y`) stands after one step along `heading_rad` (clockwise from north)
@@ -68,6 +81,25 @@ impl PaperFire {
             sources,
             burned: BitGrid::new(width, height),
             rng: seeded(seed),
+            mask: MaskDraw::Stream,
+            steps: 0,
+        }
+    }
+
+    pub fn params(&self) -> &PaperFireParams {
+        &self.params
+    }
+
+    /// The same fire from here on with other randomness: a new stream for the turns, and the
+    /// mask drawn as `mask` says (a forecast member's own seed).
+    pub fn reseeded(&self, seed: u64, mask: MaskDraw, params: PaperFireParams) -> Self {
+        Self {
+            params,
+            sources: self.sources.clone(),
+            burned: self.burned.clone(),
+            rng: seeded(seed),
+            mask,
+            steps: self.steps,
         }
     }
 
@@ -83,6 +115,10 @@ impl PaperFire {
     /// towards, clockwise from north) at `wind_speed_cells_per_step`. Returns the cells that
     /// caught fire in this step, each smoking by the radius of the source that lit it.
     pub fn step(&mut self, wind_heading_rad: f64, wind_speed_cells_per_step: f64) -> Vec<Ignition> {
+        self.steps += 1;
+        if let MaskDraw::Hashed { seed } = self.mask {
+            return self.step_hashed(wind_heading_rad, wind_speed_cells_per_step, seed);
+        }
         let mut caught = Vec::new();
         let (w, h) = (self.burned.width(), self.burned.height());
         let max_turn = self.params.max_turn_deg.round() as i64;
@@ -139,6 +175,89 @@ impl PaperFire {
         }
         caught
     }
+
+    /// [`PaperFire::step`] with the mask from a hash: the circle's rows are scanned a word of
+    /// the burned mask at a time, and only cells not yet burned draw their 3×3 seeds.
+    fn step_hashed(&mut self, heading_rad: f64, speed: f64, seed: u64) -> Vec<Ignition> {
+        let mut caught = Vec::new();
+        let (w, h) = (i64::from(self.burned.width()), i64::from(self.burned.height()));
+        let max_turn = self.params.max_turn_deg.round() as i64;
+        let p = self.params.spread_probability;
+        // Seeds below this 53-bit threshold are on (p ≥ 1: every cell).
+        let threshold = (p.clamp(0.0, 1.0) * (1u64 << 53) as f64) as u64;
+        let step = self.steps;
+        for (k, s) in self.sources.iter_mut().enumerate() {
+            if s.starts_in_steps > 0 {
+                s.starts_in_steps -= 1;
+                continue;
+            }
+            (s.x, s.y) = moved(s.x, s.y, heading_rad + s.turn_rad, speed);
+            if max_turn > 0 {
+                let turn = self.rng.random_range(-max_turn..=max_turn) as f64;
+                s.turn_rad += turn.to_radians();
+            }
+            let r = s.radius_cells;
+            let key = mix(seed ^ mix(step.wrapping_mul(0x9E37_79B9) ^ (k as u64) << 48));
+            let on = |x: i64, y: i64| p >= 1.0 || mix_cell(key, x, y) >> 11 < threshold;
+            let y0 = ((s.y - r).ceil() as i64).max(0);
+            let y1 = ((s.y + r).floor() as i64).min(h - 1);
+            for y in y0..=y1 {
+                let dy = y as f64 - s.y;
+                let half = (r * r - dy * dy).max(0.0).sqrt();
+                let xa = ((s.x - half).ceil() as i64).max(0);
+                let xb = ((s.x + half).floor() as i64).min(w - 1);
+                if xa > xb {
+                    continue;
+                }
+                // The row's span a word of the burned mask at a time: only its clear bits can
+                // catch fire.
+                let (ia, ib) = ((y * w + xa) as usize, (y * w + xb) as usize);
+                for word_i in ia / 64..=ib / 64 {
+                    let lo = (word_i * 64).max(ia);
+                    let hi = (word_i * 64 + 63).min(ib);
+                    let span = if hi - lo == 63 {
+                        u64::MAX
+                    } else {
+                        ((1u64 << (hi - lo + 1)) - 1) << (lo - word_i * 64)
+                    };
+                    let mut open = !self.burned.word(word_i) & span;
+                    while open != 0 {
+                        let i = word_i * 64 + open.trailing_zeros() as usize;
+                        open &= open - 1;
+                        let x = i as i64 - y * w;
+                        if (y - 1..=y + 1).any(|yy| (x - 1..=x + 1).any(|xx| on(xx, yy))) {
+                            let cell = Cell::new(x as u32, y as u32);
+                            self.burned.set(cell, true);
+                            caught.push(Ignition {
+                                cell,
+                                smoke_weight: paper_smoke_weight(r),
+                            });
+                        }
+                    }
+                }
+            }
+            s.radius_cells += self.params.growth_cells_per_step;
+        }
+        caught
+    }
+}
+
+/// SplitMix64's finaliser: a counter-based hash whose bits are evenly spread.
+fn mix(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// A cheaper mix for the per-cell mask draws, whose key is already mixed: two multiply-xorshift
+/// rounds (the top bits, which the draw uses, depend on every input bit).
+#[inline]
+fn mix_cell(key: u64, x: i64, y: i64) -> u64 {
+    let mut z = key ^ ((y as u64) << 32 | (x as u64 & 0xFFFF_FFFF));
+    z = (z ^ (z >> 32)).wrapping_mul(0xD6E8_FEB8_6659_FD93);
+    z = (z ^ (z >> 32)).wrapping_mul(0xD6E8_FEB8_6659_FD93);
+    z ^ (z >> 32)
 }
 
 /// The paper's moving, growing circles as a [`FireModel`].
@@ -219,8 +338,32 @@ impl FireModel for PaperModel {
         false
     }
 
+    fn reads_burn_times(&self) -> bool {
+        false
+    }
+
     fn paper_sources(&self) -> &[Source] {
         self.fire.sources()
+    }
+
+    fn forecast_member(&self, member: &MemberSpec) -> Box<dyn FireModel> {
+        let params = if member.random_fire {
+            self.fire.params
+        } else {
+            // The circles as the time-aware prediction projects them: no turns, no holes.
+            PaperFireParams {
+                max_turn_deg: 0.0,
+                spread_probability: 1.0,
+                ..self.fire.params
+            }
+        };
+        Box::new(Self {
+            fire: self
+                .fire
+                .reseeded(member.seed, MaskDraw::Hashed { seed: member.seed }, params),
+            cell_size_m: self.cell_size_m,
+            prediction_steps: self.prediction_steps,
+        })
     }
 
     fn boxed_clone(&self) -> Box<dyn FireModel> {

@@ -7,7 +7,7 @@ use std::sync::Arc;
 
 use crate::fire::fuel_models;
 use crate::fire::model::{
-    FireModel, Ignition, REFERENCE_INTENSITY_KW_PER_M, WIND_ADJUSTMENT, clamp_weight,
+    FireModel, Ignition, MemberSpec, REFERENCE_INTENSITY_KW_PER_M, WIND_ADJUSTMENT, clamp_weight,
 };
 use crate::fire::rothermel::{Moisture, surface_fire};
 use crate::fire::spread::{CellSpread, Stencil, arrival_times};
@@ -29,6 +29,8 @@ pub struct RothermelModel {
     arrival_s: Grid<f64>,
     /// Head fireline intensity per cell under the present wind, kW/m.
     intensity_kw_per_m: Grid<f32>,
+    /// Multiplies every cell's spread rate (a forecast member's error; 1 in a run).
+    ros_factor: f64,
 }
 
 impl RothermelModel {
@@ -51,6 +53,7 @@ impl RothermelModel {
             wind,
             arrival_s: Grid::new(w, h, f64::INFINITY),
             intensity_kw_per_m: Grid::new(w, h, 0.0),
+            ros_factor: 1.0,
         };
         model.spread_from(ignitions);
         model
@@ -73,7 +76,7 @@ impl RothermelModel {
                 let slope = self.terrain.slope_fraction(c);
                 let fire = surface_fire(fuel, &self.moisture, midflame, heading - upslope, slope);
                 spread[c] = CellSpread {
-                    head_ros_mps: fire.head_ros_m_per_min() / 60.0,
+                    head_ros_mps: fire.head_ros_m_per_min() / 60.0 * self.ros_factor,
                     head_heading_rad: upslope + fire.head_from_upslope_rad,
                     eccentricity: fire.eccentricity(),
                 };
@@ -140,6 +143,19 @@ impl FireModel for RothermelModel {
 
     fn blocks_neighbours(&self) -> bool {
         true
+    }
+
+    fn forecast_member(&self, member: &MemberSpec) -> Box<dyn FireModel> {
+        let mut m = self.clone();
+        m.ros_factor = self.ros_factor * member.ros_factor;
+        m.horizon_s = member.horizon_end_s;
+        // An impossible wind, so that the member's first step spreads anew from what burns then
+        // under its own wind and spread factor.
+        m.wind = Wind {
+            speed_mps: -1.0,
+            from_deg: 0.0,
+        };
+        Box::new(m)
     }
 
     fn boxed_clone(&self) -> Box<dyn FireModel> {

@@ -7,6 +7,7 @@
 
 pub mod dem;
 pub mod geojson;
+pub mod geotiff;
 pub mod osm;
 pub mod sentinel;
 pub mod utm;

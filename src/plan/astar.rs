@@ -57,12 +57,21 @@ impl AStar {
         cost: &CostModel,
         landmarks: Option<&Landmarks>,
         start: Cell,
-        goal: Cell,
+        goals: &[Cell],
     ) -> Option<Found> {
         let graph = map.graph();
         let info = graph.nodes();
         let start_n = graph.node_of_cell(map.classes().index(start) as u32)? as usize;
-        let goal_n = graph.node_of_cell(map.classes().index(goal) as u32)? as usize;
+        // Several goals: one search towards the nearest, its heuristic the smallest of the
+        // goals' (still consistent), done at the first goal closed.
+        let goal_ns: Vec<usize> = goals
+            .iter()
+            .filter_map(|g| graph.node_of_cell(map.classes().index(*g) as u32))
+            .map(|n| n as usize)
+            .collect();
+        if goal_ns.is_empty() {
+            return None;
+        }
         self.begin(graph.len());
         let cut = cost.corner_cutting;
         let w = map.width() as isize;
@@ -72,16 +81,25 @@ impl AStar {
         // Heuristic weights: the cheapest straight and diagonal steps of any road class.
         let hs = cost.straight[1].min(cost.straight[2]);
         let hd = cost.diagonal[1].min(cost.diagonal[2]);
-        let alt = landmarks.map(|l| (l, l.table[goal_n]));
+        let targets: Vec<(Cell, Option<&[f64; 2 * super::landmarks::LANDMARKS]>)> = goals
+            .iter()
+            .zip(&goal_ns)
+            .map(|(g, &n)| (*g, landmarks.map(|l| &l.table[n])))
+            .collect();
         let heuristic = |v: usize, x: u32, y: u32| -> f64 {
-            let dx = f64::from(x.abs_diff(goal.x));
-            let dy = f64::from(y.abs_diff(goal.y));
-            let (lo, hi) = if dx < dy { (dx, dy) } else { (dy, dx) };
-            let octile = hs * hi + (hd - hs) * lo;
-            match &alt {
-                Some((l, goal_row)) => octile.max(Landmarks::bound(&l.table[v], goal_row)),
-                None => octile,
+            let mut best = f64::INFINITY;
+            for (goal, goal_row) in &targets {
+                let dx = f64::from(x.abs_diff(goal.x));
+                let dy = f64::from(y.abs_diff(goal.y));
+                let (lo, hi) = if dx < dy { (dx, dy) } else { (dy, dx) };
+                let octile = hs * hi + (hd - hs) * lo;
+                let h = match (landmarks, goal_row) {
+                    (Some(l), Some(row)) => octile.max(Landmarks::bound(&l.table[v], row)),
+                    _ => octile,
+                };
+                best = best.min(h);
             }
+            best
         };
 
         self.g[start_n] = 0.0;
@@ -108,9 +126,9 @@ impl AStar {
             self.closed[word] |= bit;
             let g = self.g[u];
             expanded += 1;
-            if u == goal_n {
+            if goal_ns.contains(&u) {
                 return Some(Found {
-                    cells: self.trace(graph, start_n, goal_n),
+                    cells: self.trace(graph, start_n, u),
                     cost: g,
                     expanded,
                 });

@@ -17,15 +17,32 @@ pub enum PlannerKind {
     /// ([`time_aware`]); it needs a fire prediction, which the simulation supplies. Through
     /// [`Planner::plan`], which has none, it plans as `optimal`.
     TimeAware,
+    /// The fastest route against a conservative quantile of an ensemble forecast of fire and
+    /// smoke, chosen by its P(safe) over the members (`sim` runs the forecast).
+    Robust,
+    /// A bound no real planner can reach: the time-aware search on the true future of this
+    /// very run (a pre-run of the same seeded world).
+    Clairvoyant,
 }
 
 impl PlannerKind {
-    pub const ALL: [PlannerKind; 4] = [
+    pub const ALL: [PlannerKind; 6] = [
         PlannerKind::Optimal,
         PlannerKind::Paper,
         PlannerKind::PaperCompat,
         PlannerKind::TimeAware,
+        PlannerKind::Robust,
+        PlannerKind::Clairvoyant,
     ];
+
+    /// Whether the planner needs what only a simulation has (a fire prediction, a forecast, the
+    /// run's future); through [`Planner::plan`] alone these plan as `optimal`.
+    pub fn needs_simulation(self) -> bool {
+        matches!(
+            self,
+            PlannerKind::TimeAware | PlannerKind::Robust | PlannerKind::Clairvoyant
+        )
+    }
 
     pub fn name(self) -> &'static str {
         match self {
@@ -33,6 +50,8 @@ impl PlannerKind {
             PlannerKind::Paper => "paper",
             PlannerKind::PaperCompat => "paper-compat",
             PlannerKind::TimeAware => "time-aware",
+            PlannerKind::Robust => "robust",
+            PlannerKind::Clairvoyant => "clairvoyant",
         }
     }
 }
@@ -50,7 +69,8 @@ impl FromStr for PlannerKind {
             .into_iter()
             .find(|k| k.name() == s)
             .ok_or_else(|| {
-                format!("unknown planner {s:?}; choose optimal, paper, paper-compat or time-aware")
+                let names: Vec<&str> = PlannerKind::ALL.iter().map(|k| k.name()).collect();
+                format!("unknown planner {s:?}; choose one of {}", names.join(", "))
             })
     }
 }

@@ -13,6 +13,7 @@
 
 mod astar;
 mod cost;
+pub mod departure;
 mod kind;
 pub mod landmarks;
 pub mod paper_compat;

@@ -41,7 +41,10 @@ impl Planner {
     /// A planner of `kind`; `bad_road_cost` only affects `optimal`.
     pub fn new(kind: PlannerKind, bad_road_cost: f64) -> Result<Self, PlanError> {
         let cost = match kind {
-            PlannerKind::Optimal | PlannerKind::TimeAware => CostModel::optimal(bad_road_cost),
+            PlannerKind::Optimal
+            | PlannerKind::TimeAware
+            | PlannerKind::Robust
+            | PlannerKind::Clairvoyant => CostModel::optimal(bad_road_cost),
             PlannerKind::Paper | PlannerKind::PaperCompat => CostModel::paper(),
         };
         Self::with_cost_model(kind, cost)
@@ -92,18 +95,55 @@ impl Planner {
         start: Cell,
         goal: Cell,
     ) -> Result<Route, PlanError> {
-        check_request(map, blocked, start, goal)?;
+        self.plan_to_any(map, blocked, start, &[goal])
+    }
+
+    /// Plans from `start` to whichever of `goals` is cheapest to reach: one search towards all
+    /// of them (`paper-compat`, a reproduction of a one-goal program, searches each in turn).
+    pub fn plan_to_any(
+        &mut self,
+        map: &RoadMap,
+        blocked: Option<&BitGrid>,
+        start: Cell,
+        goals: &[Cell],
+    ) -> Result<Route, PlanError> {
+        if goals.is_empty() {
+            return Err(PlanError::Unreachable {
+                component_cells: map.component_size(start, blocked),
+            });
+        }
+        for &goal in goals {
+            check_request(map, blocked, start, goal)?;
+        }
         let timer = Instant::now();
         let found = match self.kind {
-            PlannerKind::Optimal | PlannerKind::Paper | PlannerKind::TimeAware => {
+            PlannerKind::Optimal
+            | PlannerKind::Paper
+            | PlannerKind::TimeAware
+            | PlannerKind::Robust
+            | PlannerKind::Clairvoyant => {
                 let landmarks = self
                     .landmarks
                     .as_deref()
                     .filter(|l| l.fits(map, &self.cost));
                 self.astar
-                    .search(map, blocked, &self.cost, landmarks, start, goal)
+                    .search(map, blocked, &self.cost, landmarks, start, goals)
             }
-            PlannerKind::PaperCompat => self.compat.search(map, blocked, start, goal),
+            PlannerKind::PaperCompat => {
+                let mut best: Option<super::request::Found> = None;
+                for &goal in goals {
+                    if let Some(f) = self.compat.search(map, blocked, start, goal) {
+                        let cost = self.cost.path_cost(map, &f.cells);
+                        if best
+                            .as_ref()
+                            .is_none_or(|b| cost < self.cost.path_cost(map, &b.cells))
+                        {
+                            best = Some(f);
+                        }
+                    }
+                }
+                best
+            }
         };
         let search_ms = timer.elapsed().as_secs_f64() * 1e3;
         let Some(found) = found else {

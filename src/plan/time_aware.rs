@@ -82,7 +82,6 @@ pub fn fastest_safe_route(
     goal: Cell,
 ) -> Result<TimedRoute, PlanError> {
     check_request(map, blocked, start, goal)?;
-    let grid = map.classes();
     let deadline =
         |c: Cell| fire_arrival_s.get(c).copied().unwrap_or(f64::INFINITY) - safety_margin_s;
     if t0_s > deadline(start) {
@@ -93,22 +92,267 @@ pub fn fastest_safe_route(
             nearest: None,
         });
     }
+    let arrival = fire_arrival_s.as_slice();
+    let mut route = fastest_route_where(map, blocked, speeds, None, start, t0_s, &[goal], |i, t| {
+        t <= arrival[i] - safety_margin_s
+    })?;
+    route.min_margin_s = route
+        .cells
+        .iter()
+        .zip(&route.times_s)
+        .map(|(c, t)| fire_arrival_s[*c] - t)
+        .fold(f64::INFINITY, f64::min);
+    Ok(route)
+}
+
+/// The cost model whose costs are travel times at `speeds` on `map` (seconds per step): its
+/// landmark tables ([`Landmarks::build`]) bound the travel time between any two cells from
+/// below, under any closure or deadline, which makes a much tighter heuristic than the straight
+/// line at the fastest speed.
+pub fn travel_time_costs(map: &RoadMap, speeds: Speeds) -> crate::plan::CostModel {
+    let cs = map.cell_size_m();
+    let s2 = std::f64::consts::SQRT_2;
+    let (g, b) = (cs / speeds.good_mps, cs / speeds.bad_mps);
+    crate::plan::CostModel {
+        straight: [f64::INFINITY, g, b],
+        diagonal: [f64::INFINITY, g * s2, b * s2],
+        corner_cutting: false,
+    }
+}
+
+/// Lower bounds on travel time for [`fastest_route_where`]: landmark tables on
+/// [`travel_time_costs`] and a dense cell → road-node index to read them by cell.
+#[derive(Debug, Clone)]
+pub struct TimeBounds {
+    landmarks: crate::plan::landmarks::Landmarks,
+    speeds: Speeds,
+    /// Road-graph node of each cell (`u32::MAX` off road).
+    node_of_cell: Vec<u32>,
+}
+
+impl TimeBounds {
+    /// Builds the bounds for `map` at `speeds` (a few full passes over the road cells).
+    pub fn build(map: &RoadMap, speeds: Speeds) -> Self {
+        let landmarks = crate::plan::landmarks::Landmarks::build(map, &travel_time_costs(map, speeds));
+        let mut node_of_cell = vec![u32::MAX; map.classes().len()];
+        for (n, node) in map.graph().nodes().iter().enumerate() {
+            node_of_cell[node.cell as usize] = n as u32;
+        }
+        Self {
+            landmarks,
+            speeds,
+            node_of_cell,
+        }
+    }
+
+    /// Whether these bounds were built for `map` at `speeds`.
+    pub fn fits(&self, map: &RoadMap, speeds: Speeds) -> bool {
+        self.speeds == speeds
+            && self.node_of_cell.len() == map.classes().len()
+            && self.landmarks.fits(map, &travel_time_costs(map, speeds))
+    }
+
+    #[inline]
+    fn row(&self, i: usize) -> Option<&[f64; 2 * crate::plan::landmarks::LANDMARKS]> {
+        let n = *self.node_of_cell.get(i)?;
+        self.landmarks.table.get(n as usize)
+    }
+}
+
+/// Search state reused from one search to the next on a thread (a search on a 1024² map would
+/// otherwise allocate and clear 12 MB): an entry is valid only where its stamp is the search's.
+#[derive(Default)]
+struct Scratch {
+    time: Vec<f64>,
+    parent: Vec<u32>,
+    stamp: Vec<u32>,
+    search: u32,
+}
+
+impl Scratch {
+    fn begin(&mut self, n: usize) {
+        if self.stamp.len() != n || self.search == u32::MAX {
+            self.time = vec![f64::INFINITY; n];
+            self.parent = vec![u32::MAX; n];
+            self.stamp = vec![0; n];
+            self.search = 0;
+        }
+        self.search += 1;
+    }
+    #[inline]
+    fn time(&self, i: usize) -> f64 {
+        if self.stamp[i] == self.search {
+            self.time[i]
+        } else {
+            f64::INFINITY
+        }
+    }
+    #[inline]
+    fn set(&mut self, i: usize, t: f64, parent: u32) {
+        self.stamp[i] = self.search;
+        self.time[i] = t;
+        self.parent[i] = parent;
+    }
+}
+
+thread_local! {
+    static SCRATCH: std::cell::RefCell<Scratch> = std::cell::RefCell::new(Scratch::default());
+}
+
+/// The fastest route from `start` (left at `t0_s`) to whichever of `goals` it reaches first,
+/// entering a cell (row-major index `i`) at time `t` only where `usable(i, t)`; the start is
+/// where the evacuee already stands and is not asked. One search for all goals: Dijkstra on
+/// travel time, goal-directed by a lower bound on the time to the nearest goal (the straight
+/// line at the fastest speed, and with [`TimeBounds`] their landmarks' triangle bounds; consistent either way, so the first goal taken off the queue is reached
+/// soonest). With deadlines (`usable` true up to a time per cell) this is exact: arriving
+/// earlier never hurts. `min_margin_s` of the result is left at infinity for the caller.
+#[allow(clippy::too_many_arguments)]
+pub fn fastest_route_where(
+    map: &RoadMap,
+    blocked: Option<&BitGrid>,
+    speeds: Speeds,
+    bounds: Option<&TimeBounds>,
+    start: Cell,
+    t0_s: f64,
+    goals: &[Cell],
+    usable: impl Fn(usize, f64) -> bool,
+) -> Result<TimedRoute, PlanError> {
+    if goals.is_empty() {
+        return Err(PlanError::Unreachable {
+            component_cells: map.component_size(start, blocked),
+        });
+    }
+    for &goal in goals {
+        check_request(map, blocked, start, goal)?;
+    }
+    let grid = map.classes();
     let traversable = |c: Cell| map.is_traversable(c, blocked);
+    let cs = map.cell_size_m();
+    let bounds = bounds.filter(|b| b.fits(map, speeds));
+    let fastest = speeds.good_mps.max(speeds.bad_mps);
+    // Seconds per cell of straight and diagonal steps at the fastest speed.
+    let (hs, hd) = (cs / fastest, std::f64::consts::SQRT_2 * cs / fastest);
+    let targets: Vec<(Cell, Option<&[f64; 2 * crate::plan::landmarks::LANDMARKS]>)> = goals
+        .iter()
+        .map(|g| (*g, bounds.and_then(|b| b.row(grid.index(*g)))))
+        .collect();
+    let heuristic = |c: Cell, i: usize| {
+        let row = bounds.and_then(|b| b.row(i));
+        let mut best = f64::INFINITY;
+        for (g, goal_row) in &targets {
+            let dx = f64::from(c.x.abs_diff(g.x));
+            let dy = f64::from(c.y.abs_diff(g.y));
+            let (lo, hi) = if dx < dy { (dx, dy) } else { (dy, dx) };
+            let mut h = hs * hi + (hd - hs) * lo;
+            if let (Some(r), Some(gr)) = (row, goal_row) {
+                h = h.max(crate::plan::landmarks::Landmarks::bound(r, gr));
+            }
+            best = best.min(h);
+        }
+        best
+    };
+    SCRATCH.with_borrow_mut(|scratch| {
+        scratch.begin(grid.len());
+        let mut heap = BinaryHeap::new();
+        let start_i = grid.index(start);
+        scratch.set(start_i, t0_s, u32::MAX);
+        heap.push(Smallest(t0_s + heuristic(start, start_i), start_i as u32));
+        let mut expanded = 0;
+        let mut reached = None;
+        while let Some(Smallest(f, i)) = heap.pop() {
+            let i = i as usize;
+            let cell = grid.cell_at(i);
+            let t = scratch.time(i);
+            if f > t + heuristic(cell, i) {
+                continue; // stale entry
+            }
+            expanded += 1;
+            if goals.contains(&cell) {
+                reached = Some(i);
+                break;
+            }
+            for step in NEIGHBOURS_8 {
+                let Some(next) = grid.neighbour(cell, step) else {
+                    continue;
+                };
+                if !traversable(next) || !crate::grid::diagonal_allowed(cell, step, traversable) {
+                    continue;
+                }
+                let t_next = t + step.length_cells() * cs / speeds.on(map.class(next));
+                let n = grid.index(next);
+                if t_next < scratch.time(n) && usable(n, t_next) {
+                    let h = heuristic(next, n);
+                    if h.is_finite() {
+                        scratch.set(n, t_next, i as u32);
+                        heap.push(Smallest(t_next + h, n as u32));
+                    }
+                }
+            }
+        }
+        let Some(goal_i) = reached else {
+            // What the search could reach in time (a component count would cost another pass).
+            return Err(PlanError::Unreachable {
+                component_cells: expanded,
+            });
+        };
+        let mut cells = vec![grid.cell_at(goal_i)];
+        let mut i = goal_i;
+        while scratch.parent[i] != u32::MAX {
+            i = scratch.parent[i] as usize;
+            cells.push(grid.cell_at(i));
+        }
+        cells.reverse();
+        // The times along the path as the walk makes them. A parent can only have improved
+        // after its child was reached through it, so with deadlines these are never later than
+        // the times checked; a rule that is not a deadline (smoke that comes and goes) could
+        // fail at an earlier time, and such a path is refused rather than returned.
+        let mut times_s = Vec::with_capacity(cells.len());
+        let mut t = t0_s;
+        times_s.push(t);
+        for pair in cells.windows(2) {
+            let diagonal = pair[0].x != pair[1].x && pair[0].y != pair[1].y;
+            let length = if diagonal { std::f64::consts::SQRT_2 } else { 1.0 };
+            t += length * cs / speeds.on(map.class(pair[1]));
+            if !usable(grid.index(pair[1]), t) {
+                return Err(PlanError::Unreachable {
+                    component_cells: expanded,
+                });
+            }
+            times_s.push(t);
+        }
+        Ok(TimedRoute {
+            length_m: path_length_cells(&cells) * cs,
+            cells,
+            times_s,
+            min_margin_s: f64::INFINITY,
+            expanded,
+        })
+    })
+}
+
+/// The earliest time the evacuee, leaving `start` at `t0_s`, can reach every road cell at
+/// `speeds` over the cells `blocked` leaves open (infinity where it cannot): plain Dijkstra.
+pub fn arrival_times(
+    map: &RoadMap,
+    blocked: Option<&BitGrid>,
+    speeds: Speeds,
+    start: Cell,
+    t0_s: f64,
+) -> Grid<f64> {
+    let grid = map.classes();
     let mut time = vec![f64::INFINITY; grid.len()];
-    let mut parent = vec![u32::MAX; grid.len()];
+    if !map.contains(start) {
+        return Grid::new(map.width(), map.height(), f64::INFINITY);
+    }
+    let traversable = |c: Cell| map.is_traversable(c, blocked);
+    let cs = map.cell_size_m();
     let mut heap = BinaryHeap::new();
     time[grid.index(start)] = t0_s;
     heap.push(Smallest(t0_s, grid.index(start) as u32));
-    let mut expanded = 0;
-    let goal_i = grid.index(goal);
     while let Some(Smallest(t, i)) = heap.pop() {
         let i = i as usize;
         if t > time[i] {
             continue;
-        }
-        expanded += 1;
-        if i == goal_i {
-            break;
         }
         let cell = grid.cell_at(i);
         for step in NEIGHBOURS_8 {
@@ -118,38 +362,14 @@ pub fn fastest_safe_route(
             if !traversable(next) || !crate::grid::diagonal_allowed(cell, step, traversable) {
                 continue;
             }
-            let t_next = t + step.length_cells() * map.cell_size_m() / speeds.on(map.class(next));
+            let t_next = t + step.length_cells() * cs / speeds.on(map.class(next));
             let n = grid.index(next);
-            if t_next <= deadline(next) && t_next < time[n] {
+            if t_next < time[n] {
                 time[n] = t_next;
-                parent[n] = i as u32;
                 heap.push(Smallest(t_next, n as u32));
             }
         }
     }
-    if !time[goal_i].is_finite() {
-        return Err(PlanError::Unreachable {
-            component_cells: map.component_size(start, blocked),
-        });
-    }
-    let mut cells = vec![goal];
-    let mut i = goal_i;
-    while parent[i] != u32::MAX {
-        i = parent[i] as usize;
-        cells.push(grid.cell_at(i));
-    }
-    cells.reverse();
-    let times_s: Vec<f64> = cells.iter().map(|c| time[grid.index(*c)]).collect();
-    let min_margin_s = cells
-        .iter()
-        .zip(&times_s)
-        .map(|(c, t)| fire_arrival_s[*c] - t)
-        .fold(f64::INFINITY, f64::min);
-    Ok(TimedRoute {
-        length_m: path_length_cells(&cells) * map.cell_size_m(),
-        cells,
-        times_s,
-        min_margin_s,
-        expanded,
-    })
+    Grid::from_vec(map.width(), map.height(), time)
+        .unwrap_or_else(|| Grid::new(map.width(), map.height(), f64::INFINITY))
 }

@@ -8,6 +8,7 @@ use serde::Deserialize;
 use super::generate;
 use crate::plan::PlannerKind;
 use crate::plan::time_aware::Speeds;
+pub use crate::forecast::ForecastParams;
 pub use crate::weather::WeatherEntry;
 
 fn default_cell_size() -> f64 {
@@ -144,6 +145,18 @@ impl Default for FireSection {
     }
 }
 
+/// What smoke does to the evacuee.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum SmokeEffect {
+    /// A cell at or over the threshold is closed.
+    #[default]
+    Block,
+    /// Smoke never closes a cell but slows the evacuee by WUI-NITY's visibility factor
+    /// ([`crate::smoke::visibility_speed_factor`]) at the cell's optical density.
+    Slow,
+}
+
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct SmokeSection {
@@ -159,6 +172,17 @@ pub struct SmokeSection {
     /// cells), within 0.1–10×.
     #[serde(default = "default_emission")]
     pub particles_per_burning_cell: f64,
+    /// `block` (default) or `slow`.
+    #[serde(default)]
+    pub effect: SmokeEffect,
+    /// Optical density per metre that one particle per cell makes (an extinction coefficient
+    /// for `effect = "slow"`): D = concentration × this. The default, 0.1 m⁻¹, puts the default
+    /// blocking threshold of 2 particles at D = 0.2 m⁻¹, where WUI-NITY's factor stops falling.
+    #[serde(default = "default_density")]
+    pub optical_density_per_particle_per_m: f64,
+}
+fn default_density() -> f64 {
+    0.1
 }
 fn yes() -> bool {
     true
@@ -179,6 +203,8 @@ impl Default for SmokeSection {
             threshold: default_threshold(),
             lifetime_s: default_lifetime(),
             particles_per_burning_cell: default_emission(),
+            effect: SmokeEffect::default(),
+            optical_density_per_particle_per_m: default_density(),
         }
     }
 }
@@ -193,6 +219,15 @@ pub enum ReplanPolicy {
     EveryStep,
 }
 
+/// An exit: a road cell `[x, y]`, or `[longitude, latitude]` on a georeferenced map (snapped to
+/// the nearest road cell). Exactly one of the two.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ExitSpec {
+    pub cell: Option<[u32; 2]>,
+    pub lonlat: Option<[f64; 2]>,
+}
+
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct EvacueeSection {
@@ -203,6 +238,10 @@ pub struct EvacueeSection {
     /// nearest road cell.
     pub start_lonlat: Option<[f64; 2]>,
     pub goal_lonlat: Option<[f64; 2]>,
+    /// Exits (`[[evacuee.exits]]`): the planner routes to whichever is best. With none, the
+    /// goal is the one exit; with some, a goal given as well is one more.
+    #[serde(default)]
+    pub exits: Vec<ExitSpec>,
     #[serde(default = "default_good_speed")]
     pub speed_good_mps: f64,
     #[serde(default = "default_bad_speed")]
@@ -231,6 +270,7 @@ impl Default for EvacueeSection {
             goal: None,
             start_lonlat: None,
             goal_lonlat: None,
+            exits: Vec::new(),
             speed_good_mps: default_good_speed(),
             speed_bad_mps: default_bad_speed(),
         }
@@ -314,6 +354,9 @@ pub struct ScenarioFile {
     pub planner: PlannerSection,
     #[serde(default)]
     pub run: RunSection,
+    /// The ensemble forecast the `robust` planner routes on.
+    #[serde(default)]
+    pub forecast: ForecastParams,
 }
 fn default_weather() -> Vec<WeatherEntry> {
     vec![WeatherEntry {

@@ -147,12 +147,41 @@ fn resolve(file: ScenarioFile, path: &Path) -> Result<Scenario, ScenarioError> {
         file.evacuee.start,
         lonlat_start.or(scene_start),
     )?;
-    let goal = endpoint(
-        "evacuee.goal",
-        Endpoint::Goal,
-        file.evacuee.goal,
-        lonlat_goal.or(scene_goal),
-    )?;
+    let mut exits = Vec::new();
+    let goal_given = file.evacuee.goal.or(file.evacuee.goal_lonlat.map(|_| [0, 0]));
+    if file.evacuee.exits.is_empty() || goal_given.is_some() {
+        exits.push(endpoint(
+            "evacuee.goal",
+            Endpoint::Goal,
+            file.evacuee.goal,
+            lonlat_goal.or(scene_goal),
+        )?);
+    }
+    for (i, spec) in file.evacuee.exits.iter().enumerate() {
+        let field = format!("evacuee.exits[{i}]");
+        let cell = match (spec.cell, spec.lonlat) {
+            (Some([x, y]), None) => Cell::new(x, y),
+            (None, Some(ll)) => {
+                let at = format!("{field}.lonlat");
+                let (asked, road) = lonlat_endpoint(&map, georef.as_ref(), &at, Some(ll), &errors)?
+                    .ok_or_else(|| errors.invalid(&at, "no position given".into()))?;
+                snapped.push((asked, road));
+                road
+            }
+            _ => {
+                return Err(errors.invalid(
+                    &field,
+                    "give exactly one of cell = [x, y] or lonlat = [longitude, latitude]".into(),
+                ));
+            }
+        };
+        let cell = check_endpoint(&map, &sources, &field, Endpoint::Goal, cell, &errors)?;
+        if !exits.contains(&cell) {
+            exits.push(cell);
+        }
+    }
+    let goal = exits[0];
+    check_forecast(&file, &map, &errors)?;
     Ok(Scenario {
         name: if file.name.is_empty() {
             path.display().to_string()
@@ -167,8 +196,38 @@ fn resolve(file: ScenarioFile, path: &Path) -> Result<Scenario, ScenarioError> {
         sources,
         start,
         goal,
+        exits,
         file,
     })
+}
+
+/// The `[forecast]` section: sensible values, and an ensemble that fits in memory.
+fn check_forecast(
+    file: &ScenarioFile,
+    map: &RoadMap,
+    errors: &Errors<'_>,
+) -> Result<(), ScenarioError> {
+    /// The most memory an ensemble's times may take (members × cells × 2 bytes).
+    const MAX_ENSEMBLE_BYTES: u64 = 2 << 30;
+    let f = &file.forecast;
+    f.check()
+        .map_err(|(field, message)| errors.invalid(&format!("forecast.{field}"), message))?;
+    let cells = map.width() as usize * map.height() as usize;
+    let bytes = f.bytes_for(cells);
+    if bytes > MAX_ENSEMBLE_BYTES {
+        return Err(errors.invalid(
+            "forecast.members",
+            format!(
+                "{} members on a {}×{} map would take {:.1} GiB (at most {} GiB): use fewer members",
+                f.members,
+                map.width(),
+                map.height(),
+                bytes as f64 / f64::from(1u32 << 30),
+                MAX_ENSEMBLE_BYTES >> 30
+            ),
+        ));
+    }
+    Ok(())
 }
 
 fn check_weather_and_run(file: &ScenarioFile, errors: &Errors<'_>) -> Result<(), ScenarioError> {
@@ -188,6 +247,13 @@ fn check_weather_and_run(file: &ScenarioFile, errors: &Errors<'_>) -> Result<(),
                 "must be 0 or more".into(),
             ));
         }
+    }
+    let d = file.smoke.optical_density_per_particle_per_m;
+    if !(d.is_finite() && d >= 0.0) {
+        return Err(errors.invalid(
+            "smoke.optical_density_per_particle_per_m",
+            format!("{d}: must be 0 or more"),
+        ));
     }
     if !(file.run.step_s > 0.0 && file.run.duration_s > 0.0) {
         return Err(errors.invalid("run", "step_s and duration_s must be positive".into()));

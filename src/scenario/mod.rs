@@ -20,8 +20,8 @@ use crate::roads::{MapError, RoadMap};
 use crate::terrain::Heightfield;
 
 pub use file::{
-    EvacueeSection, FireModelKind, FireSection, FireSource, MapSource, PlannerSection,
-    ReplanPolicy, RunSection, ScenarioFile, SmokeSection, TerrainSection, WeatherEntry,
+    EvacueeSection, ExitSpec, FireModelKind, ForecastParams, FireSection, FireSource, MapSource, PlannerSection,
+    ReplanPolicy, RunSection, ScenarioFile, SmokeEffect, SmokeSection, TerrainSection, WeatherEntry,
 };
 
 /// Errors while loading a scenario.
@@ -72,5 +72,8 @@ pub struct Scenario {
     pub fuel: Grid<u8>,
     pub sources: Vec<FireSource>,
     pub start: Cell,
+    /// The first exit (the goal of a one-exit scenario).
     pub goal: Cell,
+    /// Every exit, the goal first; never empty.
+    pub exits: Vec<Cell>,
 }

@@ -15,6 +15,8 @@
 pub mod compare;
 pub mod fire_state;
 mod replan;
+pub mod robust;
+pub mod truth;
 pub mod worker;
 
 use std::sync::Arc;
@@ -33,7 +35,7 @@ use crate::weather::{Weather, Wind};
 pub use fire_state::FireState;
 
 /// How a run ended.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Outcome {
     Running,
@@ -74,7 +76,8 @@ pub struct World {
     weather: Weather,
     /// The wind of the present step, computed once a step from `weather`.
     wind: Wind,
-    goal: Cell,
+    /// Where the evacuee may leave the map; the first is the goal. Never empty.
+    exits: Vec<Cell>,
     time_s: f64,
     step: u64,
     fire: Box<dyn FireModel>,
@@ -100,6 +103,16 @@ pub struct World {
     last_replan_ms: f64,
     events: Vec<Event>,
     initial_cost: Option<f64>,
+    /// The first route's cells, for judging it at departure.
+    first_route: Option<Vec<Cell>>,
+    /// The robust planner's forecast (shared with snapshots: it is large and never changes).
+    outlook: Option<Arc<crate::forecast::Outlook>>,
+    p_safe: Option<f64>,
+    p_safe_at_departure: Option<f64>,
+    /// The run's true future (clairvoyant runs).
+    truth: Option<Arc<crate::forecast::truth::Truth>>,
+    /// Landmark bounds on travel time for the time-dependent planners' searches (shared).
+    time_landmarks: Option<Arc<crate::plan::time_aware::TimeBounds>>,
 }
 
 /// The summary of a run, as `simulate --json` prints it.
@@ -119,6 +132,8 @@ pub struct Summary {
     pub min_margin_s: Option<f64>,
     pub burned_cells: usize,
     pub smoke_blocked_cells: usize,
+    /// P(safe) of the first route under the forecast at departure (robust runs).
+    pub p_safe_at_departure: Option<f64>,
 }
 
 impl World {
@@ -158,10 +173,16 @@ impl World {
             )
         });
         let start = scenario.start;
+        // A goal moved by hand (the app's click) replaces the scenario's exits.
+        let exits = if scenario.exits.first() == Some(&scenario.goal) {
+            scenario.exits.clone()
+        } else {
+            vec![scenario.goal]
+        };
         let mut world = Self {
             weather,
             wind,
-            goal: scenario.goal,
+            exits,
             time_s: 0.0,
             step: 0,
             fire,
@@ -181,10 +202,19 @@ impl World {
             last_replan_ms: 0.0,
             events: Vec::new(),
             initial_cost: None,
+            first_route: None,
+            outlook: None,
+            p_safe: None,
+            p_safe_at_departure: None,
+            truth: None,
+            time_landmarks: None,
             scenario,
         };
+        world.prepare_planner_inputs();
         world.replan("initial route");
         world.initial_cost = world.route.as_ref().map(|r| r.cost);
+        world.first_route = world.route.as_ref().map(|r| r.cells.clone());
+        world.p_safe_at_departure = world.p_safe;
         Ok(world)
     }
 
@@ -205,8 +235,21 @@ impl World {
     pub fn start(&self) -> Cell {
         self.scenario.start
     }
+    /// The first exit.
     pub fn goal(&self) -> Cell {
-        self.goal
+        self.exits[0]
+    }
+    /// Every exit, the goal first.
+    pub fn exits(&self) -> &[Cell] {
+        &self.exits
+    }
+    /// The first route planned, at departure.
+    pub fn first_route(&self) -> Option<&[Cell]> {
+        self.first_route.as_deref()
+    }
+    /// The run's true future, for the clairvoyant bound (clairvoyant runs).
+    pub fn truth(&self) -> Option<&crate::forecast::truth::Truth> {
+        self.truth.as_deref()
     }
     pub fn time_s(&self) -> f64 {
         self.time_s
@@ -299,7 +342,7 @@ impl World {
 
     /// Moves the goal (a road cell) and re-plans from where the evacuee is now.
     pub fn set_goal(&mut self, goal: Cell) {
-        self.goal = goal;
+        self.exits = vec![goal];
         if !self.is_finished() {
             self.replan("goal moved");
         }
@@ -314,7 +357,10 @@ impl World {
             "wind set to {:.1} m/s from {:.0}°",
             wind.speed_mps, wind.from_deg
         ));
-        if self.planner.kind() == crate::plan::PlannerKind::TimeAware && !self.is_finished() {
+        if self.planner.kind().needs_simulation() && !self.is_finished() {
+            // The forecast and the truth were made under the old wind.
+            self.outlook = None;
+            self.prepare_planner_inputs();
             self.replan("wind changed");
         }
     }
@@ -325,12 +371,8 @@ impl World {
             return;
         }
         let dt = self.scenario.file.run.step_s;
-        self.step += 1;
-        self.time_s += dt;
-        self.wind = self.weather.wind_at(self.time_s);
-        let caught = self.advance_fire();
-        self.advance_smoke(&caught);
-        self.update_blocked(&caught);
+        self.step_environment();
+        let was_at = self.route_index;
         self.walk(dt);
         if self.is_finished() {
             return;
@@ -339,21 +381,85 @@ impl World {
             self.finish(Outcome::Overtaken, "fire reached the evacuee");
             return;
         }
-        let ahead_blocked = self
-            .route_ahead()
-            .iter()
-            .skip(1)
-            .any(|c| self.blocked.get(*c));
-        match (ahead_blocked, self.scenario.file.planner.replan) {
-            (true, _) => {
+        let kind = self.planner.kind();
+        let ahead = self.route_ahead();
+        let ahead_blocked = if kind == crate::plan::PlannerKind::Clairvoyant {
+            // It knows when each cell closes and reopens: only a stalled walk needs a new plan.
+            self.route_index == was_at && ahead.get(1).is_some_and(|c| self.blocked.get(*c))
+        } else {
+            ahead.iter().skip(1).any(|c| self.blocked.get(*c))
+        };
+        if kind == crate::plan::PlannerKind::Robust {
+            if self.forecast_due() {
+                self.refresh_forecast();
+                self.replan("new forecast");
+            } else if ahead_blocked {
                 self.log("route blocked by fire or smoke".into());
                 self.replan("route blocked");
+            } else {
+                self.p_safe = self.route_ahead_p_safe();
+                let floor = self.scenario.file.forecast.replan_below_p_safe;
+                if self.p_safe.is_some_and(|p| p < floor) {
+                    self.replan("P(safe) fell below the threshold");
+                }
             }
-            (false, ReplanPolicy::EveryStep) => self.replan("every step"),
-            _ => {}
+        } else {
+            match (ahead_blocked, self.scenario.file.planner.replan) {
+                (true, _) => {
+                    self.log("route blocked by fire or smoke".into());
+                    self.replan("route blocked");
+                }
+                (false, ReplanPolicy::EveryStep) => self.replan("every step"),
+                _ => {}
+            }
         }
         if !self.is_finished() && self.time_s >= self.scenario.file.run.duration_s {
             self.finish(Outcome::Trapped, "the run's duration ended before the goal");
+        }
+    }
+
+    /// One step of everything but the evacuee: the wind, the fire, the smoke, the closed cells.
+    fn step_environment(&mut self) {
+        let dt = self.scenario.file.run.step_s;
+        self.step += 1;
+        self.time_s += dt;
+        self.wind = self.weather.wind_at(self.time_s);
+        let caught = self.advance_fire();
+        self.advance_smoke(&caught);
+        self.update_blocked(&caught);
+    }
+
+    /// A copy of this run with fire and smoke stepped on to `t_s` (the evacuee left where it
+    /// is): the state a forecast or a departure map at `t_s` starts from.
+    pub fn environment_at(&self, t_s: f64) -> World {
+        let mut w = self.clone();
+        while w.time_s < t_s - 1e-9 {
+            w.step_environment();
+        }
+        w
+    }
+
+    /// Removes the smoke from this copy (a benchmark's fire-only forecast).
+    #[doc(hidden)]
+    pub fn drop_smoke_for_bench(&mut self) {
+        self.smoke = None;
+    }
+
+    /// What the planner needs before it can plan: the forecast (robust) or the run's future
+    /// (clairvoyant).
+    fn prepare_planner_inputs(&mut self) {
+        if self.planner.kind().needs_simulation() && self.time_landmarks.is_none() {
+            self.time_landmarks = Some(Arc::new(crate::plan::time_aware::TimeBounds::build(
+                &self.scenario.map,
+                self.scenario.file.evacuee.speeds(),
+            )));
+        }
+        match self.planner.kind() {
+            crate::plan::PlannerKind::Robust => self.refresh_forecast(),
+            crate::plan::PlannerKind::Clairvoyant => {
+                self.truth = Some(Arc::new(self.future_truth()));
+            }
+            _ => {}
         }
     }
 
@@ -407,8 +513,10 @@ impl World {
             }
         }
         match &self.smoke {
-            Some(smoke) => self.blocked.set_union(&self.fire_blocked, smoke.blocked()),
-            None => self.blocked.clone_from(&self.fire_blocked),
+            Some(smoke) if self.smoke_blocks() => {
+                self.blocked.set_union(&self.fire_blocked, smoke.blocked());
+            }
+            _ => self.blocked.clone_from(&self.fire_blocked),
         }
     }
 
@@ -431,7 +539,7 @@ impl World {
             } else {
                 1.0
             } * map.cell_size_m();
-            let needed = length / speeds.on(map.class(b));
+            let needed = length / (speeds.on(map.class(b)) * self.smoke_speed_factor(b));
             if budget < needed || self.blocked.get(b) {
                 break;
             }
@@ -448,8 +556,26 @@ impl World {
             0.0
         };
         self.route = Some(route);
-        if self.evacuee == self.goal {
-            self.finish(Outcome::Escaped, "reached the goal");
+        if self.exits.contains(&self.evacuee) {
+            self.finish(Outcome::Escaped, "reached an exit");
+        }
+    }
+
+    /// Whether smoke closes cells (`smoke.effect = "block"`) rather than slowing the evacuee.
+    pub fn smoke_blocks(&self) -> bool {
+        self.scenario.file.smoke.effect == crate::scenario::SmokeEffect::Block
+    }
+
+    /// What smoke does to the evacuee's speed on `cell`: 1 unless `smoke.effect = "slow"`.
+    pub fn smoke_speed_factor(&self, cell: Cell) -> f64 {
+        match &self.smoke {
+            Some(smoke) if !self.smoke_blocks() => {
+                let particles = f64::from(smoke.concentration().get(cell).copied().unwrap_or(0.0));
+                crate::smoke::visibility_speed_factor(
+                    particles * self.scenario.file.smoke.optical_density_per_particle_per_m,
+                )
+            }
+            _ => 1.0,
         }
     }
 
@@ -488,6 +614,7 @@ impl World {
             min_margin_s,
             burned_cells: self.burned_cells,
             smoke_blocked_cells: self.smoke.as_ref().map_or(0, |s| s.blocked().count_ones()),
+            p_safe_at_departure: self.p_safe_at_departure,
         }
     }
 }

@@ -1,0 +1,108 @@
+//! Writing one-band float rasters as GeoTIFF, georeferenced in the map's UTM zone so that GDAL
+//! and QGIS place them: ModelPixelScale, ModelTiepoint (the top-left corner of the top-left
+//! cell) and a GeoKey directory naming the projected CRS by its EPSG code, pixel-is-area, metres
+//! (GeoTIFF 1.1, OGC 19-008r4, §7). No-data cells carry GDAL's `GDAL_NODATA` tag (42113).
+//! Without a georeference the file is a plain float TIFF.
+
+use std::path::Path;
+
+use tiff::encoder::{TiffEncoder, colortype};
+use tiff::tags::Tag;
+
+use super::{GeoError, Georef};
+
+/// GeoKey ids and values (GeoTIFF 1.1 §7): model type, raster type, projected CRS, linear unit.
+const GT_MODEL_TYPE: u16 = 1024;
+const MODEL_TYPE_PROJECTED: u16 = 1;
+const GT_RASTER_TYPE: u16 = 1025;
+const RASTER_PIXEL_IS_AREA: u16 = 1;
+const PROJECTED_CRS: u16 = 3072;
+const PROJ_LINEAR_UNITS: u16 = 3076;
+const LINEAR_METRE: u16 = 9001;
+/// GDAL's no-data tag: the value as ASCII.
+const GDAL_NODATA: u16 = 42113;
+
+/// Writes `values` (row-major, `width` × `height`) to `path` as a 32-bit float GeoTIFF; the file
+/// appears under its name only once complete.
+pub fn write_f32(
+    path: &Path,
+    width: u32,
+    height: u32,
+    values: &[f32],
+    georef: Option<&Georef>,
+    nodata: Option<f32>,
+) -> Result<(), GeoError> {
+    if values.len() != width as usize * height as usize {
+        return Err(GeoError::Invalid {
+            message: format!(
+                "{} values for a {width}×{height} raster",
+                values.len()
+            ),
+        });
+    }
+    let write_err = |message: String| GeoError::Write {
+        path: path.to_path_buf(),
+        source: std::io::Error::other(message),
+    };
+    let tmp = crate::io::temporary_path(path);
+    let result = (|| -> Result<(), GeoError> {
+        let file = std::fs::File::create(&tmp).map_err(|source| GeoError::Write {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let mut tiff =
+            TiffEncoder::new(std::io::BufWriter::new(file)).map_err(|e| write_err(e.to_string()))?;
+        let mut image = tiff
+            .new_image::<colortype::Gray32Float>(width, height)
+            .map_err(|e| write_err(e.to_string()))?;
+        if let Some(g) = georef {
+            let epsg: u16 = g
+                .crs
+                .trim_start_matches("EPSG:")
+                .parse()
+                .map_err(|_| GeoError::Invalid {
+                    message: format!("{}: not an EPSG code GeoTIFF can name", g.crs),
+                })?;
+            let dir = image.encoder();
+            dir.write_tag(
+                Tag::ModelPixelScaleTag,
+                &[g.cell_size_m, g.cell_size_m, 0.0][..],
+            )
+            .map_err(|e| write_err(e.to_string()))?;
+            dir.write_tag(
+                Tag::ModelTiepointTag,
+                &[0.0, 0.0, 0.0, g.west_easting_m, g.north_northing_m, 0.0][..],
+            )
+            .map_err(|e| write_err(e.to_string()))?;
+            let keys: [u16; 20] = [
+                1, 1, 0, 4, // version 1.1.0, four keys
+                GT_MODEL_TYPE, 0, 1, MODEL_TYPE_PROJECTED,
+                GT_RASTER_TYPE, 0, 1, RASTER_PIXEL_IS_AREA,
+                PROJECTED_CRS, 0, 1, epsg,
+                PROJ_LINEAR_UNITS, 0, 1, LINEAR_METRE,
+            ];
+            dir.write_tag(Tag::GeoKeyDirectoryTag, &keys[..])
+                .map_err(|e| write_err(e.to_string()))?;
+        }
+        if let Some(v) = nodata {
+            image
+                .encoder()
+                .write_tag(Tag::Unknown(GDAL_NODATA), format!("{v}").as_str())
+                .map_err(|e| write_err(e.to_string()))?;
+        }
+        image
+            .write_data(values)
+            .map_err(|e| write_err(e.to_string()))?;
+        Ok(())
+    })();
+    match result {
+        Ok(()) => std::fs::rename(&tmp, path).map_err(|source| GeoError::Write {
+            path: path.to_path_buf(),
+            source,
+        }),
+        Err(e) => {
+            let _ = std::fs::remove_file(&tmp);
+            Err(e)
+        }
+    }
+}

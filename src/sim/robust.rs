@@ -1,0 +1,189 @@
+//! The `robust` planner in a run: an ensemble forecast from the World's present state
+//! ([`crate::forecast`]), re-made every `forecast.every_s` of simulated time, and routes against
+//! its conservative quantiles, chosen by P(safe).
+//!
+//! A re-plan searches, for each level of [`LEVELS`] (the earliest member, then the 10th, 25th
+//! and 50th percentiles of the members' unusable times), the fastest route that passes every
+//! cell at least the safety margin before that level says it becomes unusable. Each candidate's
+//! P(safe) is counted exactly over the members along its own timings; the highest wins, then
+//! the shorter travel time. With no candidate at any level it falls back to the time-aware
+//! route, then to the best route without a margin, as the time-aware planner does.
+
+use std::sync::Arc;
+
+use rayon::prelude::*;
+
+use super::World;
+use crate::forecast::{Ensemble, ForecastError, ForecastParams, ForecastStart, Outlook, SmokeStart};
+use crate::grid::Cell;
+use crate::plan::time_aware::{TimedRoute, fastest_route_where};
+
+/// The quantiles of the members' unusable times the robust planner tries, most cautious first.
+pub const LEVELS: [f64; 4] = [0.0, 0.1, 0.25, 0.5];
+
+impl World {
+    /// An ensemble forecast from the present state, with the scenario's `[forecast]` settings.
+    pub fn run_forecast(&self) -> Result<Outlook, ForecastError> {
+        self.run_forecast_with(&self.scenario.file.forecast)
+    }
+
+    /// An ensemble forecast from the present state with `params`.
+    pub fn run_forecast_with(&self, params: &ForecastParams) -> Result<Outlook, ForecastError> {
+        let timer = std::time::Instant::now();
+        let file = &self.scenario.file;
+        // Smoke that only slows the evacuee closes no cell: the members need not carry it.
+        let smoke = self.smoke.as_ref().filter(|_| self.smoke_blocks()).map(|s| SmokeStart {
+            particles: s.particles(),
+            threshold: file.smoke.threshold,
+            lifetime_s: file.smoke.lifetime_s,
+            particles_per_burning_cell: file.smoke.particles_per_burning_cell,
+        });
+        let start = ForecastStart {
+            now_s: self.time_s,
+            step_s: file.run.step_s,
+            cell_size_m: self.scenario.map.cell_size_m(),
+            fire: self.fire.as_ref(),
+            burn_time_s: &self.burn_time_s,
+            unusable_now: &self.blocked,
+            weather: &self.weather,
+            smoke,
+            run_seed: file.run.seed,
+            step: self.step,
+        };
+        let ensemble = Ensemble::run(&start, params)?;
+        let classes = self.scenario.map.classes().as_slice();
+        let levels = ensemble.quantile_ticks(&LEVELS, |i| classes[i].is_road());
+        Ok(Outlook {
+            ensemble,
+            quantiles: LEVELS.to_vec(),
+            levels,
+            took_ms: timer.elapsed().as_secs_f64() * 1e3,
+        })
+    }
+
+    /// The forecast the robust planner routes on, if one was made.
+    pub fn outlook(&self) -> Option<&Outlook> {
+        self.outlook.as_deref()
+    }
+
+    /// How old the forecast is, seconds of simulated time.
+    pub fn forecast_age_s(&self) -> Option<f64> {
+        self.outlook
+            .as_ref()
+            .map(|o| self.time_s - o.ensemble.t0_s())
+    }
+
+    /// P(safe) of the route ahead under the present forecast (robust runs).
+    pub fn p_safe(&self) -> Option<f64> {
+        self.p_safe
+    }
+
+    /// P(safe) of the first route, at departure (robust runs).
+    pub fn p_safe_at_departure(&self) -> Option<f64> {
+        self.p_safe_at_departure
+    }
+
+    /// Per cell, the share of the forecast's members in which it is unusable by the time the
+    /// evacuee, leaving now, could first get there (NaN where it cannot): the risk map.
+    pub fn risk_on_arrival(&self) -> Option<crate::grid::Grid<f32>> {
+        let o = self.outlook.as_ref()?;
+        let arrival = crate::plan::time_aware::arrival_times(
+            &self.scenario.map,
+            Some(&self.blocked),
+            self.scenario.file.evacuee.speeds(),
+            self.evacuee,
+            self.time_s,
+        );
+        Some(o.ensemble.fraction_unusable_on_arrival(&arrival))
+    }
+
+    /// Whether a new forecast is due.
+    pub(super) fn forecast_due(&self) -> bool {
+        self.forecast_age_s()
+            .is_none_or(|age| age >= self.scenario.file.forecast.every_s - 1e-9)
+    }
+
+    /// Makes a new forecast for the robust planner (its settings were checked when the scenario
+    /// loaded; a failure keeps the old one and is logged).
+    pub fn refresh_forecast(&mut self) {
+        match self.run_forecast() {
+            Ok(o) => {
+                self.log(format!(
+                    "forecast: {} members over {:.0} s in {:.0} ms",
+                    o.ensemble.members(),
+                    o.ensemble.horizon_s(),
+                    o.took_ms
+                ));
+                self.outlook = Some(Arc::new(o));
+            }
+            Err(e) => self.log(format!("no new forecast: {e}")),
+        }
+    }
+
+    /// Times the evacuee reaches each cell of `cells` from now, at the scenario's speeds.
+    pub(super) fn times_along(&self, cells: &[Cell]) -> Vec<f64> {
+        let map = &self.scenario.map;
+        let speeds = self.scenario.file.evacuee.speeds();
+        let mut t = self.time_s;
+        let mut out = Vec::with_capacity(cells.len());
+        if !cells.is_empty() {
+            out.push(t);
+        }
+        for pair in cells.windows(2) {
+            t += crate::plan::time_aware::travel_time_along(map, pair, speeds);
+            out.push(t);
+        }
+        out
+    }
+
+    /// P(safe) of the route ahead under the present forecast.
+    pub(super) fn route_ahead_p_safe(&self) -> Option<f64> {
+        let o = self.outlook.as_ref()?;
+        let ahead = self.route_ahead();
+        if ahead.is_empty() {
+            return None;
+        }
+        let times = self.times_along(ahead);
+        Some(o.ensemble.p_safe(ahead, &times, self.scenario.file.planner.safety_margin_s))
+    }
+
+    /// The robust route from the evacuee with its P(safe), or `None` when no level has one (or
+    /// no forecast was made).
+    pub fn robust_candidate(&self) -> Option<(TimedRoute, f64)> {
+        let o = self.outlook.as_ref()?;
+        let margin = self.scenario.file.planner.safety_margin_s;
+        let map = &self.scenario.map;
+        let speeds = self.scenario.file.evacuee.speeds();
+        // The levels' searches are independent: one per thread.
+        let found: Vec<Option<(TimedRoute, f64)>> = o
+            .levels
+            .par_iter()
+            .map(|level| {
+                let e = &o.ensemble;
+                let route = fastest_route_where(
+                    map,
+                    Some(&self.blocked),
+                    speeds,
+                    self.time_landmarks.as_deref(),
+                    self.evacuee,
+                    self.time_s,
+                    &self.exits,
+                    |i, t| t + margin <= e.tick_time_s(level[i]),
+                )
+                .ok()?;
+                let p = e.p_safe(&route.cells, &route.times_s, margin);
+                Some((route, p))
+            })
+            .collect();
+        let mut best: Option<(TimedRoute, f64)> = None;
+        for (route, p) in found.into_iter().flatten() {
+            let better = best.as_ref().is_none_or(|(b, bp)| {
+                p > *bp || (p == *bp && route.travel_time_s() < b.travel_time_s())
+            });
+            if better {
+                best = Some((route, p));
+            }
+        }
+        best
+    }
+}
