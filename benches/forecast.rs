@@ -25,7 +25,12 @@ fn main() {
         let particles = world.smoke().map_or(0, |s| s.particles().len());
         println!(
             "default 1024² scene at {at_s:.0} s ({} burned cells so far, {particles} smoke particles):",
-            world.burn_time_s().as_slice().iter().filter(|t| t.is_finite()).count()
+            world
+                .burn_time_s()
+                .as_slice()
+                .iter()
+                .filter(|t| t.is_finite())
+                .count()
         );
         // Where the time goes: the same members without smoke.
         {
@@ -39,7 +44,10 @@ fn main() {
                     t.elapsed().as_secs_f64()
                 })
                 .collect();
-            println!("  32 members, fire only (no smoke), all threads: {:.3} s", median(times));
+            println!(
+                "  32 members, fire only (no smoke), all threads: {:.3} s",
+                median(times)
+            );
         }
         let quick = std::env::var_os("EMBERPATH_BENCH_QUICK").is_some();
         for threads in [1usize, 2] {

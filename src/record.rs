@@ -378,6 +378,7 @@ impl Recorder {
             && self.last_forecast_t0_s != Some(o.ensemble.t0_s())
         {
             if let Some(risk) = world.risk_on_arrival() {
+                let risk = risk.clone();
                 let mut rgba = Vec::with_capacity(risk.len() * 4);
                 for &p in risk.as_slice() {
                     if p.is_nan() {
@@ -388,7 +389,10 @@ impl Recorder {
                     }
                 }
                 self.rec
-                    .log("map/forecast/p_unusable_on_arrival", &rerun::Image::from_rgba32(rgba, [w, h]))
+                    .log(
+                        "map/forecast/p_unusable_on_arrival",
+                        &rerun::Image::from_rgba32(rgba, [w, h]),
+                    )
                     .map_err(log_err)?;
             }
             self.last_forecast_t0_s = Some(o.ensemble.t0_s());

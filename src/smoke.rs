@@ -211,7 +211,11 @@ mod tests {
         let want = -101.57 * d.powi(3) + 49.43 * d.powi(2) - 9.2755 * d + 1.0;
         assert!((visibility_speed_factor(0.1) - want).abs() < 1e-12);
         assert!((visibility_speed_factor(0.2) - 0.309_48).abs() < 1e-4);
-        assert_eq!(visibility_speed_factor(5.0), visibility_speed_factor(0.2), "clamped");
+        assert_eq!(
+            visibility_speed_factor(5.0),
+            visibility_speed_factor(0.2),
+            "clamped"
+        );
         assert_eq!(visibility_speed_factor(-1.0), 1.0, "clamped");
         // It only slows down, more in denser smoke.
         let mut last = 1.0;

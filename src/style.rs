@@ -85,6 +85,13 @@ pub fn rgba(rgb: [u8; 3], alpha: f32) -> [f32; 4] {
     ]
 }
 
+/// The colour of a risk (a probability, 0–1): grey when none, through orange to red.
+pub fn risk_rgb(p: f32) -> [u8; 3] {
+    let p = p.clamp(0.0, 1.0);
+    let lerp = |a: f32, b: f32| (a + (b - a) * p).round() as u8;
+    [lerp(120.0, 230.0), lerp(120.0, 20.0), lerp(120.0, 20.0)]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -97,11 +104,4 @@ mod tests {
         assert_eq!(mid, NATURAL_GROUND_RGB);
         assert_eq!(rgba([255, 0, 51], 0.5), [1.0, 0.0, 0.2, 0.5]);
     }
-}
-
-/// The colour of a risk (a probability, 0–1): grey when none, through orange to red.
-pub fn risk_rgb(p: f32) -> [u8; 3] {
-    let p = p.clamp(0.0, 1.0);
-    let lerp = |a: f32, b: f32| (a + (b - a) * p).round() as u8;
-    [lerp(120.0, 230.0), lerp(120.0, 20.0), lerp(120.0, 20.0)]
 }

@@ -333,7 +333,10 @@ duration_s = 400.0
         .expect("run");
     assert!(out.status.success(), "{}", stderr(&out));
     let summary: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
-    assert!(summary["p_safe_at_departure"].as_f64().is_some(), "{summary}");
+    assert!(
+        summary["p_safe_at_departure"].as_f64().is_some(),
+        "{summary}"
+    );
     let Some(py) = python() else { return };
     let v = read_back(&py, &rrd);
     let entities: Vec<&str> = v["entities"]

@@ -301,7 +301,14 @@ fn compare_runs_every_planner() {
         .collect();
     assert_eq!(
         names,
-        ["optimal", "paper", "paper-compat", "time-aware", "robust", "clairvoyant"],
+        [
+            "optimal",
+            "paper",
+            "paper-compat",
+            "time-aware",
+            "robust",
+            "clairvoyant"
+        ],
         "every planner by default"
     );
     for r in rows {
@@ -319,7 +326,10 @@ fn compare_runs_every_planner() {
     }
     let text = emberpath(&["compare", "--runs", "1", "--planners", "optimal,time-aware"]);
     let text = String::from_utf8_lossy(&text.stdout).into_owned();
-    assert!(text.contains("| time-aware |") && !text.contains("| robust |"), "{text}");
+    assert!(
+        text.contains("| time-aware |") && !text.contains("| robust |"),
+        "{text}"
+    );
     let zero = emberpath(&["compare", "--runs", "0"]);
     assert!(!zero.status.success());
 }
@@ -534,7 +544,10 @@ fn several_exits_in_one_search_equal_the_best_single_exit() {
     };
     // A deadline field: cells near the middle close early.
     let deadline = |i: usize| {
-        let (x, y) = ((i as u32 % map.width()) as f64, (i as u32 / map.width()) as f64);
+        let (x, y) = (
+            (i as u32 % map.width()) as f64,
+            (i as u32 / map.width()) as f64,
+        );
         200.0 + 4.0 * ((x - 128.0).powi(2) + (y - 128.0).powi(2)).sqrt()
     };
     let mut planner = Planner::new(PlannerKind::Optimal, 100.0).expect("planner");
@@ -550,7 +563,11 @@ fn several_exits_in_one_search_equal_the_best_single_exit() {
             .fold(f64::INFINITY, f64::min);
         match planner.plan_to_any(map, None, start, &exits) {
             Ok(r) => {
-                assert!((r.cost - best_single).abs() < 1e-9, "{} vs {best_single}", r.cost);
+                assert!(
+                    (r.cost - best_single).abs() < 1e-9,
+                    "{} vs {best_single}",
+                    r.cost
+                );
                 assert!(exits.contains(r.cells.last().expect("a cell")));
                 checked += 1;
             }
@@ -559,7 +576,9 @@ fn several_exits_in_one_search_equal_the_best_single_exit() {
         let usable = |i: usize, t: f64| t <= deadline(i);
         let single = exits
             .iter()
-            .filter_map(|&e| fastest_route_where(map, None, speeds, None, start, 0.0, &[e], usable).ok())
+            .filter_map(|&e| {
+                fastest_route_where(map, None, speeds, None, start, 0.0, &[e], usable).ok()
+            })
             .map(|r| r.travel_time_s())
             .fold(f64::INFINITY, f64::min);
         match fastest_route_where(map, None, speeds, None, start, 0.0, &exits, usable) {
@@ -574,9 +593,9 @@ fn several_exits_in_one_search_equal_the_best_single_exit() {
 /// cells: leaving at the latest time works, a second later does not.
 #[test]
 fn the_departure_map_equals_forward_searches() {
+    use emberpath::Cell;
     use emberpath::plan::departure::latest_departure_s;
     use emberpath::plan::time_aware::{Speeds, fastest_route_where};
-    use emberpath::Cell;
     let scenario = Scenario::load(&scenario_file("dep.toml", DEMO_SCENARIO)).expect("scenario");
     let map = &scenario.map;
     let speeds = Speeds {
@@ -610,7 +629,10 @@ fn the_departure_map_equals_forward_searches() {
             finite += 1;
         }
     }
-    assert!(finite > 50 && none > 5, "{finite} finite, {none} without a departure");
+    assert!(
+        finite > 50 && none > 5,
+        "{finite} finite, {none} without a departure"
+    );
 }
 
 /// The clairvoyant bound knows the run's future: with no margin it gets out on every seed on
@@ -622,18 +644,33 @@ fn clairvoyant_escapes_wherever_another_planner_did() {
     for seed in 0..20 {
         let run = |p| {
             let mut s = crossing(p, seed);
-            s.file.planner.safety_margin_s = if p == PlannerKind::Clairvoyant { 0.0 } else { 120.0 };
+            s.file.planner.safety_margin_s = if p == PlannerKind::Clairvoyant {
+                0.0
+            } else {
+                120.0
+            };
             let mut w = World::new(s).expect("first route");
             w.run(|_| {});
             w.outcome()
         };
-        let others = [PlannerKind::Optimal, PlannerKind::TimeAware, PlannerKind::Robust];
+        let others = [
+            PlannerKind::Optimal,
+            PlannerKind::TimeAware,
+            PlannerKind::Robust,
+        ];
         if others.iter().any(|&p| run(p) == Outcome::Escaped) {
             others_out += 1;
-            assert_eq!(run(PlannerKind::Clairvoyant), Outcome::Escaped, "seed {seed}");
+            assert_eq!(
+                run(PlannerKind::Clairvoyant),
+                Outcome::Escaped,
+                "seed {seed}"
+            );
         }
     }
-    assert!(others_out >= 5, "only {others_out} seeds where anyone got out");
+    assert!(
+        others_out >= 5,
+        "only {others_out} seeds where anyone got out"
+    );
 }
 
 #[test]
@@ -642,8 +679,30 @@ fn compare_is_the_same_for_any_thread_count_and_merges_from_shards() {
     let scen = scenario_file("cmp.toml", CROSSING);
     let scen = scen.to_str().expect("utf8");
     let planners = "optimal,time-aware,clairvoyant";
-    let one = emberpath(&["compare", "--scenario", scen, "--runs", "4", "--planners", planners, "--json", "--jobs", "1"]);
-    let two = emberpath(&["compare", "--scenario", scen, "--runs", "4", "--planners", planners, "--json", "--jobs", "2"]);
+    let one = emberpath(&[
+        "compare",
+        "--scenario",
+        scen,
+        "--runs",
+        "4",
+        "--planners",
+        planners,
+        "--json",
+        "--jobs",
+        "1",
+    ]);
+    let two = emberpath(&[
+        "compare",
+        "--scenario",
+        scen,
+        "--runs",
+        "4",
+        "--planners",
+        planners,
+        "--json",
+        "--jobs",
+        "2",
+    ]);
     assert!(one.status.success(), "{}", common::stderr(&one));
     assert_eq!(one.stdout, two.stdout, "the same table for 1 and 2 threads");
     let mut parts = Vec::new();
@@ -651,8 +710,17 @@ fn compare_is_the_same_for_any_thread_count_and_merges_from_shards() {
         let part = dir.join(format!("part{i}.json"));
         let shard = format!("{i}/3");
         let o = emberpath(&[
-            "compare", "--scenario", scen, "--runs", "4", "--planners", planners, "--shard", &shard,
-            "--out", part.to_str().expect("utf8"),
+            "compare",
+            "--scenario",
+            scen,
+            "--runs",
+            "4",
+            "--planners",
+            planners,
+            "--shard",
+            &shard,
+            "--out",
+            part.to_str().expect("utf8"),
         ]);
         assert!(o.status.success(), "{}", common::stderr(&o));
         parts.push(part.to_str().expect("utf8").to_string());
@@ -661,13 +729,26 @@ fn compare_is_the_same_for_any_thread_count_and_merges_from_shards() {
     args.extend(parts.iter().map(String::as_str));
     let merged = emberpath(&args);
     assert!(merged.status.success(), "{}", common::stderr(&merged));
-    assert_eq!(merged.stdout, one.stdout, "merged shards give the whole table");
+    assert_eq!(
+        merged.stdout, one.stdout,
+        "merged shards give the whole table"
+    );
     // A missing shard is an error that names it.
     let o = emberpath(&["compare-merge", &parts[0], &parts[2]]);
     assert_fails_with(&o, &["1/3", "missing"]);
     // A shard out of range, and --shard without --out.
     let bad = dir.join("bad.json");
-    let o = emberpath(&["compare", "--scenario", scen, "--runs", "2", "--shard", "3/2", "--out", bad.to_str().expect("utf8")]);
+    let o = emberpath(&[
+        "compare",
+        "--scenario",
+        scen,
+        "--runs",
+        "2",
+        "--shard",
+        "3/2",
+        "--out",
+        bad.to_str().expect("utf8"),
+    ]);
     assert_fails_with(&o, &["3/2"]);
     assert!(!bad.exists(), "no output file for a refused shard");
 }
@@ -679,16 +760,30 @@ fn departure_writes_a_picture_and_a_geotiff() {
     let png = dir.join("dep.png");
     let tif = dir.join("dep.tif");
     let o = emberpath(&[
-        "departure", "--scenario", scen.to_str().expect("utf8"), "--at-s", "100", "--quantile", "0.25",
-        "--out", png.to_str().expect("utf8"), "--geotiff", tif.to_str().expect("utf8"),
+        "departure",
+        "--scenario",
+        scen.to_str().expect("utf8"),
+        "--at-s",
+        "100",
+        "--quantile",
+        "0.25",
+        "--out",
+        png.to_str().expect("utf8"),
+        "--geotiff",
+        tif.to_str().expect("utf8"),
     ]);
     assert!(o.status.success(), "{}", common::stderr(&o));
     let img = image::open(&png).expect("a PNG").to_rgb8();
-    assert_eq!(img.width(), 256.max(240));
+    assert_eq!(
+        img.width(),
+        256,
+        "the map's width (the legend fits under it)"
+    );
     assert!(img.height() > 256, "the legend below the map");
     // The exit is marked: white at the goal.
     assert_eq!(img.get_pixel(200, 17).0, [255, 255, 255]);
-    let mut dec = tiff::decoder::Decoder::new(std::fs::File::open(&tif).expect("tif")).expect("TIFF");
+    let mut dec =
+        tiff::decoder::Decoder::new(std::fs::File::open(&tif).expect("tif")).expect("TIFF");
     assert_eq!(dec.dimensions().expect("size"), (256, 256));
     let tiff::decoder::DecodingResult::F32(v) = dec.read_image().expect("pixels") else {
         panic!("32-bit floats expected");
@@ -699,7 +794,15 @@ fn departure_writes_a_picture_and_a_geotiff() {
     assert!(v.iter().any(|&m| m != -9999.0 && m < 5.0));
     // Bad input: a quantile outside (0, 1), and no file is left behind.
     let none = dir.join("none.png");
-    let o = emberpath(&["departure", "--scenario", scen.to_str().expect("utf8"), "--quantile", "1.5", "--out", none.to_str().expect("utf8")]);
+    let o = emberpath(&[
+        "departure",
+        "--scenario",
+        scen.to_str().expect("utf8"),
+        "--quantile",
+        "1.5",
+        "--out",
+        none.to_str().expect("utf8"),
+    ]);
     assert_fails_with(&o, &["--quantile", "between 0 and 1"]);
     assert!(!none.exists());
 }
@@ -707,30 +810,61 @@ fn departure_writes_a_picture_and_a_geotiff() {
 #[test]
 fn bad_forecast_and_exit_settings_name_their_field() {
     let cases: [(&str, &str, &[&str]); 6] = [
-        ("members0.toml", "[forecast]\nmembers = 0", &["members0.toml", "forecast.members", "1–1024"]),
-        ("horizon.toml", "[forecast]\nhorizon_s = 0", &["horizon.toml", "forecast.horizon_s"]),
-        ("sigma.toml", "[forecast]\nros_sigma = -0.5", &["sigma.toml", "forecast.ros_sigma", "0 or more"]),
-        ("exit_off.toml", "[[evacuee.exits]]\ncell = [999, 3]", &["exit_off.toml", "evacuee.exits[0]", "outside the map"]),
-        ("exit_bg.toml", "[[evacuee.exits]]\ncell = [0, 0]", &["exit_bg.toml", "evacuee.exits[0]", "background"]),
-        ("exit_both.toml", "[[evacuee.exits]]\n", &["exit_both.toml", "evacuee.exits[0]", "exactly one"]),
+        (
+            "members0.toml",
+            "[forecast]\nmembers = 0",
+            &["members0.toml", "forecast.members", "1–1024"],
+        ),
+        (
+            "horizon.toml",
+            "[forecast]\nhorizon_s = 0",
+            &["horizon.toml", "forecast.horizon_s"],
+        ),
+        (
+            "sigma.toml",
+            "[forecast]\nros_sigma = -0.5",
+            &["sigma.toml", "forecast.ros_sigma", "0 or more"],
+        ),
+        (
+            "exit_off.toml",
+            "[[evacuee.exits]]\ncell = [999, 3]",
+            &["exit_off.toml", "evacuee.exits[0]", "outside the map"],
+        ),
+        (
+            "exit_bg.toml",
+            "[[evacuee.exits]]\ncell = [0, 0]",
+            &["exit_bg.toml", "evacuee.exits[0]", "background"],
+        ),
+        (
+            "exit_both.toml",
+            "[[evacuee.exits]]\n",
+            &["exit_both.toml", "evacuee.exits[0]", "exactly one"],
+        ),
     ];
     for (name, extra, words) in cases {
         let text = format!("{DEMO_SCENARIO}\n{extra}\n");
         let path = scenario_file(name, &text);
-        assert_fails(&["simulate", "--scenario", path.to_str().expect("utf8")], words);
+        assert_fails(
+            &["simulate", "--scenario", path.to_str().expect("utf8")],
+            words,
+        );
     }
     // The field's line and column are named for a value written in the file.
-    let path = scenario_file("members_line.toml", &format!("{DEMO_SCENARIO}\n[forecast]\nmembers = 0\n"));
+    let path = scenario_file(
+        "members_line.toml",
+        &format!("{DEMO_SCENARIO}\n[forecast]\nmembers = 0\n"),
+    );
     let o = emberpath(&["simulate", "--scenario", path.to_str().expect("utf8")]);
-    assert!(common::stderr(&o).contains("members_line.toml:"), "{}", common::stderr(&o));
+    assert!(
+        common::stderr(&o).contains("members_line.toml:"),
+        "{}",
+        common::stderr(&o)
+    );
 }
 
 #[test]
 fn several_exits_from_a_scenario_and_the_cheapest_is_taken() {
-    let text = DEMO_SCENARIO.replace(
-        "[run]",
-        "[[evacuee.exits]]\ncell = [81, 200]\n[run]",
-    );
+    let text = DEMO_SCENARIO.replace("[run]", "[[evacuee.exits]]\ncell = [81, 200]\n[run]");
     let s = Scenario::load(&scenario_file("exits2.toml", &text)).expect("valid exits");
     let near = emberpath::Cell::new(81, 200);
     assert_eq!(s.exits, vec![emberpath::Cell::new(200, 17), near]);
@@ -740,7 +874,8 @@ fn several_exits_from_a_scenario_and_the_cheapest_is_taken() {
         .exits
         .iter()
         .min_by(|a, b| {
-            let mut cost = |e: &emberpath::Cell| planner.plan(&s.map, None, s.start, *e).expect("r").cost;
+            let mut cost =
+                |e: &emberpath::Cell| planner.plan(&s.map, None, s.start, *e).expect("r").cost;
             cost(a).total_cmp(&cost(b))
         })
         .expect("exits");
@@ -780,4 +915,73 @@ fn slow_smoke_slows_instead_of_blocking() {
         &["simulate", "--scenario", path.to_str().expect("utf8")],
         &["fog.toml", "effect", "block", "slow"],
     );
+}
+
+/// `[[evacuees]]`: each group gets its own route and outcome, and the summaries and `compare`
+/// count people.
+#[test]
+fn groups_of_evacuees_are_counted_as_people() {
+    let text = DEMO_SCENARIO.replace(
+        "[run]",
+        "[[evacuees]]\nstart = [81, 200]\npeople = 3\n[run]",
+    );
+    let path = scenario_file("groups.toml", &text);
+    let s = Scenario::load(&path).expect("valid groups");
+    assert_eq!(
+        s.people,
+        vec![
+            (emberpath::Cell::new(17, 200), 1),
+            (emberpath::Cell::new(81, 200), 3)
+        ]
+    );
+    let p = path.to_str().expect("utf8");
+    let o = emberpath(&["simulate", "--scenario", p, "--json"]);
+    assert!(o.status.success(), "{}", common::stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
+    assert_eq!(v["people"], 4, "{v}");
+    assert_eq!(v["groups"].as_array().expect("groups").len(), 2);
+    let counted = v["escaped"].as_u64().expect("n")
+        + v["overtaken"].as_u64().expect("n")
+        + v["trapped"].as_u64().expect("n");
+    assert_eq!(counted, 4);
+    let o = emberpath(&[
+        "compare",
+        "--scenario",
+        p,
+        "--runs",
+        "2",
+        "--planners",
+        "optimal",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", common::stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
+    assert_eq!(v[0]["people"], 8, "{v}");
+    // Bad groups name their field.
+    for (name, group, words) in [
+        (
+            "g_none.toml",
+            "[[evacuees]]\npeople = 2\n",
+            &["g_none.toml", "evacuees[0]", "exactly one"][..],
+        ),
+        (
+            "g_zero.toml",
+            "[[evacuees]]\nstart = [81, 200]\npeople = 0\n",
+            &["evacuees[0].people", "outside"][..],
+        ),
+        (
+            "g_bg.toml",
+            "[[evacuees]]\nstart = [0, 0]\n",
+            &["evacuees[0].start", "background"][..],
+        ),
+    ] {
+        let path = scenario_file(
+            name,
+            &DEMO_SCENARIO.replace("[run]", &format!("{group}[run]")),
+        );
+        assert_fails(
+            &["simulate", "--scenario", path.to_str().expect("utf8")],
+            words,
+        );
+    }
 }

@@ -203,6 +203,8 @@ impl Panel {
         });
         ui.checkbox(&mut self.layers.fire, "fire");
         ui.checkbox(&mut self.layers.smoke, "smoke");
+        ui.checkbox(&mut self.layers.risk, "forecast risk (robust)")
+            .on_hover_text("road cells by the share of forecast members in which they close before you could get there");
         ui.checkbox(&mut self.layers.route, "route");
         ui.checkbox(&mut self.layers.markers, "markers");
         ui.checkbox(&mut self.layers.wind, "wind arrow");
@@ -293,7 +295,10 @@ fn metrics_ui(ui: &mut egui::Ui, shown: &Shown<'_>) {
                 }),
         );
         if let Some(p) = w.p_safe() {
-            row("P(safe)", format!("{:.0} % of the forecast's members", p * 100.0));
+            row(
+                "P(safe)",
+                format!("{:.0} % of the forecast's members", p * 100.0),
+            );
         }
         if let Some(age) = w.forecast_age_s() {
             row("forecast age", format!("{age:.0} s"));
@@ -351,8 +356,10 @@ fn legend_ui(ui: &mut egui::Ui) {
         (style::ROUTE_RGB, "route"),
         (style::TRAVELLED_RGB, "travelled"),
         (style::START_RGB, "start"),
-        (style::GOAL_RGB, "goal"),
+        (style::GOAL_RGB, "goal and exits"),
         (style::EVACUEE_RGB, "evacuee"),
+        (style::risk_rgb(0.0), "road, forecast risk 0 (robust)"),
+        (style::risk_rgb(1.0), "road, forecast risk 1 (robust)"),
         (style::WIND_RGB, "wind (blows towards)"),
     ] {
         swatch(ui, rgb, text);

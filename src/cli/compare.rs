@@ -69,7 +69,10 @@ fn parse_shard(text: &str) -> Result<(u32, u32), String> {
     let i: u32 = i.trim().parse().map_err(|_| bad())?;
     let n: u32 = n.trim().parse().map_err(|_| bad())?;
     if n == 0 || i >= n {
-        return Err(format!("shard {i}/{n}: I must be below N (shards are 0/{n} … {}/{n})", n.max(1) - 1));
+        return Err(format!(
+            "shard {i}/{n}: I must be below N (shards are 0/{n} … {}/{n})",
+            n.max(1) - 1
+        ));
     }
     Ok((i, n))
 }
@@ -137,7 +140,10 @@ pub fn run_merge(args: MergeArgs) -> anyhow::Result<ExitCode> {
     for p in &args.parts {
         let text = std::fs::read(p).with_context(|| format!("reading {}", p.display()))?;
         let shard: Shard = serde_json::from_slice(&text).with_context(|| {
-            format!("{}: not the output of `compare --shard i/n --out`", p.display())
+            format!(
+                "{}: not the output of `compare --shard i/n --out`",
+                p.display()
+            )
         })?;
         shards.push(shard);
     }
@@ -180,7 +186,11 @@ fn print_table(shard: &Shard, table: &[PlannerStats], json: bool) -> anyhow::Res
             opt(s.mean_travel_time_s, 0),
             opt(s.p5_margin_s, 0),
             opt(s.mean_p_safe_at_departure.map(|p| p * 100.0), 0)
-                + if s.mean_p_safe_at_departure.is_some() { " %" } else { "" },
+                + if s.mean_p_safe_at_departure.is_some() {
+                    " %"
+                } else {
+                    ""
+                },
         );
     }
     Ok(())

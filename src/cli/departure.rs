@@ -18,7 +18,8 @@ use emberpath::sim::World;
 /// cell at least the scenario's safety margin before the forecast's --quantile of its unusable
 /// times (one reverse search from the exits). The PNG colours road cells by minutes left
 /// (legend at the bottom: dark red none, red under 5, orange 5–15, yellow 15–30, light green
-/// 30–60, green more than 60 or not threatened within the forecast's horizon). --geotiff writes
+/// 30–60, green more than 60 or not threatened within the forecast's horizon), over the ground
+/// burned so far. --geotiff writes
 /// the minutes as 32-bit floats (no-data −9999 off road), georeferenced when the map is.
 #[derive(Debug, Args)]
 pub struct DepartureArgs {
@@ -120,7 +121,12 @@ pub fn run(args: DepartureArgs) -> anyhow::Result<ExitCode> {
             }
         })
         .collect();
-    let image = draw(map.width(), map.height(), &minutes, world.exits());
+    let burned: Vec<bool> = map
+        .classes()
+        .iter_cells()
+        .map(|(c, _)| world.fire_state(c) != emberpath::sim::FireState::Unburned)
+        .collect();
+    let image = draw(map.width(), map.height(), &minutes, &burned, world.exits());
     emberpath::roads::mask::write_png(&image, &args.out)
         .with_context(|| format!("writing {}", args.out.display()))?;
     if let Some(path) = &args.geotiff {
@@ -128,7 +134,13 @@ pub fn run(args: DepartureArgs) -> anyhow::Result<ExitCode> {
         // finite values better.
         let finite: Vec<f32> = minutes
             .iter()
-            .map(|&m| if m.is_infinite() { (e.horizon_s() / 60.0) as f32 } else { m })
+            .map(|&m| {
+                if m.is_infinite() {
+                    (e.horizon_s() / 60.0) as f32
+                } else {
+                    m
+                }
+            })
             .collect();
         emberpath::geo::geotiff::write_f32(
             path,
@@ -144,7 +156,7 @@ pub fn run(args: DepartureArgs) -> anyhow::Result<ExitCode> {
     let none = road.iter().filter(|&&m| m < 0.0).count();
     let under = |b: f32| road.iter().filter(|&&m| (0.0..b).contains(&m)).count();
     println!(
-        "latest safe departure at {now:.0} s (quantile {}, margin {margin:.0} s, {} exits): {} road cells; no safe departure from {none}, under 5 min left {}, under 15 min {}",
+        "latest safe departure at {now:.0} s (quantile {}, margin {margin:.0} s, exits: {}): {} road cells; no safe departure from {none}, under 5 min left {}, under 15 min {}",
         args.quantile,
         world.exits().len(),
         road.len(),
@@ -165,16 +177,26 @@ fn colour_of(minutes: f32) -> [u8; 3] {
         .map_or(CLASSES[CLASSES.len() - 1].1, |(_, c)| *c)
 }
 
-/// The map coloured by minutes left, exits as white squares, and a legend strip below.
-fn draw(width: u32, height: u32, minutes: &[f32], exits: &[emberpath::Cell]) -> image::RgbImage {
+/// The map coloured by minutes left (ground burned so far dark red-brown), exits as white
+/// squares, and a legend strip below.
+fn draw(
+    width: u32,
+    height: u32,
+    minutes: &[f32],
+    burned: &[bool],
+    exits: &[emberpath::Cell],
+) -> image::RgbImage {
     let legend_h = 28u32;
     let w = width.max(6 * 40);
     let mut img = image::RgbImage::from_pixel(w, height + legend_h, image::Rgb([24, 24, 28]));
     for y in 0..height {
         for x in 0..width {
-            let m = minutes[(y * width + x) as usize];
+            let i = (y * width + x) as usize;
+            let m = minutes[i];
             if m != NODATA {
                 img.put_pixel(x, y, image::Rgb(colour_of(m)));
+            } else if burned[i] {
+                img.put_pixel(x, y, image::Rgb(emberpath::style::BURNED_RGB));
             }
         }
     }

@@ -164,12 +164,48 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
     }
     let summary = world.summary();
     export_geojson(&args, &world, &summary)?;
+    // Several groups of people: each runs on its own (no congestion), after the first.
+    let groups: Vec<(emberpath::Cell, u32, emberpath::sim::Summary)> = {
+        let s = world.scenario();
+        let mut out = vec![(s.people[0].0, s.people[0].1, summary.clone())];
+        for (k, &(start, people)) in s.people.iter().enumerate().skip(1) {
+            let mut w = World::new(s.for_group(k))
+                .with_context(|| format!("planning the first route of evacuees[{}]", k - 1))?;
+            w.run(|_| {});
+            out.push((start, people, w.summary()));
+        }
+        out
+    };
     if let Some(out) = &args.out {
         let image = draw_end(&world);
         emberpath::roads::mask::write_png(&image, out)
             .with_context(|| format!("writing {}", out.display()))?;
     }
-    if args.json {
+    let count = |o: emberpath::sim::Outcome| -> u32 {
+        groups
+            .iter()
+            .filter(|g| g.2.outcome == o)
+            .map(|g| g.1)
+            .sum()
+    };
+    if args.json && groups.len() > 1 {
+        let list: Vec<serde_json::Value> = groups
+            .iter()
+            .map(|(start, people, s)| {
+                serde_json::json!({"start": [start.x, start.y], "people": people, "summary": s})
+            })
+            .collect();
+        println!(
+            "{}",
+            serde_json::json!({
+                "people": groups.iter().map(|g| g.1).sum::<u32>(),
+                "escaped": count(emberpath::sim::Outcome::Escaped),
+                "overtaken": count(emberpath::sim::Outcome::Overtaken),
+                "trapped": count(emberpath::sim::Outcome::Trapped),
+                "groups": list,
+            })
+        );
+    } else if args.json {
         println!("{}", serde_json::to_string(&summary)?);
     } else {
         println!("scenario      {name}");
@@ -182,6 +218,23 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
             exits.join(", ")
         );
         println!("outcome       {:?}", summary.outcome);
+        if groups.len() > 1 {
+            let total: u32 = groups.iter().map(|g| g.1).sum();
+            println!(
+                "people        {total}: {} escaped, {} overtaken, {} trapped (no congestion model)",
+                count(emberpath::sim::Outcome::Escaped),
+                count(emberpath::sim::Outcome::Overtaken),
+                count(emberpath::sim::Outcome::Trapped)
+            );
+            for (start, people, s) in &groups {
+                println!(
+                    "  from {start}: {people} {}, {} after {:.0} s",
+                    if *people == 1 { "person" } else { "people" },
+                    s.outcome.name(),
+                    s.travel_time_s
+                );
+            }
+        }
         if let Some(p) = summary.p_safe_at_departure {
             println!(
                 "P(safe)       {:.0} % at departure (members in which the first route keeps the margin)",

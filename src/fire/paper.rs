@@ -180,7 +180,10 @@ impl PaperFire {
     /// the burned mask at a time, and only cells not yet burned draw their 3×3 seeds.
     fn step_hashed(&mut self, heading_rad: f64, speed: f64, seed: u64) -> Vec<Ignition> {
         let mut caught = Vec::new();
-        let (w, h) = (i64::from(self.burned.width()), i64::from(self.burned.height()));
+        let (w, h) = (
+            i64::from(self.burned.width()),
+            i64::from(self.burned.height()),
+        );
         let max_turn = self.params.max_turn_deg.round() as i64;
         let p = self.params.spread_probability;
         // Seeds below this 53-bit threshold are on (p ≥ 1: every cell).

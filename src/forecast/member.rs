@@ -3,8 +3,8 @@
 
 use rand_distr::{Distribution as _, Normal};
 
-use super::puffs::{Puff, Puffs};
 use super::params::ForecastParams;
+use super::puffs::{Puff, Puffs};
 use super::start::{ForecastStart, ticks_after};
 use crate::fire::model::MemberSpec;
 use crate::rng::{Rng as _, seeded};
@@ -61,7 +61,11 @@ fn wind_at(winds: &[(f64, Wind)], t: f64) -> Wind {
 }
 
 /// Runs member `seed` from `start`; returns its unusable tick per cell (row-major).
-pub(super) fn run_member(start: &ForecastStart<'_>, params: &ForecastParams, seed: u64) -> Vec<u16> {
+pub(super) fn run_member(
+    start: &ForecastStart<'_>,
+    params: &ForecastParams,
+    seed: u64,
+) -> Vec<u16> {
     let (w, h) = (start.burn_time_s.width(), start.burn_time_s.height());
     let n = w as usize * h as usize;
     let mut ticks = vec![u16::MAX; n];
@@ -73,9 +77,13 @@ pub(super) fn run_member(start: &ForecastStart<'_>, params: &ForecastParams, see
         }
     }
     let mut rng = seeded(seed);
-    let winds = member_winds(&start.weather.changes_from(start.now_s), params, rng.random());
-    let ros_factor = Normal::new(0.0, params.ros_sigma.max(0.0))
-        .map_or(1.0, |n| n.sample(&mut rng).exp());
+    let winds = member_winds(
+        &start.weather.changes_from(start.now_s),
+        params,
+        rng.random(),
+    );
+    let ros_factor =
+        Normal::new(0.0, params.ros_sigma.max(0.0)).map_or(1.0, |n| n.sample(&mut rng).exp());
     let end_s = start.now_s + params.horizon_s;
     let mut fire = start.fire.forecast_member(&MemberSpec {
         seed: rng.random(),
@@ -84,9 +92,7 @@ pub(super) fn run_member(start: &ForecastStart<'_>, params: &ForecastParams, see
         horizon_end_s: end_s,
     });
     // Kept up to date only for a model that reads it.
-    let mut burn = fire
-        .reads_burn_times()
-        .then(|| start.burn_time_s.clone());
+    let mut burn = fire.reads_burn_times().then(|| start.burn_time_s.clone());
     let mut smoke = start.smoke.as_ref().map(|s| {
         let puffs = s
             .particles
@@ -99,9 +105,18 @@ pub(super) fn run_member(start: &ForecastStart<'_>, params: &ForecastParams, see
             })
             .collect();
         {
-        let max_wind = winds.iter().map(|(_, w)| w.speed_mps).fold(0.0, f64::max);
-        Puffs::new(w, h, start.cell_size_m, s.threshold, s.lifetime_s, start.step_s, max_wind, puffs)
-    }
+            let max_wind = winds.iter().map(|(_, w)| w.speed_mps).fold(0.0, f64::max);
+            Puffs::new(
+                w,
+                h,
+                start.cell_size_m,
+                s.threshold,
+                s.lifetime_s,
+                start.step_s,
+                max_wind,
+                puffs,
+            )
+        }
     });
     let reach: i64 = if start.fire.blocks_neighbours() { 1 } else { 0 };
     let dt = start.step_s;
@@ -149,8 +164,20 @@ mod tests {
     #[test]
     fn member_winds_keep_the_schedule_without_errors_and_spread_with_them() {
         let changes = [
-            (0.0, Wind { speed_mps: 2.0, from_deg: 250.0 }),
-            (900.0, Wind { speed_mps: 3.0, from_deg: 300.0 }),
+            (
+                0.0,
+                Wind {
+                    speed_mps: 2.0,
+                    from_deg: 250.0,
+                },
+            ),
+            (
+                900.0,
+                Wind {
+                    speed_mps: 3.0,
+                    from_deg: 300.0,
+                },
+            ),
         ];
         let exact = ForecastParams {
             wind_dir_sigma_deg: 0.0,

@@ -31,13 +31,16 @@ pub use params::{ForecastParams, MAX_HORIZON_S, MAX_MEMBERS};
 pub use start::{ForecastStart, NEVER, SmokeStart, TICK_S};
 
 /// The random stream of the forecasts, apart from the run's fire and smoke.
-const FORECAST_STREAM: u64 = 0xF0CA_57;
+const FORECAST_STREAM: u64 = 0x00F0_CA57;
 
 /// Why a forecast cannot run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ForecastError {
     #[error("forecast.{field}: {message}")]
-    Invalid { field: &'static str, message: String },
+    Invalid {
+        field: &'static str,
+        message: String,
+    },
 }
 
 /// An ensemble forecast: per member and cell, when the cell first becomes unusable.
@@ -57,10 +60,7 @@ impl Ensemble {
         params
             .check()
             .map_err(|(field, message)| ForecastError::Invalid { field, message })?;
-        let base = substream(
-            substream(start.run_seed, FORECAST_STREAM),
-            start.step,
-        );
+        let base = substream(substream(start.run_seed, FORECAST_STREAM), start.step);
         let rows: Vec<Vec<u16>> = (0..u64::from(params.members))
             .into_par_iter()
             .map(|k| member::run_member(start, params, substream(base, k)))
@@ -167,7 +167,11 @@ impl Ensemble {
 
     /// The share of members in which cell `i` is unusable by `t_s`.
     pub fn fraction_unusable_by(&self, i: usize, t_s: f64) -> f64 {
-        let hit = self.rows.iter().filter(|r| self.tick_time_s(r[i]) <= t_s).count();
+        let hit = self
+            .rows
+            .iter()
+            .filter(|r| self.tick_time_s(r[i]) <= t_s)
+            .count();
         hit as f64 / self.members().max(1) as f64
     }
 
@@ -220,6 +224,10 @@ pub struct Outlook {
     pub levels: Vec<Vec<u16>>,
     /// Wall time the forecast took, milliseconds.
     pub took_ms: f64,
+    /// Per cell, the share of members in which it is unusable by the time the evacuee, leaving
+    /// from where it stood when the forecast was made, could first get there (NaN where it
+    /// cannot): the risk map the app and the recording show.
+    pub risk_on_arrival: Option<Grid<f32>>,
 }
 
 #[cfg(test)]
@@ -324,6 +332,7 @@ mod tests {
     }
 
     #[test]
+    #[allow(clippy::needless_range_loop)] // i is a cell index into every member's row
     fn quantiles_match_a_sort_of_the_members() {
         let params = ForecastParams {
             members: 9,
@@ -350,10 +359,17 @@ mod tests {
         }
         assert!(checked > 100, "only {checked} cells ever unusable");
         // The fraction unusable by a time agrees with the sorted values too.
-        let i = (0..n).find(|&i| e.member_ticks(0)[i] != NEVER).expect("a burned cell");
+        let i = (0..n)
+            .find(|&i| e.member_ticks(0)[i] != NEVER)
+            .expect("a burned cell");
         let t = e.unusable_s(0, i);
-        let by_sort = (0..e.members()).filter(|&k| e.unusable_s(k, i) <= t).count();
-        assert_eq!(e.fraction_unusable_by(i, t), by_sort as f64 / e.members() as f64);
+        let by_sort = (0..e.members())
+            .filter(|&k| e.unusable_s(k, i) <= t)
+            .count();
+        assert_eq!(
+            e.fraction_unusable_by(i, t),
+            by_sort as f64 / e.members() as f64
+        );
     }
 
     #[test]
@@ -413,7 +429,11 @@ mod tests {
                 let mut ok = true;
                 for (i, c) in cells.iter().enumerate().skip(1) {
                     let u = e.member_ticks(k)[(c.y * e.width() + c.x) as usize];
-                    let u_s = if u == NEVER { f64::INFINITY } else { f64::from(u) * 10.0 };
+                    let u_s = if u == NEVER {
+                        f64::INFINITY
+                    } else {
+                        f64::from(u) * 10.0
+                    };
                     if times[i] + margin > u_s {
                         ok = false;
                         break;
@@ -425,21 +445,57 @@ mod tests {
             assert_eq!(p, safe as f64 / e.members() as f64);
         }
         let late: Vec<f64> = (0..cells.len()).map(|i| 600.0 + 10.0 * i as f64).collect();
-        assert!(e.p_safe(&cells, &late, 0.0) < 1.0, "the fire crosses this road");
+        assert!(
+            e.p_safe(&cells, &late, 0.0) < 1.0,
+            "the fire crosses this road"
+        );
     }
 
     #[test]
     fn bad_parameters_are_refused_by_field() {
         for (params, field) in [
-            (ForecastParams { members: 0, ..ForecastParams::default() }, "members"),
-            (ForecastParams { horizon_s: 0.0, ..ForecastParams::default() }, "horizon_s"),
-            (ForecastParams { horizon_s: -5.0, ..ForecastParams::default() }, "horizon_s"),
-            (ForecastParams { ros_sigma: -0.1, ..ForecastParams::default() }, "ros_sigma"),
             (
-                ForecastParams { wind_dir_sigma_deg: f64::NAN, ..ForecastParams::default() },
+                ForecastParams {
+                    members: 0,
+                    ..ForecastParams::default()
+                },
+                "members",
+            ),
+            (
+                ForecastParams {
+                    horizon_s: 0.0,
+                    ..ForecastParams::default()
+                },
+                "horizon_s",
+            ),
+            (
+                ForecastParams {
+                    horizon_s: -5.0,
+                    ..ForecastParams::default()
+                },
+                "horizon_s",
+            ),
+            (
+                ForecastParams {
+                    ros_sigma: -0.1,
+                    ..ForecastParams::default()
+                },
+                "ros_sigma",
+            ),
+            (
+                ForecastParams {
+                    wind_dir_sigma_deg: f64::NAN,
+                    ..ForecastParams::default()
+                },
                 "wind_dir_sigma_deg",
             ),
-            (ForecastParams { every_s: 0.0, ..ForecastParams::default() }, "every_s"),
+            (
+                ForecastParams {
+                    every_s: 0.0,
+                    ..ForecastParams::default()
+                },
+                "every_s",
+            ),
         ] {
             assert_eq!(params.check().map_err(|e| e.0), Err(field));
         }

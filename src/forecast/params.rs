@@ -91,12 +91,18 @@ impl ForecastParams {
     /// The first field that makes no sense, as (field, why).
     pub fn check(&self) -> Result<(), (&'static str, String)> {
         if !(1..=MAX_MEMBERS).contains(&self.members) {
-            return Err(("members", format!("{} is outside 1–{MAX_MEMBERS}", self.members)));
+            return Err((
+                "members",
+                format!("{} is outside 1–{MAX_MEMBERS}", self.members),
+            ));
         }
         if !(self.horizon_s > 0.0 && self.horizon_s <= MAX_HORIZON_S) {
             return Err((
                 "horizon_s",
-                format!("{} must be above 0 and at most {MAX_HORIZON_S} s", self.horizon_s),
+                format!(
+                    "{} must be above 0 and at most {MAX_HORIZON_S} s",
+                    self.horizon_s
+                ),
             ));
         }
         if !(self.every_s > 0.0 && self.every_s.is_finite()) {
@@ -109,7 +115,10 @@ impl ForecastParams {
             ("ros_sigma", self.ros_sigma),
         ] {
             if !(v >= 0.0 && v.is_finite()) {
-                return Err((field, format!("{v}: a standard deviation must be 0 or more")));
+                return Err((
+                    field,
+                    format!("{v}: a standard deviation must be 0 or more"),
+                ));
             }
         }
         if !(0.0..=1.0).contains(&self.replan_below_p_safe) {
@@ -126,4 +135,3 @@ impl ForecastParams {
         u64::from(self.members) * cells as u64 * size_of::<u16>() as u64
     }
 }
-

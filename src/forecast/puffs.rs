@@ -119,7 +119,9 @@ impl Puffs {
             puff_scratch: Vec::new(),
         };
         let step = step_s.max(1e-6) as f32;
-        let mut by_age: Vec<(f32, Vec<(f32, f32, f32)>)> = Vec::new();
+        // (age, puffs as (x, y, particles)).
+        type AgeGroup = (f32, Vec<(f32, f32, f32)>);
+        let mut by_age: Vec<AgeGroup> = Vec::new();
         for p in puffs {
             let age = (p.age_s / step).round() * step;
             match by_age.iter_mut().find(|(a, _)| *a == age) {
@@ -388,11 +390,24 @@ mod tests {
         let n = smoke.particles().len() as f64;
         let (mass, qx, qy) = puffs.mass_and_centre();
         assert!((mass - n).abs() / n < 0.01, "puffs {mass}, particles {n}");
-        let px = smoke.particles().iter().map(|p| f64::from(p.x_m)).sum::<f64>() / n;
-        let py = smoke.particles().iter().map(|p| f64::from(p.y_m)).sum::<f64>() / n;
+        let px = smoke
+            .particles()
+            .iter()
+            .map(|p| f64::from(p.x_m))
+            .sum::<f64>()
+            / n;
+        let py = smoke
+            .particles()
+            .iter()
+            .map(|p| f64::from(p.y_m))
+            .sum::<f64>()
+            / n;
         // Within the blocks' quantisation (20 m blocks, the drift rounded to whole blocks), after a
         // drift of (360, −120) m.
-        assert!((px - qx).abs() < 25.0 && (py - qy).abs() < 25.0, "({px}, {py}) vs ({qx}, {qy})");
+        assert!(
+            (px - qx).abs() < 25.0 && (py - qy).abs() < 25.0,
+            "({px}, {py}) vs ({qx}, {qy})"
+        );
         assert!(qx > 700.0, "the smoke drifted east: {qx}");
     }
 
@@ -401,9 +416,16 @@ mod tests {
         let mut puffs = Puffs::new(20, 20, 10.0, 1.0, 300.0, 10.0, 100.0, Vec::new());
         let mut seen = Vec::new();
         // No wind: the three sub-puffs land in the emitting cell's block, (4, 4)–(5, 5).
-        puffs.step(10.0, (0.0, 0.0), &[(Cell::new(4, 4), 3.0)], |i| seen.push(i));
-        assert!(seen.is_empty(), "3 particles over 4 cells is below 1 a cell: {seen:?}");
-        puffs.step(10.0, (0.0, 0.0), &[(Cell::new(4, 4), 3.0)], |i| seen.push(i));
+        puffs.step(10.0, (0.0, 0.0), &[(Cell::new(4, 4), 3.0)], |i| {
+            seen.push(i)
+        });
+        assert!(
+            seen.is_empty(),
+            "3 particles over 4 cells is below 1 a cell: {seen:?}"
+        );
+        puffs.step(10.0, (0.0, 0.0), &[(Cell::new(4, 4), 3.0)], |i| {
+            seen.push(i)
+        });
         seen.sort_unstable();
         assert_eq!(seen, vec![4 * 20 + 4, 4 * 20 + 5, 5 * 20 + 4, 5 * 20 + 5]);
         assert!((puffs.per_cell(Cell::new(5, 5)) - 1.5).abs() < 1e-5);

@@ -41,4 +41,3 @@ pub struct ForecastStart<'a> {
 pub(crate) fn ticks_after(dt_s: f64) -> u16 {
     (dt_s / TICK_S).floor().clamp(0.0, f64::from(NEVER - 1)) as u16
 }
-

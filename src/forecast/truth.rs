@@ -53,7 +53,10 @@ impl Truth {
         if self.fire_closed_s[i] <= t_k + 1e-9 {
             return false;
         }
-        let (a, b) = (self.smoke_start[i] as usize, self.smoke_start[i + 1] as usize);
+        let (a, b) = (
+            self.smoke_start[i] as usize,
+            self.smoke_start[i + 1] as usize,
+        );
         u32::try_from(k).map_or(true, |k| self.smoke_steps[a..b].binary_search(&k).is_err())
     }
 
@@ -67,4 +70,3 @@ impl Truth {
         self.smoke_steps.len()
     }
 }
-

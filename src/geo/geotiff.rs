@@ -34,10 +34,7 @@ pub fn write_f32(
 ) -> Result<(), GeoError> {
     if values.len() != width as usize * height as usize {
         return Err(GeoError::Invalid {
-            message: format!(
-                "{} values for a {width}×{height} raster",
-                values.len()
-            ),
+            message: format!("{} values for a {width}×{height} raster", values.len()),
         });
     }
     let write_err = |message: String| GeoError::Write {
@@ -50,19 +47,19 @@ pub fn write_f32(
             path: path.to_path_buf(),
             source,
         })?;
-        let mut tiff =
-            TiffEncoder::new(std::io::BufWriter::new(file)).map_err(|e| write_err(e.to_string()))?;
+        let mut tiff = TiffEncoder::new(std::io::BufWriter::new(file))
+            .map_err(|e| write_err(e.to_string()))?;
         let mut image = tiff
             .new_image::<colortype::Gray32Float>(width, height)
             .map_err(|e| write_err(e.to_string()))?;
         if let Some(g) = georef {
-            let epsg: u16 = g
-                .crs
-                .trim_start_matches("EPSG:")
-                .parse()
-                .map_err(|_| GeoError::Invalid {
-                    message: format!("{}: not an EPSG code GeoTIFF can name", g.crs),
-                })?;
+            let epsg: u16 =
+                g.crs
+                    .trim_start_matches("EPSG:")
+                    .parse()
+                    .map_err(|_| GeoError::Invalid {
+                        message: format!("{}: not an EPSG code GeoTIFF can name", g.crs),
+                    })?;
             let dir = image.encoder();
             dir.write_tag(
                 Tag::ModelPixelScaleTag,
@@ -75,11 +72,26 @@ pub fn write_f32(
             )
             .map_err(|e| write_err(e.to_string()))?;
             let keys: [u16; 20] = [
-                1, 1, 0, 4, // version 1.1.0, four keys
-                GT_MODEL_TYPE, 0, 1, MODEL_TYPE_PROJECTED,
-                GT_RASTER_TYPE, 0, 1, RASTER_PIXEL_IS_AREA,
-                PROJECTED_CRS, 0, 1, epsg,
-                PROJ_LINEAR_UNITS, 0, 1, LINEAR_METRE,
+                1,
+                1,
+                0,
+                4, // version 1.1.0, four keys
+                GT_MODEL_TYPE,
+                0,
+                1,
+                MODEL_TYPE_PROJECTED,
+                GT_RASTER_TYPE,
+                0,
+                1,
+                RASTER_PIXEL_IS_AREA,
+                PROJECTED_CRS,
+                0,
+                1,
+                epsg,
+                PROJ_LINEAR_UNITS,
+                0,
+                1,
+                LINEAR_METRE,
             ];
             dir.write_tag(Tag::GeoKeyDirectoryTag, &keys[..])
                 .map_err(|e| write_err(e.to_string()))?;

@@ -9,7 +9,7 @@
 
 use std::collections::BinaryHeap;
 
-use super::request::{PlanError, check_endpoint, Endpoint};
+use super::request::{Endpoint, PlanError, check_endpoint};
 use super::time_aware::Speeds;
 use crate::grid::{BitGrid, Grid, NEIGHBOURS_8};
 use crate::queue::Smallest;

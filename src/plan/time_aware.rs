@@ -93,9 +93,10 @@ pub fn fastest_safe_route(
         });
     }
     let arrival = fire_arrival_s.as_slice();
-    let mut route = fastest_route_where(map, blocked, speeds, None, start, t0_s, &[goal], |i, t| {
-        t <= arrival[i] - safety_margin_s
-    })?;
+    let mut route =
+        fastest_route_where(map, blocked, speeds, None, start, t0_s, &[goal], |i, t| {
+            t <= arrival[i] - safety_margin_s
+        })?;
     route.min_margin_s = route
         .cells
         .iter()
@@ -133,7 +134,8 @@ pub struct TimeBounds {
 impl TimeBounds {
     /// Builds the bounds for `map` at `speeds` (a few full passes over the road cells).
     pub fn build(map: &RoadMap, speeds: Speeds) -> Self {
-        let landmarks = crate::plan::landmarks::Landmarks::build(map, &travel_time_costs(map, speeds));
+        let landmarks =
+            crate::plan::landmarks::Landmarks::build(map, &travel_time_costs(map, speeds));
         let mut node_of_cell = vec![u32::MAX; map.classes().len()];
         for (n, node) in map.graph().nodes().iter().enumerate() {
             node_of_cell[node.cell as usize] = n as u32;
@@ -311,7 +313,11 @@ pub fn fastest_route_where(
         times_s.push(t);
         for pair in cells.windows(2) {
             let diagonal = pair[0].x != pair[1].x && pair[0].y != pair[1].y;
-            let length = if diagonal { std::f64::consts::SQRT_2 } else { 1.0 };
+            let length = if diagonal {
+                std::f64::consts::SQRT_2
+            } else {
+                1.0
+            };
             t += length * cs / speeds.on(map.class(pair[1]));
             if !usable(grid.index(pair[1]), t) {
                 return Err(PlanError::Unreachable {

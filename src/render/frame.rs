@@ -23,6 +23,8 @@ pub struct Layers {
     pub markers: bool,
     pub wind: bool,
     pub shading: bool,
+    /// Road cells coloured by the forecast's risk (robust runs): grey safe to red.
+    pub risk: bool,
 }
 
 impl Default for Layers {
@@ -34,6 +36,7 @@ impl Default for Layers {
             markers: true,
             wind: true,
             shading: true,
+            risk: true,
         }
     }
 }

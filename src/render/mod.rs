@@ -105,8 +105,8 @@ struct SceneGpu {
     index_count: u32,
     cell_texture: wgpu::Texture,
     bind_group: wgpu::BindGroup,
-    /// What the cell texture was last built from: (steps, palette, layers.fire).
-    cells_key: Option<(u64, Palette, bool)>,
+    /// What the cell texture was last built from: (steps, palette, layers.fire, layers.risk).
+    cells_key: Option<(u64, Palette, bool, bool)>,
 }
 
 pub struct Renderer {
@@ -307,13 +307,19 @@ impl Renderer {
         };
 
         // Cells: road classes, burned and burning ground; rebuilt when the step changes.
-        let key = (world.steps(), frame.palette, frame.layers.fire);
+        let key = (
+            world.steps(),
+            frame.palette,
+            frame.layers.fire,
+            frame.layers.risk,
+        );
         if scene.cells_key != Some(key) {
             terrain::fill_cell_colours(
                 &mut self.cell_rgba,
                 world,
                 frame.palette,
                 frame.layers.fire,
+                frame.layers.risk,
             );
             let (w, h) = (scenario.map.width(), scenario.map.height());
             queue.write_texture(
@@ -388,7 +394,7 @@ impl Renderer {
         }
         self.smoke.write(device, queue, &self.smoke_cpu);
 
-        // Markers: start, goal, the evacuee and any pins.
+        // Markers: start, every exit, the evacuee and any pins.
         let markers = &mut self.markers_cpu;
         markers.clear();
         if frame.layers.markers {
@@ -402,12 +408,9 @@ impl Renderer {
                 style::START_RGB,
                 half,
             ));
-            markers.push(billboards::marker(
-                terrain,
-                world.goal(),
-                style::GOAL_RGB,
-                half,
-            ));
+            for &exit in world.exits() {
+                markers.push(billboards::marker(terrain, exit, style::GOAL_RGB, half));
+            }
             // Smaller, so the start still shows round it before the evacuee leaves.
             let evacuee =
                 billboards::marker(terrain, world.evacuee(), style::EVACUEE_RGB, half * 0.5);

@@ -62,8 +62,16 @@ pub fn terrain_mesh(terrain: &Heightfield) -> (Vec<TerrainVertex>, Vec<u32>) {
 }
 
 /// The colour of every cell into `out` (RGBA, row-major); alpha [`BURNING_ALPHA`] marks a
-/// burning cell.
-pub fn fill_cell_colours(out: &mut Vec<u8>, world: &World, palette: Palette, fire: bool) {
+/// burning cell. With `risk`, unburned road cells take the forecast's risk colour where the
+/// World has a forecast.
+pub fn fill_cell_colours(
+    out: &mut Vec<u8>,
+    world: &World,
+    palette: Palette,
+    fire: bool,
+    risk: bool,
+) {
+    let risk_map = world.risk_on_arrival().filter(|_| risk);
     let scenario = world.scenario();
     let classes = scenario.map.classes();
     let terrain = scenario.terrain.elevations();
@@ -85,6 +93,18 @@ pub fn fill_cell_colours(out: &mut Vec<u8>, world: &World, palette: Palette, fir
         let (rgb, alpha) = match state {
             FireState::Burning => (style::BURNING_RGB, BURNING_ALPHA),
             FireState::Burned => (style::BURNED_RGB, 255),
+            FireState::Unburned if class.is_road() && risk_map.is_some() => {
+                let p = risk_map
+                    .and_then(|r| r.get(cell))
+                    .copied()
+                    .unwrap_or(f32::NAN);
+                let rgb = if p.is_nan() {
+                    style::PAPER_GROUND_RGB
+                } else {
+                    style::risk_rgb(p)
+                };
+                (rgb, 255)
+            }
             FireState::Unburned => {
                 let rgb = match (palette, class) {
                     (Palette::Paper, RoadClass::Good) => style::PAPER_GOOD_RGB,

@@ -6,9 +6,9 @@ use std::path::PathBuf;
 use serde::Deserialize;
 
 use super::generate;
+pub use crate::forecast::ForecastParams;
 use crate::plan::PlannerKind;
 use crate::plan::time_aware::Speeds;
-pub use crate::forecast::ForecastParams;
 pub use crate::weather::WeatherEntry;
 
 fn default_cell_size() -> f64 {
@@ -228,6 +228,21 @@ pub struct ExitSpec {
     pub lonlat: Option<[f64; 2]>,
 }
 
+/// People who start from one place (`[[evacuees]]`): a road cell `[x, y]` or `[longitude,
+/// latitude]` (snapped to the nearest road cell), exactly one of the two.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct EvacueeGroup {
+    pub start: Option<[u32; 2]>,
+    pub start_lonlat: Option<[f64; 2]>,
+    /// How many people leave from there (each counts in the summary and `compare`).
+    #[serde(default = "one")]
+    pub people: u32,
+}
+fn one() -> u32 {
+    1
+}
+
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct EvacueeSection {
@@ -350,6 +365,10 @@ pub struct ScenarioFile {
     pub smoke: SmokeSection,
     #[serde(default)]
     pub evacuee: EvacueeSection,
+    /// More people at other starts, each with their own route and outcome (speeds and exits
+    /// from `[evacuee]`). There is no congestion model: they do not slow each other down.
+    #[serde(default)]
+    pub evacuees: Vec<EvacueeGroup>,
     #[serde(default)]
     pub planner: PlannerSection,
     #[serde(default)]

@@ -141,14 +141,68 @@ fn resolve(file: ScenarioFile, path: &Path) -> Result<Scenario, ScenarioError> {
             .ok_or_else(|| errors.invalid(field, "required for a map from a file".into()))?;
         check_endpoint(&map, &sources, field, which, cell, &errors)
     };
-    let start = endpoint(
-        "evacuee.start",
-        Endpoint::Start,
-        file.evacuee.start,
-        lonlat_start.or(scene_start),
-    )?;
+    /// Most people a scenario may place (each group is a run of its own).
+    const MAX_GROUPS: usize = 10_000;
+    let mut people = Vec::new();
+    let start_given = file.evacuee.start.is_some() || file.evacuee.start_lonlat.is_some();
+    if file.evacuees.is_empty() || start_given {
+        people.push((
+            endpoint(
+                "evacuee.start",
+                Endpoint::Start,
+                file.evacuee.start,
+                lonlat_start.or(scene_start),
+            )?,
+            1,
+        ));
+    }
+    if file.evacuees.len() > MAX_GROUPS {
+        return Err(errors.invalid(
+            "evacuees",
+            format!("{} groups; at most {MAX_GROUPS}", file.evacuees.len()),
+        ));
+    }
+    for (i, g) in file.evacuees.iter().enumerate() {
+        let field = format!("evacuees[{i}]");
+        let cell = match (g.start, g.start_lonlat) {
+            (Some([x, y]), None) => Cell::new(x, y),
+            (None, Some(ll)) => {
+                let at = format!("{field}.start_lonlat");
+                let (asked, road) = lonlat_endpoint(&map, georef.as_ref(), &at, Some(ll), &errors)?
+                    .ok_or_else(|| errors.invalid(&at, "no position given".into()))?;
+                snapped.push((asked, road));
+                road
+            }
+            _ => {
+                return Err(errors.invalid(
+                    &field,
+                    "give exactly one of start = [x, y] or start_lonlat = [longitude, latitude]"
+                        .into(),
+                ));
+            }
+        };
+        let cell = check_endpoint(
+            &map,
+            &sources,
+            &format!("{field}.start"),
+            Endpoint::Start,
+            cell,
+            &errors,
+        )?;
+        if !(1..=1_000_000).contains(&g.people) {
+            return Err(errors.invalid(
+                &format!("{field}.people"),
+                format!("{} is outside 1–1 000 000", g.people),
+            ));
+        }
+        people.push((cell, g.people));
+    }
+    let start = people[0].0;
     let mut exits = Vec::new();
-    let goal_given = file.evacuee.goal.or(file.evacuee.goal_lonlat.map(|_| [0, 0]));
+    let goal_given = file
+        .evacuee
+        .goal
+        .or(file.evacuee.goal_lonlat.map(|_| [0, 0]));
     if file.evacuee.exits.is_empty() || goal_given.is_some() {
         exits.push(endpoint(
             "evacuee.goal",
@@ -195,6 +249,7 @@ fn resolve(file: ScenarioFile, path: &Path) -> Result<Scenario, ScenarioError> {
         fuel,
         sources,
         start,
+        people,
         goal,
         exits,
         file,

@@ -20,8 +20,9 @@ use crate::roads::{MapError, RoadMap};
 use crate::terrain::Heightfield;
 
 pub use file::{
-    EvacueeSection, ExitSpec, FireModelKind, ForecastParams, FireSection, FireSource, MapSource, PlannerSection,
-    ReplanPolicy, RunSection, ScenarioFile, SmokeEffect, SmokeSection, TerrainSection, WeatherEntry,
+    EvacueeGroup, EvacueeSection, ExitSpec, FireModelKind, FireSection, FireSource, ForecastParams,
+    MapSource, PlannerSection, ReplanPolicy, RunSection, ScenarioFile, SmokeEffect, SmokeSection,
+    TerrainSection, WeatherEntry,
 };
 
 /// Errors while loading a scenario.
@@ -54,6 +55,22 @@ pub enum ScenarioError {
     },
 }
 
+impl Scenario {
+    /// People in the scenario, in all.
+    pub fn people_count(&self) -> u32 {
+        self.people.iter().map(|(_, n)| *n).sum()
+    }
+
+    /// The scenario as the run of group `k` sees it: its start.
+    pub fn for_group(&self, k: usize) -> Scenario {
+        let mut s = self.clone();
+        if let Some(&(cell, _)) = self.people.get(k) {
+            s.start = cell;
+        }
+        s
+    }
+}
+
 /// The embedded default scenario (the generated scene, paper fire model).
 pub const DEFAULT_TOML: &str = include_str!("../../assets/scenarios/default.toml");
 
@@ -72,6 +89,9 @@ pub struct Scenario {
     pub fuel: Grid<u8>,
     pub sources: Vec<FireSource>,
     pub start: Cell,
+    /// Every start with its people: the start first (one person, unless `[[evacuees]]` says
+    /// otherwise); never empty. A run follows one of them ([`Scenario::for_group`]).
+    pub people: Vec<(Cell, u32)>,
     /// The first exit (the goal of a one-exit scenario).
     pub goal: Cell,
     /// Every exit, the goal first; never empty.

@@ -24,6 +24,9 @@ pub struct RunRecord {
     pub planner: PlannerKind,
     /// The run's index (its variation seed).
     pub run: u64,
+    /// Which group of people (`[[evacuees]]`; 0 for the scenario's own start).
+    #[serde(default)]
+    pub group: u32,
     pub outcome: Outcome,
     /// People in the run (one evacuee today).
     pub people: u32,
@@ -122,31 +125,34 @@ fn run_one(base: &Scenario, k: u64, planners: &[PlannerKind]) -> Result<Vec<RunR
     // at t = 0): made once, it judges each planner's first route.
     let mut departure: Option<crate::forecast::Ensemble> = None;
     for &planner in planners {
-        let mut s = (*scenario).clone();
-        s.file.planner.kind = planner;
-        let mut world = World::new(s)?;
-        if departure.is_none() {
-            departure = world.run_forecast().ok().map(|o| o.ensemble);
-        }
-        let p_safe_at_departure = match (world.first_route(), &departure) {
-            (Some(cells), Some(e)) => {
-                let times = world.times_along(cells);
-                Some(e.p_safe(cells, &times, world.scenario().file.planner.safety_margin_s))
+        for (group, &(_, people)) in scenario.people.iter().enumerate() {
+            let mut s = scenario.for_group(group);
+            s.file.planner.kind = planner;
+            let mut world = World::new(s)?;
+            if departure.is_none() {
+                departure = world.run_forecast().ok().map(|o| o.ensemble);
             }
-            _ => None,
-        };
-        world.run(|_| {});
-        let summary = world.summary();
-        out.push(RunRecord {
-            planner,
-            run: k,
-            outcome: summary.outcome,
-            people: 1,
-            travel_time_s: summary.travel_time_s,
-            route_cost: common.path_cost(&world.scenario().map, &world.travelled()),
-            min_margin_s: summary.min_margin_s,
-            p_safe_at_departure,
-        });
+            let p_safe_at_departure = match (world.first_route(), &departure) {
+                (Some(cells), Some(e)) => {
+                    let times = world.times_along(cells);
+                    Some(e.p_safe(cells, &times, world.scenario().file.planner.safety_margin_s))
+                }
+                _ => None,
+            };
+            world.run(|_| {});
+            let summary = world.summary();
+            out.push(RunRecord {
+                planner,
+                run: k,
+                group: group as u32,
+                outcome: summary.outcome,
+                people,
+                travel_time_s: summary.travel_time_s,
+                route_cost: common.path_cost(&world.scenario().map, &world.travelled()),
+                min_margin_s: summary.min_margin_s,
+                p_safe_at_departure,
+            });
+        }
     }
     Ok(out)
 }
@@ -200,8 +206,10 @@ pub fn summarize(records: &[RunRecord], planners: &[PlannerKind]) -> Vec<Planner
             let people: u32 = mine.iter().map(|r| r.people).sum();
             let escaped = count(Outcome::Escaped);
             let overtaken = count(Outcome::Overtaken);
-            let out: Vec<&&RunRecord> =
-                mine.iter().filter(|r| r.outcome == Outcome::Escaped).collect();
+            let out: Vec<&&RunRecord> = mine
+                .iter()
+                .filter(|r| r.outcome == Outcome::Escaped)
+                .collect();
             let mut times: Vec<f64> = out.iter().map(|r| r.travel_time_s).collect();
             let mean = |v: &[f64]| (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64);
             let costs: Vec<f64> = out.iter().map(|r| r.route_cost).collect();
@@ -270,19 +278,30 @@ pub fn merge(shards: &[Shard]) -> Result<Shard, MergeError> {
             want,
         };
         if s.scenario != first.scenario {
-            return Err(mismatch("scenario", s.scenario.clone(), first.scenario.clone()));
+            return Err(mismatch(
+                "scenario",
+                s.scenario.clone(),
+                first.scenario.clone(),
+            ));
         }
         if s.runs != first.runs {
             return Err(mismatch("runs", s.runs.to_string(), first.runs.to_string()));
         }
         if s.shard.1 != n {
-            return Err(mismatch("shard count", s.shard.1.to_string(), n.to_string()));
+            return Err(mismatch(
+                "shard count",
+                s.shard.1.to_string(),
+                n.to_string(),
+            ));
         }
         if s.planners != first.planners {
-            let names = |p: &[PlannerKind]| {
-                p.iter().map(|k| k.name()).collect::<Vec<_>>().join(",")
-            };
-            return Err(mismatch("planners", names(&s.planners), names(&first.planners)));
+            let names =
+                |p: &[PlannerKind]| p.iter().map(|k| k.name()).collect::<Vec<_>>().join(",");
+            return Err(mismatch(
+                "planners",
+                names(&s.planners),
+                names(&first.planners),
+            ));
         }
         let slot = seen
             .get_mut(s.shard.0 as usize)
@@ -309,6 +328,7 @@ pub fn merge(shards: &[Shard]) -> Result<Shard, MergeError> {
     }
     let mut records: Vec<RunRecord> = shards.iter().flat_map(|s| s.records.clone()).collect();
     records.sort_by_key(|r| r.run);
+    // Within a run the shard kept the planners' and groups' order; the sort is stable.
     Ok(Shard {
         scenario: first.scenario.clone(),
         runs: first.runs,
@@ -327,7 +347,10 @@ mod tests {
         // 38 of 50: 0.760, interval 0.626–0.857 (Wilson 1927; as statsmodels' proportion_confint
         // with method="wilson" gives it).
         let (lo, hi) = wilson_95(38, 50);
-        assert!((lo - 0.6258).abs() < 5e-4 && (hi - 0.8570).abs() < 5e-4, "{lo} {hi}");
+        assert!(
+            (lo - 0.6258).abs() < 5e-4 && (hi - 0.8570).abs() < 5e-4,
+            "{lo} {hi}"
+        );
         let (lo, hi) = wilson_95(0, 10);
         assert_eq!(lo, 0.0);
         assert!((hi - 0.2775).abs() < 5e-4, "{hi}");
@@ -338,6 +361,7 @@ mod tests {
         RunRecord {
             planner,
             run,
+            group: 0,
             outcome,
             people: 1,
             travel_time_s: t,
@@ -364,7 +388,10 @@ mod tests {
             merged.records.iter().map(|r| r.run).collect::<Vec<_>>(),
             vec![0, 1, 2, 3]
         );
-        assert!(matches!(merge(&[shard(0)]), Err(MergeError::Missing { .. })));
+        assert!(matches!(
+            merge(&[shard(0)]),
+            Err(MergeError::Missing { .. })
+        ));
         assert!(matches!(
             merge(&[shard(0), shard(0)]),
             Err(MergeError::Duplicate { .. })

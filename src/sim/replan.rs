@@ -116,7 +116,9 @@ impl World {
         match found {
             Some(Ok(t)) => Ok(self.timed_to_route(PlannerKind::Clairvoyant, t)),
             _ => {
-                self.log("even the run's true future leaves no way out; taking the best route".into());
+                self.log(
+                    "even the run's true future leaves no way out; taking the best route".into(),
+                );
                 self.plan_without_margin()
             }
         }

@@ -14,7 +14,9 @@ use std::sync::Arc;
 use rayon::prelude::*;
 
 use super::World;
-use crate::forecast::{Ensemble, ForecastError, ForecastParams, ForecastStart, Outlook, SmokeStart};
+use crate::forecast::{
+    Ensemble, ForecastError, ForecastParams, ForecastStart, Outlook, SmokeStart,
+};
 use crate::grid::Cell;
 use crate::plan::time_aware::{TimedRoute, fastest_route_where};
 
@@ -32,12 +34,16 @@ impl World {
         let timer = std::time::Instant::now();
         let file = &self.scenario.file;
         // Smoke that only slows the evacuee closes no cell: the members need not carry it.
-        let smoke = self.smoke.as_ref().filter(|_| self.smoke_blocks()).map(|s| SmokeStart {
-            particles: s.particles(),
-            threshold: file.smoke.threshold,
-            lifetime_s: file.smoke.lifetime_s,
-            particles_per_burning_cell: file.smoke.particles_per_burning_cell,
-        });
+        let smoke = self
+            .smoke
+            .as_ref()
+            .filter(|_| self.smoke_blocks())
+            .map(|s| SmokeStart {
+                particles: s.particles(),
+                threshold: file.smoke.threshold,
+                lifetime_s: file.smoke.lifetime_s,
+                particles_per_burning_cell: file.smoke.particles_per_burning_cell,
+            });
         let start = ForecastStart {
             now_s: self.time_s,
             step_s: file.run.step_s,
@@ -53,11 +59,20 @@ impl World {
         let ensemble = Ensemble::run(&start, params)?;
         let classes = self.scenario.map.classes().as_slice();
         let levels = ensemble.quantile_ticks(&LEVELS, |i| classes[i].is_road());
+        let arrival = crate::plan::time_aware::arrival_times(
+            &self.scenario.map,
+            Some(&self.blocked),
+            self.scenario.file.evacuee.speeds(),
+            self.evacuee,
+            self.time_s,
+        );
+        let risk = ensemble.fraction_unusable_on_arrival(&arrival);
         Ok(Outlook {
             ensemble,
             quantiles: LEVELS.to_vec(),
             levels,
             took_ms: timer.elapsed().as_secs_f64() * 1e3,
+            risk_on_arrival: Some(risk),
         })
     }
 
@@ -84,17 +99,10 @@ impl World {
     }
 
     /// Per cell, the share of the forecast's members in which it is unusable by the time the
-    /// evacuee, leaving now, could first get there (NaN where it cannot): the risk map.
-    pub fn risk_on_arrival(&self) -> Option<crate::grid::Grid<f32>> {
-        let o = self.outlook.as_ref()?;
-        let arrival = crate::plan::time_aware::arrival_times(
-            &self.scenario.map,
-            Some(&self.blocked),
-            self.scenario.file.evacuee.speeds(),
-            self.evacuee,
-            self.time_s,
-        );
-        Some(o.ensemble.fraction_unusable_on_arrival(&arrival))
+    /// evacuee could first get there (NaN where it cannot), as of the forecast: the risk map,
+    /// made with the forecast on the World's thread.
+    pub fn risk_on_arrival(&self) -> Option<&crate::grid::Grid<f32>> {
+        self.outlook.as_ref()?.risk_on_arrival.as_ref()
     }
 
     /// Whether a new forecast is due.
@@ -144,7 +152,10 @@ impl World {
             return None;
         }
         let times = self.times_along(ahead);
-        Some(o.ensemble.p_safe(ahead, &times, self.scenario.file.planner.safety_margin_s))
+        Some(
+            o.ensemble
+                .p_safe(ahead, &times, self.scenario.file.planner.safety_margin_s),
+        )
     }
 
     /// The robust route from the evacuee with its P(safe), or `None` when no level has one (or

@@ -73,7 +73,10 @@ mod tests {
         let mut s = Scenario::default_scene().expect("default scene");
         s.file.planner.kind = PlannerKind::Clairvoyant;
         let mut world = World::new(s).expect("first route");
-        let truth = world.truth().expect("a clairvoyant run has its truth").clone();
+        let truth = world
+            .truth()
+            .expect("a clairvoyant run has its truth")
+            .clone();
         let n = world.blocked().width() as usize * world.blocked().height() as usize;
         let mut checked = 0;
         while !world.is_finished() && world.steps() < 40 {
@@ -94,4 +97,3 @@ mod tests {
         assert!(checked > 1000, "only {checked} closed cell-steps seen");
     }
 }
-

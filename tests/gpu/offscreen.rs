@@ -263,3 +263,83 @@ fn the_render_command_writes_the_view_as_a_png() {
     ]);
     assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("WIDTHxHEIGHT"));
 }
+
+/// A robust run's forecast colours the roads by risk (grey safe to red, equal green and blue),
+/// and the layer toggle puts the road colours back.
+#[test]
+fn the_risk_layer_colours_roads_by_the_forecast() {
+    let Some(gpu) = gpu() else { return };
+    let mut scenario = crate::harness::small_world().scenario().clone();
+    scenario.file.planner.kind = emberpath::PlannerKind::Robust;
+    scenario.file.forecast.members = 4;
+    scenario.file.forecast.horizon_s = 1200.0;
+    let world = emberpath::sim::World::new(scenario).expect("route");
+    let risk = world
+        .risk_on_arrival()
+        .expect("a robust run has a risk map");
+    let mut renderer = Renderer::new(&gpu.device, COLOR_FORMAT);
+    let terrain = &world.scenario().terrain;
+    let camera = OrbitCamera::top_down(terrain);
+    let size = (1024u32, 1024u32);
+    let render = |renderer: &mut Renderer, risk_layer: bool| {
+        let frame = Frame {
+            world: &world,
+            scene_id: 1,
+            camera,
+            size_px: size,
+            palette: Palette::Paper,
+            layers: Layers {
+                risk: risk_layer,
+                route: false,
+                markers: false,
+                ..Layers::default()
+            },
+            clock_s: 0.0,
+            pins: &[],
+        };
+        render_image(&gpu, renderer, &frame).expect("render")
+    };
+    let on = render(&mut renderer, true);
+    let off = render(&mut renderer, false);
+    let scenario = world.scenario();
+    let mut checked = 0;
+    let good: Vec<Cell> = scenario
+        .map
+        .classes()
+        .iter_cells()
+        .filter(|(_, class)| **class == RoadClass::Good)
+        .map(|(c, _)| c)
+        .collect();
+    for (k, &cell) in good.iter().enumerate() {
+        if k % 7 != 0 {
+            continue;
+        }
+        if !risk.get(cell).is_some_and(|p| p.is_finite())
+            || world.fire_state(cell) != emberpath::sim::FireState::Unburned
+        {
+            continue;
+        }
+        let Some((x, y)) = camera.project(
+            world_from_cell(terrain, cell),
+            (size.0 as f32, size.1 as f32),
+        ) else {
+            continue;
+        };
+        let (x, y) = (x.round() as u32, y.round() as u32);
+        let [r, g, b, _] = on.get_pixel(x, y).0;
+        let [_, g_off, b_off, _] = off.get_pixel(x, y).0;
+        if u16::from(g_off) > u16::from(b_off) + 60 {
+            // A green paper road without the layer; with it, the risk colour (g = b).
+            assert!(
+                g.abs_diff(b) <= 12 && u16::from(r) + 12 >= u16::from(g),
+                "{cell}: ({r}, {g}, {b}) with the layer"
+            );
+            checked += 1;
+        }
+    }
+    assert!(
+        checked >= 5,
+        "only {checked} of {} good road cells checked",
+        good.len()
+    );
+}
