@@ -111,6 +111,8 @@ pub struct EmberApp {
     /// Start and goal set by clicks, kept across resets.
     start: Option<Cell>,
     goal: Option<Cell>,
+    /// Exits set by ctrl-clicks (the goal first), kept across resets; a new goal replaces them.
+    exits: Option<Vec<Cell>>,
     panel: Panel,
     view: Viewport,
     jobs: Jobs,
@@ -194,6 +196,7 @@ impl EmberApp {
         let mut app = Self {
             start: None,
             goal: None,
+            exits: None,
             panel,
             view: Viewport::new(&scenario.terrain),
             jobs: Jobs::default(),
@@ -285,6 +288,7 @@ impl EmberApp {
         self.pins = vec![(cell, style::PIN_RGB)];
         if goal {
             self.goal = Some(road);
+            self.exits = None;
             self.send(Command::SetGoal(road));
             self.status = format!("goal {cell} snapped to road {road}");
         } else {
@@ -292,6 +296,45 @@ impl EmberApp {
             self.reset();
             self.status = format!("start {cell} snapped to road {road}; run reset to t = 0");
         }
+    }
+
+    /// A ctrl-click on the view: adds an exit on the road nearest to the picked cell, or removes
+    /// the exit there (the last exit stays).
+    pub fn click_exit(&mut self, pixel: (f32, f32), size: (f32, f32)) {
+        let (cell, road) =
+            match self
+                .view
+                .pick_road(pixel, size, &self.scenario.terrain, &self.scenario.map)
+            {
+                Ok(found) => found,
+                Err(why) => {
+                    self.status = why.into();
+                    return;
+                }
+            };
+        self.pins = vec![(cell, style::PIN_RGB)];
+        let mut exits = self
+            .exits
+            .clone()
+            .unwrap_or_else(|| self.world.exits().to_vec());
+        // A click within a few cells of an exit removes it.
+        match exits.iter().position(|e| e.distance(road) <= 3.0) {
+            Some(i) if exits.len() > 1 => {
+                let gone = exits.remove(i);
+                self.status = format!("exit {gone} removed; {} left", exits.len());
+            }
+            Some(_) => {
+                self.status = "the last exit stays: add another first".into();
+                return;
+            }
+            None => {
+                exits.push(road);
+                self.status = format!("exit added at {road} ({} in all)", exits.len());
+            }
+        }
+        self.goal = exits.first().copied();
+        self.send(Command::SetExits(exits.clone()));
+        self.exits = Some(exits);
     }
 
     /// Sends a command to the worker; a stopped worker is reported in the status line.
@@ -340,6 +383,9 @@ impl EmberApp {
         self.panel.settings.apply_to(&mut scenario.file);
         scenario.start = self.start.unwrap_or(scenario.start);
         scenario.goal = self.goal.unwrap_or(scenario.goal);
+        if let Some(exits) = &self.exits {
+            scenario.exits.clone_from(exits);
+        }
         Arc::new(scenario)
     }
 
@@ -489,7 +535,11 @@ impl eframe::App for EmberApp {
             }
         });
         if let Some(c) = click {
-            self.click(c.pixel, c.view, c.goal);
+            if c.exit {
+                self.click_exit(c.pixel, c.view);
+            } else {
+                self.click(c.pixel, c.view, c.goal);
+            }
         }
         self.screenshot_and_close(&ctx);
     }

@@ -22,6 +22,8 @@ pub(super) struct Click {
     pub pixel: (f32, f32),
     pub view: (f32, f32),
     pub goal: bool,
+    /// Ctrl-click (⌘ on macOS): add or remove an exit there.
+    pub exit: bool,
 }
 
 /// What the view shows this frame.
@@ -123,7 +125,7 @@ impl Viewport {
             rect.left_top() + egui::vec2(10.0, 10.0),
             egui::Align2::LEFT_TOP,
             format!(
-                "wind {:.1} m/s from {:.0}°   drag: orbit · right-drag: pan · wheel: zoom · T top · R reset · click: start · shift/right-click: goal",
+                "wind {:.1} m/s from {:.0}°   drag: orbit · right-drag: pan · wheel: zoom · T top · R reset · click: start · shift/right-click: goal · ctrl-click: add/remove an exit",
                 wind.speed_mps, wind.from_deg
             ),
             egui::FontId::proportional(13.0),
@@ -200,11 +202,12 @@ impl Viewport {
         } else if response.clicked()
             && let Some(p) = response.interact_pointer_pos()
         {
-            let (goal, at_s) = ui.input(|i| (i.modifiers.shift, i.time));
+            let (goal, exit, at_s) = ui.input(|i| (i.modifiers.shift, i.modifiers.command, i.time));
             let click = Click {
                 pixel: local(p),
                 view,
                 goal,
+                exit,
             };
             self.pending = Some((click, at_s));
         } else if response.secondary_clicked()
@@ -214,6 +217,7 @@ impl Viewport {
                 pixel: local(p),
                 view,
                 goal: true,
+                exit: false,
             });
         }
         if let Some((click, at_s)) = self.pending {

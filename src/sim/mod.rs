@@ -348,6 +348,19 @@ impl World {
         }
     }
 
+    /// Routes to any of `exits` (road cells) from now on and re-plans; an empty list is
+    /// ignored (a run always has an exit).
+    pub fn set_exits(&mut self, exits: Vec<Cell>) {
+        if exits.is_empty() {
+            return;
+        }
+        self.exits = exits;
+        self.log(format!("exits: {}", self.exits.len()));
+        if !self.is_finished() {
+            self.replan("exits changed");
+        }
+    }
+
     /// What-if wind from now on: the schedule gives way to it, and the fire, smoke and
     /// time-aware prediction follow it from the next step.
     pub fn set_wind(&mut self, wind: Wind) {

@@ -28,6 +28,8 @@ pub enum Command {
     Step,
     SetWind(Wind),
     SetGoal(Cell),
+    /// Route to any of these from now on (never empty; the first is the goal).
+    SetExits(Vec<Cell>),
     /// Start over from t = 0 on `scenario` (with a what-if wind from the start, if given).
     Restart {
         scenario: Arc<Scenario>,
@@ -222,6 +224,7 @@ impl Loop {
             Command::Step => self.step(),
             Command::SetWind(wind) => self.world.set_wind(wind),
             Command::SetGoal(goal) => self.world.set_goal(goal),
+            Command::SetExits(exits) => self.world.set_exits(exits),
             Command::Restart { scenario, wind } => match World::new(scenario) {
                 Ok(mut world) => {
                     if let Some(w) = wind {

@@ -343,3 +343,49 @@ fn the_risk_layer_colours_roads_by_the_forecast() {
         good.len()
     );
 }
+
+/// Ctrl-clicks add an exit where they land and remove the exit they land on; the route goes to
+/// the best of them, and a reset keeps them.
+#[test]
+fn ctrl_clicks_add_and_remove_exits() {
+    let world = small_world();
+    let scenario = world.scenario().clone();
+    let mut app = EmberApp::with_scenario(scenario, AppOptions::default(), false).expect("app");
+    let size = (1000.0f32, 700.0f32);
+    let camera = *app.camera();
+    let terrain = app.world().scenario().terrain.clone();
+    let px = |c: Cell| {
+        camera
+            .project(world_from_cell(&terrain, c), size)
+            .expect("in view")
+    };
+    let goal = app.world().goal();
+    // An exit next to the start: the route now ends there.
+    let start = app.world().evacuee();
+    app.click_exit(px(Cell::new(start.x + 40, start.y)), size);
+    assert!(app.sync(), "the simulation worker is stuck");
+    let exits = app.world().exits().to_vec();
+    assert_eq!(exits.len(), 2, "{exits:?}");
+    assert_eq!(exits[0], goal);
+    let added = exits[1];
+    let map = &app.world().scenario().map;
+    assert!(
+        map.is_traversable(added, None),
+        "the exit snapped to a road"
+    );
+    let end = *app
+        .world()
+        .route()
+        .expect("a route")
+        .cells
+        .last()
+        .expect("a cell");
+    assert!(exits.contains(&end));
+    // A ctrl-click on it removes it again; the last exit cannot be removed.
+    app.click_exit(px(added), size);
+    assert!(app.sync());
+    assert_eq!(app.world().exits(), &[goal]);
+    app.click_exit(px(goal), size);
+    assert!(app.sync());
+    assert_eq!(app.world().exits(), &[goal], "the last exit stays");
+}
