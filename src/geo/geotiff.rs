@@ -118,3 +118,65 @@ pub fn write_f32(
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geo::Zone;
+
+    /// The file holds the values and the georeference GDAL reads: pixel size, the top-left
+    /// corner, the EPSG code of the UTM zone, pixel-is-area, metres, and the no-data value.
+    #[test]
+    fn a_georeferenced_raster_reads_back_with_its_tags() {
+        let dir = std::env::temp_dir().join(format!("emberpath-geotiff-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("dir");
+        let path = dir.join("t.tif");
+        let g = Georef::new(
+            Zone {
+                number: 31,
+                north: true,
+            },
+            400_000.0,
+            4_710_000.0,
+            10.0,
+            3,
+            2,
+        );
+        let values = [1.0, 2.5, -9999.0, 4.0, 5.0, 6.0];
+        write_f32(&path, 3, 2, &values, Some(&g), Some(-9999.0)).expect("write");
+        let mut dec =
+            tiff::decoder::Decoder::new(std::fs::File::open(&path).expect("open")).expect("tiff");
+        assert_eq!(dec.dimensions().expect("size"), (3, 2));
+        let f64s = |dec: &mut tiff::decoder::Decoder<std::fs::File>, tag| {
+            dec.get_tag_f64_vec(tag).expect("tag")
+        };
+        assert_eq!(
+            f64s(&mut dec, Tag::ModelPixelScaleTag),
+            vec![10.0, 10.0, 0.0]
+        );
+        assert_eq!(
+            f64s(&mut dec, Tag::ModelTiepointTag),
+            vec![0.0, 0.0, 0.0, 400_000.0, 4_710_000.0, 0.0]
+        );
+        let keys = dec.get_tag_u16_vec(Tag::GeoKeyDirectoryTag).expect("keys");
+        let key = |id: u16| keys.chunks(4).skip(1).find(|k| k[0] == id).map(|k| k[3]);
+        assert_eq!(key(PROJECTED_CRS), Some(32631));
+        assert_eq!(key(GT_MODEL_TYPE), Some(MODEL_TYPE_PROJECTED));
+        assert_eq!(key(GT_RASTER_TYPE), Some(RASTER_PIXEL_IS_AREA));
+        assert_eq!(key(PROJ_LINEAR_UNITS), Some(LINEAR_METRE));
+        assert_eq!(
+            dec.get_tag_ascii_string(Tag::Unknown(GDAL_NODATA))
+                .expect("nodata"),
+            "-9999"
+        );
+        let tiff::decoder::DecodingResult::F32(read) = dec.read_image().expect("pixels") else {
+            panic!("floats");
+        };
+        assert_eq!(read, values);
+        // A wrong size is refused and leaves nothing behind.
+        let bad = dir.join("bad.tif");
+        assert!(write_f32(&bad, 3, 3, &values, None, None).is_err());
+        assert!(!bad.exists());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
