@@ -36,7 +36,7 @@ impl World {
     }
 
     /// The time-aware route: the fastest that keeps the margin from the predicted fire.
-    fn time_aware_route(&self) -> Result<TimedRoute, PlanError> {
+    pub(super) fn time_aware_route(&self) -> Result<TimedRoute, PlanError> {
         let predicted = self.predicted_fire_arrival_s();
         let margin = self.scenario.file.planner.safety_margin_s;
         if self.time_s + margin > predicted[self.evacuee] {

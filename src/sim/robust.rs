@@ -4,7 +4,8 @@
 //!
 //! A re-plan searches, for each level of [`LEVELS`] (the earliest member, then the 10th, 25th
 //! and 50th percentiles of the members' unusable times), the fastest route that passes every
-//! cell at least the safety margin before that level says it becomes unusable. Each candidate's
+//! cell at least the safety margin before that level says it becomes unusable; the time-aware
+//! route on the single deterministic prediction is one more candidate. Each candidate's
 //! P(safe) is counted exactly over the members along its own timings; the highest wins, then
 //! the shorter travel time. With no candidate at any level it falls back to the time-aware
 //! route, then to the best route without a margin, as the time-aware planner does.
@@ -165,27 +166,38 @@ impl World {
         let margin = self.scenario.file.planner.safety_margin_s;
         let map = &self.scenario.map;
         let speeds = self.scenario.file.evacuee.speeds();
-        // The levels' searches are independent: one per thread.
-        let found: Vec<Option<(TimedRoute, f64)>> = o
-            .levels
-            .par_iter()
-            .map(|level| {
-                let e = &o.ensemble;
-                let route = fastest_route_where(
-                    map,
-                    Some(&self.blocked),
-                    speeds,
-                    self.time_landmarks.as_deref(),
-                    self.evacuee,
-                    self.time_s,
-                    &self.exits,
-                    |i, t| t + margin <= e.tick_time_s(level[i]),
-                )
-                .ok()?;
-                let p = e.p_safe(&route.cells, &route.times_s, margin);
-                Some((route, p))
-            })
-            .collect();
+        // The levels' searches are independent: one per thread. The time-aware route (the
+        // single deterministic prediction) is one more candidate, judged by the same members.
+        let e = &o.ensemble;
+        let deterministic = || {
+            let route = self.time_aware_route().ok()?;
+            let p = e.p_safe(&route.cells, &route.times_s, margin);
+            Some((route, p))
+        };
+        let (mut found, extra): (Vec<Option<(TimedRoute, f64)>>, _) = rayon::join(
+            || {
+                o.levels
+                    .par_iter()
+                    .map(|level| {
+                        let route = fastest_route_where(
+                            map,
+                            Some(&self.blocked),
+                            speeds,
+                            self.time_landmarks.as_deref(),
+                            self.evacuee,
+                            self.time_s,
+                            &self.exits,
+                            |i, t| t + margin <= e.tick_time_s(level[i]),
+                        )
+                        .ok()?;
+                        let p = e.p_safe(&route.cells, &route.times_s, margin);
+                        Some((route, p))
+                    })
+                    .collect()
+            },
+            deterministic,
+        );
+        found.push(extra);
         let mut best: Option<(TimedRoute, f64)> = None;
         for (route, p) in found.into_iter().flatten() {
             let better = best.as_ref().is_none_or(|(b, bp)| {
