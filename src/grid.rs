@@ -107,6 +107,15 @@ impl<T> Grid<T> {
         })
     }
 
+    /// The grid of `f(value)` for every cell.
+    pub fn map<U>(&self, f: impl FnMut(&T) -> U) -> Grid<U> {
+        Grid {
+            width: self.width,
+            height: self.height,
+            cells: self.cells.iter().map(f).collect(),
+        }
+    }
+
     pub fn width(&self) -> u32 {
         self.width
     }

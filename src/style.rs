@@ -92,6 +92,46 @@ pub fn risk_rgb(p: f32) -> [u8; 3] {
     [lerp(120.0, 230.0), lerp(120.0, 20.0), lerp(120.0, 20.0)]
 }
 
+/// The route ribbon's colour where a forecast rates it (robust runs): white where no member
+/// closes the cell before the evacuee passes it, through yellow, to the route's red where all do.
+pub fn route_risk_rgb(p: f32) -> [u8; 3] {
+    let p = p.clamp(0.0, 1.0);
+    let mix = |a: [u8; 3], b: [u8; 3], t: f32| {
+        let l = |x: u8, y: u8| (f32::from(x) + (f32::from(y) - f32::from(x)) * t).round() as u8;
+        [l(a[0], b[0]), l(a[1], b[1]), l(a[2], b[2])]
+    };
+    const YELLOW: [u8; 3] = [255, 200, 0];
+    if p < 0.5 {
+        mix([255, 255, 255], YELLOW, p * 2.0)
+    } else {
+        mix(YELLOW, ROUTE_RGB, (p - 0.5) * 2.0)
+    }
+}
+
+/// Colour classes of minutes left to leave (the departure map and layer): (upper bound in
+/// minutes, colour): dark red none, red under 5, orange 5–15, yellow 15–30, light green 30–60,
+/// green more or never threatened within the horizon.
+pub const DEPARTURE_CLASSES: [(f64, [u8; 3]); 6] = [
+    (0.0, [110, 0, 0]),
+    (5.0, [230, 30, 30]),
+    (15.0, [250, 140, 20]),
+    (30.0, [245, 220, 40]),
+    (60.0, [150, 220, 90]),
+    (f64::INFINITY, [20, 150, 60]),
+];
+
+/// The colour of `minutes` left to leave (negative: none; NaN as none).
+pub fn departure_rgb(minutes: f32) -> [u8; 3] {
+    let last = DEPARTURE_CLASSES[DEPARTURE_CLASSES.len() - 1].1;
+    if minutes.is_nan() {
+        return DEPARTURE_CLASSES[0].1;
+    }
+    DEPARTURE_CLASSES
+        .iter()
+        .find(|(upper, _)| f64::from(minutes) < *upper)
+        .map_or(last, |(_, c)| *c)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

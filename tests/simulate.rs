@@ -524,6 +524,121 @@ fn robust_p_safe_is_a_replay_of_the_route_against_every_member() {
     assert_eq!(world.summary().p_safe_at_departure, Some(p));
 }
 
+/// The route's risk, cell by cell, is what replaying it against every member gives, and the
+/// route's P(safe) is at most one minus its riskiest cell.
+#[test]
+fn route_risk_per_cell_is_a_replay_against_every_member() {
+    let world = World::new(crossing(emberpath::PlannerKind::Robust, 5)).expect("route");
+    let e = &world.outlook().expect("a forecast").ensemble;
+    let ahead = world.route_ahead();
+    let risk = world
+        .route_ahead_risk()
+        .expect("robust runs rate the route");
+    assert_eq!(risk.len(), ahead.len());
+    let map = &world.scenario().map;
+    let times = arrival_times(map, ahead, 3.0, 1.0);
+    let margin = world.scenario().file.planner.safety_margin_s;
+    for (k, (c, t)) in ahead.iter().zip(&times).enumerate().skip(1) {
+        let i = (c.y * map.width() + c.x) as usize;
+        let caught = (0..e.members())
+            .filter(|&m| t + margin > e.unusable_s(m, i))
+            .count();
+        assert_eq!(risk[k], caught as f32 / e.members() as f32, "cell {k} {c}");
+    }
+    assert_eq!(risk[0], 0.0, "where the evacuee stands");
+    let worst = risk.iter().fold(0.0f32, |a, &b| a.max(b));
+    let p = world.p_safe().expect("P(safe)");
+    assert!(
+        p <= 1.0 - f64::from(worst) + 1e-9,
+        "P(safe) {p}, riskiest cell {worst}"
+    );
+}
+
+/// The departure layer made with each forecast agrees with a forward search: from the start,
+/// a route keeping the margin under the layer's quantile exists from now exactly when the
+/// layer says there is time left to leave; and from a cell it gives a later departure, none
+/// leaving a minute after it.
+#[test]
+fn the_departure_layer_agrees_with_forward_searches() {
+    use emberpath::plan::time_aware::{Speeds, fastest_route_where};
+    let mut checked = 0;
+    for seed in [1u64, 2, 3] {
+        let world = World::new(crossing(emberpath::PlannerKind::Robust, seed)).expect("route");
+        let latest = world
+            .latest_departure()
+            .expect("robust runs map departures");
+        let e = &world.outlook().expect("forecast").ensemble;
+        let map = &world.scenario().map;
+        let classes = map.classes().as_slice();
+        let level = e
+            .quantile_ticks(&[emberpath::sim::robust::DEPARTURE_QUANTILE], |i| {
+                classes[i].is_road()
+            })
+            .remove(0);
+        let margin = world.scenario().file.planner.safety_margin_s;
+        let speeds = Speeds {
+            good_mps: 3.0,
+            bad_mps: 1.0,
+        };
+        let reaches = |from: emberpath::Cell, t0: f64| {
+            fastest_route_where(map, None, speeds, None, from, t0, world.exits(), |i, t| {
+                t + margin <= e.tick_time_s(level[i])
+            })
+            .is_ok()
+        };
+        let roads: Vec<emberpath::Cell> = map
+            .classes()
+            .iter_cells()
+            .filter(|(_, c)| c.is_road())
+            .map(|(c, _)| c)
+            .collect();
+        for j in 0..40usize {
+            let cell = roads[(j * 7919 + seed as usize * 31) % roads.len()];
+            let l = f64::from(*latest.get(cell).expect("cell"));
+            if !l.is_finite() {
+                // −∞: no departure, even now, keeps the margin.
+                if l < 0.0 {
+                    assert!(
+                        !reaches(cell, world.time_s()),
+                        "{cell}: the layer says none"
+                    );
+                }
+                continue;
+            }
+            // A forward search does not check the cell it leaves from, so where the cell's own
+            // deadline set the time, a later start may still get through.
+            let own = e.tick_time_s(level[map.classes().index(cell)]) - margin;
+            let now = world.time_s();
+            if l < now {
+                // The time to leave has passed.
+                if l < own {
+                    assert!(
+                        !reaches(cell, now),
+                        "{cell}: the layer says {l} s, before now"
+                    );
+                }
+                continue;
+            }
+            // The f32 layer rounds to well under a second at these times.
+            assert!(
+                reaches(cell, (l - 0.5).max(now)),
+                "{cell}: leaving at {l} s"
+            );
+            if l + 60.0 < own {
+                assert!(
+                    !reaches(cell, l + 60.0),
+                    "{cell}: leaving a minute after {l} s"
+                );
+            }
+            checked += 1;
+        }
+    }
+    assert!(
+        checked >= 20,
+        "only {checked} cells with a finite departure"
+    );
+}
+
 /// Routing to the best of several exits in one search gives the best of one search per exit:
 /// the same cost for `optimal`, the same travel time for the time-dependent search.
 #[test]

@@ -171,6 +171,7 @@ impl EmberApp {
             world.clone(),
             WorkerOptions {
                 extra_step_delay: options.extra_step_delay,
+                ..WorkerOptions::default()
             },
         )
         .map_err(AppError::Worker)?;

@@ -205,6 +205,8 @@ impl Panel {
         ui.checkbox(&mut self.layers.smoke, "smoke");
         ui.checkbox(&mut self.layers.risk, "forecast risk (robust)")
             .on_hover_text("road cells by the share of forecast members in which they close before you could get there");
+        ui.checkbox(&mut self.layers.departure, "minutes left to leave (robust)")
+            .on_hover_text("road cells by the latest time one can leave them and still reach an exit with the margin, safe in 90 % of the forecast members; over the risk layer");
         ui.checkbox(&mut self.layers.route, "route");
         ui.checkbox(&mut self.layers.markers, "markers");
         ui.checkbox(&mut self.layers.wind, "wind arrow");
@@ -360,6 +362,14 @@ fn legend_ui(ui: &mut egui::Ui) {
         (style::EVACUEE_RGB, "evacuee"),
         (style::risk_rgb(0.0), "road, forecast risk 0 (robust)"),
         (style::risk_rgb(1.0), "road, forecast risk 1 (robust)"),
+        (style::route_risk_rgb(0.0), "route, risk 0 (robust)"),
+        (style::route_risk_rgb(0.5), "route, risk 0.5 (robust)"),
+        (style::departure_rgb(-1.0), "no safe departure left"),
+        (style::departure_rgb(1.0), "under 5 min left to leave"),
+        (style::departure_rgb(10.0), "5–15 min left"),
+        (style::departure_rgb(20.0), "15–30 min left"),
+        (style::departure_rgb(45.0), "30–60 min left"),
+        (style::departure_rgb(90.0), "over 60 min left"),
         (style::WIND_RGB, "wind (blows towards)"),
     ] {
         swatch(ui, rgb, text);

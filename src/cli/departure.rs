@@ -7,7 +7,6 @@ use std::process::ExitCode;
 use anyhow::{Context, bail};
 use clap::Args;
 
-use emberpath::plan::departure::latest_departure_s;
 use emberpath::scenario::Scenario;
 use emberpath::sim::World;
 
@@ -44,16 +43,6 @@ pub struct DepartureArgs {
 /// The GeoTIFF's no-data value, off road (a cell with no safe departure has negative minutes:
 /// minus the forecast's horizon).
 const NODATA: f32 = -9999.0;
-
-/// Colour classes of minutes left: (upper bound, colour).
-const CLASSES: [(f64, [u8; 3]); 6] = [
-    (0.0, [110, 0, 0]),
-    (5.0, [230, 30, 30]),
-    (15.0, [250, 140, 20]),
-    (30.0, [245, 220, 40]),
-    (60.0, [150, 220, 90]),
-    (f64::INFINITY, [20, 150, 60]),
-];
 
 pub fn run(args: DepartureArgs) -> anyhow::Result<ExitCode> {
     if !(args.quantile > 0.0 && args.quantile < 1.0) {
@@ -92,17 +81,9 @@ pub fn run(args: DepartureArgs) -> anyhow::Result<ExitCode> {
     let map = &world.scenario().map;
     let classes = map.classes().as_slice();
     let e = &outlook.ensemble;
-    let level = e
-        .quantile_ticks(&[args.quantile], |i| classes[i].is_road())
-        .remove(0);
-    let latest = latest_departure_s(
-        map,
-        None,
-        world.scenario().file.evacuee.speeds(),
-        world.exits(),
-        |i| e.tick_time_s(level[i]) - margin,
-    )
-    .context("searching back from the exits")?;
+    let latest = world
+        .latest_departure_under(e, args.quantile)
+        .context("searching back from the exits")?;
     let now = world.time_s();
     let minutes: Vec<f32> = latest
         .as_slice()
@@ -171,10 +152,7 @@ pub fn run(args: DepartureArgs) -> anyhow::Result<ExitCode> {
 }
 
 fn colour_of(minutes: f32) -> [u8; 3] {
-    CLASSES
-        .iter()
-        .find(|(upper, _)| f64::from(minutes) < *upper)
-        .map_or(CLASSES[CLASSES.len() - 1].1, |(_, c)| *c)
+    emberpath::style::departure_rgb(minutes)
 }
 
 /// The map coloured by minutes left (ground burned so far dark red-brown), exits as white
@@ -215,7 +193,11 @@ fn draw(
     // Legend: a swatch per class with its lower bound in minutes ("-" for none, "60+").
     let labels = ["-", "0", "5", "15", "30", "60+"];
     let box_w = w / 6;
-    for (k, ((_, colour), label)) in CLASSES.iter().zip(labels).enumerate() {
+    for (k, ((_, colour), label)) in emberpath::style::DEPARTURE_CLASSES
+        .iter()
+        .zip(labels)
+        .enumerate()
+    {
         let x0 = k as u32 * box_w;
         for y in height + 2..height + 12 {
             for x in x0 + 2..x0 + box_w - 2 {

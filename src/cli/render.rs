@@ -49,6 +49,14 @@ pub struct RenderArgs {
     /// Image size, WIDTHxHEIGHT pixels.
     #[arg(long, default_value = "1280x720", value_parser = parse_size)]
     size: (u32, u32),
+    /// Plan with this planner instead of the scenario's (optimal, paper, paper-compat,
+    /// time-aware, robust, clairvoyant).
+    #[arg(long)]
+    planner: Option<String>,
+    /// Colour road cells by the minutes left to leave them safely (the robust planner's
+    /// forecast: with --planner robust or a robust scenario), as the app's departure layer.
+    #[arg(long)]
+    departure: bool,
     /// Where to write the PNG.
     #[arg(long)]
     out: PathBuf,
@@ -79,10 +87,21 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
             args.out.display()
         );
     }
-    let scenario = match &args.scenario {
+    let mut scenario = match &args.scenario {
         Some(path) => Scenario::load(path)?,
         None => Scenario::default_scene().context("building the embedded default scene")?,
     };
+    if let Some(name) = &args.planner {
+        scenario.file.planner.kind = name
+            .parse()
+            .map_err(|e| anyhow::anyhow!("--planner {name}: {e}"))?;
+    }
+    if args.departure && scenario.file.planner.kind != emberpath::PlannerKind::Robust {
+        bail!(
+            "--departure: the departure layer comes with the robust planner's forecast, and this run plans with {}; add --planner robust",
+            scenario.file.planner.kind
+        );
+    }
     let mut world = World::new(scenario).context("planning the first route")?;
     while world.steps() < args.step && !world.is_finished() {
         world.step();
@@ -105,7 +124,10 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
             PaletteArg::Paper => Palette::Paper,
             PaletteArg::Natural => Palette::Natural,
         },
-        layers: Layers::default(),
+        layers: Layers {
+            departure: args.departure,
+            ..Layers::default()
+        },
         clock_s: 0.0,
         pins: &[],
     };

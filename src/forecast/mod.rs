@@ -212,6 +212,30 @@ impl Ensemble {
             .count();
         safe as f64 / self.members().max(1) as f64
     }
+
+    /// Per cell of a route (as for [`Ensemble::p_safe`]), the share of members in which that
+    /// cell is unusable before the evacuee passes it with `margin_s`; 0 for the first cell,
+    /// where it stands.
+    pub fn risk_along(&self, cells: &[Cell], times_s: &[f64], margin_s: f64) -> Vec<f32> {
+        let n = self.members().max(1) as f32;
+        cells
+            .iter()
+            .zip(times_s)
+            .enumerate()
+            .map(|(k, (&c, &t))| {
+                if k == 0 {
+                    return 0.0;
+                }
+                let i = self.index(c);
+                let caught = self
+                    .rows
+                    .iter()
+                    .filter(|r| t + margin_s > self.tick_time_s(r[i]))
+                    .count();
+                caught as f32 / n
+            })
+            .collect()
+    }
 }
 
 /// A forecast with its quantile levels for road cells, as the robust planner reads it.
@@ -228,6 +252,10 @@ pub struct Outlook {
     /// from where it stood when the forecast was made, could first get there (NaN where it
     /// cannot): the risk map the app and the recording show.
     pub risk_on_arrival: Option<Grid<f32>>,
+    /// Per cell, the latest safe departure under [`crate::sim::robust::DEPARTURE_QUANTILE`]
+    /// (seconds of simulated time; `-∞` none or off road, `+∞` nothing closes within the
+    /// horizon): the app's departure layer.
+    pub latest_departure_s: Option<Grid<f32>>,
 }
 
 #[cfg(test)]

@@ -25,6 +25,8 @@ pub struct Layers {
     pub shading: bool,
     /// Road cells coloured by the forecast's risk (robust runs): grey safe to red.
     pub risk: bool,
+    /// Road cells coloured by the minutes left to leave them safely (robust runs; over `risk`).
+    pub departure: bool,
 }
 
 impl Default for Layers {
@@ -37,6 +39,7 @@ impl Default for Layers {
             wind: true,
             shading: true,
             risk: true,
+            departure: false,
         }
     }
 }

@@ -45,9 +45,23 @@ pub fn push_ribbon(
     lift_m: f32,
     colour: [f32; 4],
 ) {
+    push_ribbon_by(out, terrain, cells, width_m, lift_m, |_| colour);
+}
+
+/// A path of cells as a ribbon whose segment from `cells[k]` to `cells[k + 1]` takes
+/// `colour_of(k)`.
+pub fn push_ribbon_by(
+    out: &mut Vec<FlatVertex>,
+    terrain: &Heightfield,
+    cells: &[Cell],
+    width_m: f32,
+    lift_m: f32,
+    colour_of: impl Fn(usize) -> [f32; 4],
+) {
     let lifted = |c: Cell| world_from_cell(terrain, c) + Vec3::Y * lift_m;
-    for pair in cells.windows(2) {
-        push_segment(out, lifted(pair[0]), lifted(pair[1]), width_m / 2.0, colour);
+    for (k, pair) in cells.windows(2).enumerate() {
+        let (a, b) = (lifted(pair[0]), lifted(pair[1]));
+        push_segment(out, a, b, width_m / 2.0, colour_of(k));
     }
 }
 

@@ -105,8 +105,9 @@ struct SceneGpu {
     index_count: u32,
     cell_texture: wgpu::Texture,
     bind_group: wgpu::BindGroup,
-    /// What the cell texture was last built from: (steps, palette, layers.fire, layers.risk).
-    cells_key: Option<(u64, Palette, bool, bool)>,
+    /// What the cell texture was last built from: (steps, palette, layers.fire, layers.risk,
+    /// layers.departure).
+    cells_key: Option<(u64, Palette, bool, bool, bool)>,
 }
 
 pub struct Renderer {
@@ -312,15 +313,10 @@ impl Renderer {
             frame.palette,
             frame.layers.fire,
             frame.layers.risk,
+            frame.layers.departure,
         );
         if scene.cells_key != Some(key) {
-            terrain::fill_cell_colours(
-                &mut self.cell_rgba,
-                world,
-                frame.palette,
-                frame.layers.fire,
-                frame.layers.risk,
-            );
+            terrain::fill_cell_colours(&mut self.cell_rgba, world, frame.palette, &frame.layers);
             let (w, h) = (scenario.map.width(), scenario.map.height());
             queue.write_texture(
                 wgpu::TexelCopyTextureInfo {
@@ -360,8 +356,14 @@ impl Renderer {
             let travelled = world.travelled();
             let colour = rgba(style::TRAVELLED_RGB, 1.0);
             lines::push_ribbon(flat, terrain, &travelled, width * 0.6, lift * 0.9, colour);
-            let colour = rgba(style::ROUTE_RGB, 1.0);
-            lines::push_ribbon(flat, terrain, world.route_ahead(), width, lift, colour);
+            // Coloured by the forecast's risk, cell by cell, where there is one to rate it.
+            let risk = world.route_ahead_risk().filter(|_| frame.layers.risk);
+            let colour_of = |k: usize| match &risk {
+                Some(r) => rgba(style::route_risk_rgb(r[k + 1]), 1.0),
+                None => rgba(style::ROUTE_RGB, 1.0),
+            };
+            let ahead = world.route_ahead();
+            lines::push_ribbon_by(flat, terrain, ahead, width, lift, colour_of);
         }
         if frame.layers.fire {
             for source in world.paper_sources() {

@@ -3,7 +3,7 @@
 
 use glam::Vec3;
 
-use super::frame::Palette;
+use super::frame::{Layers, Palette};
 use super::gpu_data::TerrainVertex;
 use super::world_space::{VERTICAL_EXAGGERATION, world_from_cell};
 use crate::grid::Cell;
@@ -62,16 +62,16 @@ pub fn terrain_mesh(terrain: &Heightfield) -> (Vec<TerrainVertex>, Vec<u32>) {
 }
 
 /// The colour of every cell into `out` (RGBA, row-major); alpha [`BURNING_ALPHA`] marks a
-/// burning cell. With `risk`, unburned road cells take the forecast's risk colour where the
-/// World has a forecast.
-pub fn fill_cell_colours(
-    out: &mut Vec<u8>,
-    world: &World,
-    palette: Palette,
-    fire: bool,
-    risk: bool,
-) {
-    let risk_map = world.risk_on_arrival().filter(|_| risk);
+/// burning cell. Where the World has a forecast, unburned road cells take the colour of the
+/// minutes left to leave them with `layers.departure`, else of the forecast's risk with
+/// `layers.risk`.
+pub fn fill_cell_colours(out: &mut Vec<u8>, world: &World, palette: Palette, layers: &Layers) {
+    let fire = layers.fire;
+    let departure = world.latest_departure().filter(|_| layers.departure);
+    let risk_map = world
+        .risk_on_arrival()
+        .filter(|_| layers.risk && departure.is_none());
+    let now_s = world.time_s();
     let scenario = world.scenario();
     let classes = scenario.map.classes();
     let terrain = scenario.terrain.elevations();
@@ -93,6 +93,15 @@ pub fn fill_cell_colours(
         let (rgb, alpha) = match state {
             FireState::Burning => (style::BURNING_RGB, BURNING_ALPHA),
             FireState::Burned => (style::BURNED_RGB, 255),
+            FireState::Unburned if class.is_road() && departure.is_some() => {
+                let latest = departure
+                    .and_then(|d| d.get(cell))
+                    .copied()
+                    .unwrap_or(f32::NEG_INFINITY);
+                // −∞ (no safe way out) stays negative, +∞ (never threatened) stays infinite.
+                let minutes = ((f64::from(latest) - now_s) / 60.0) as f32;
+                (style::departure_rgb(minutes), 255)
+            }
             FireState::Unburned if class.is_road() && risk_map.is_some() => {
                 let p = risk_map
                     .and_then(|r| r.get(cell))

@@ -19,10 +19,16 @@ use crate::forecast::{
     Ensemble, ForecastError, ForecastParams, ForecastStart, Outlook, SmokeStart,
 };
 use crate::grid::Cell;
+use crate::plan::PlanError;
+use crate::plan::departure::latest_departure_s;
 use crate::plan::time_aware::{TimedRoute, fastest_route_where};
 
 /// The quantiles of the members' unusable times the robust planner tries, most cautious first.
 pub const LEVELS: [f64; 4] = [0.0, 0.1, 0.25, 0.5];
+
+/// The quantile the departure map made with each forecast keeps the margin against (safe in
+/// 90 % of the members), as `emberpath departure`'s default.
+pub const DEPARTURE_QUANTILE: f64 = 0.1;
 
 impl World {
     /// An ensemble forecast from the present state, with the scenario's `[forecast]` settings.
@@ -68,13 +74,62 @@ impl World {
             self.time_s,
         );
         let risk = ensemble.fraction_unusable_on_arrival(&arrival);
+        // No exit reachable (all closed) leaves the layer empty rather than failing the forecast.
+        let departure = self
+            .latest_departure_under(&ensemble, DEPARTURE_QUANTILE)
+            .ok()
+            .map(|g| g.map(|&l| l as f32));
         Ok(Outlook {
             ensemble,
             quantiles: LEVELS.to_vec(),
             levels,
             took_ms: timer.elapsed().as_secs_f64() * 1e3,
             risk_on_arrival: Some(risk),
+            latest_departure_s: departure,
         })
+    }
+
+    /// Per cell, the latest time (seconds of simulated time) one can leave it and reach an exit
+    /// passing every cell at least the safety margin before the `quantile` of the members'
+    /// unusable times (`-∞` where no departure is safe or off road, `+∞` where nothing closes
+    /// within the horizon): one reverse search from the exits ([`latest_departure_s`]).
+    pub fn latest_departure_under(
+        &self,
+        ensemble: &Ensemble,
+        quantile: f64,
+    ) -> Result<crate::grid::Grid<f64>, PlanError> {
+        let map = &self.scenario.map;
+        let classes = map.classes().as_slice();
+        let margin = self.scenario.file.planner.safety_margin_s;
+        let level = ensemble
+            .quantile_ticks(&[quantile], |i| classes[i].is_road())
+            .remove(0);
+        latest_departure_s(
+            map,
+            None,
+            self.scenario.file.evacuee.speeds(),
+            &self.exits,
+            |i| ensemble.tick_time_s(level[i]) - margin,
+        )
+    }
+
+    /// The latest safe departure per cell made with the present forecast (seconds of simulated
+    /// time, f32; see [`World::latest_departure_under`]), for the app's departure layer.
+    pub fn latest_departure(&self) -> Option<&crate::grid::Grid<f32>> {
+        self.outlook.as_ref()?.latest_departure_s.as_ref()
+    }
+
+    /// Per cell of the route ahead, the share of the forecast's members in which that cell is
+    /// unusable before the evacuee, at the route's own timings, passes it with the margin: the
+    /// route's risk, cell by cell (the route's P(safe) is at most one minus the largest).
+    pub fn route_ahead_risk(&self) -> Option<Vec<f32>> {
+        let o = self.outlook.as_ref()?;
+        let ahead = self.route_ahead();
+        let times = self.times_along(ahead);
+        Some(
+            o.ensemble
+                .risk_along(ahead, &times, self.scenario.file.planner.safety_margin_s),
+        )
     }
 
     /// The forecast the robust planner routes on, if one was made.

@@ -64,6 +64,19 @@ pub struct Snapshot {
 pub struct WorkerOptions {
     /// Added to every step's wall time (a stand-in for a huge map's step).
     pub extra_step_delay: Duration,
+    /// Threads the World's parallel work (forecast members, robust searches) may use; `None`:
+    /// [`default_threads`].
+    pub threads: Option<usize>,
+}
+
+/// Threads the worker's World uses by default: one fewer than the machine has, at least one,
+/// so that a forecast leaves a core to the UI thread (and, on a software GPU, to the
+/// rasteriser) instead of slowing every frame.
+pub fn default_threads() -> usize {
+    std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .saturating_sub(1)
+        .max(1)
 }
 
 /// The handle the viewer keeps.
@@ -92,9 +105,15 @@ impl Worker {
             last_step_ms: None,
             pending_samples: Vec::new(),
         };
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(options.threads.unwrap_or_else(default_threads))
+            .thread_name(|i| format!("emberpath world {i}"))
+            .build()
+            .map_err(std::io::Error::other)?;
+        // The loop runs on the pool, so that the World's rayon work stays on its threads.
         let thread = std::thread::Builder::new()
             .name("emberpath world".into())
-            .spawn(move || state.run())?;
+            .spawn(move || pool.install(move || state.run()))?;
         Ok(Self {
             commands: tx,
             slot,
@@ -297,6 +316,33 @@ mod tests {
         World::new(s).expect("world")
     }
 
+    /// A robust World on a worker limited to one thread steps as the same World stepped here:
+    /// the forecast inside does not depend on the threads it gets.
+    #[test]
+    fn a_one_thread_worker_steps_a_robust_world_as_it_steps_here() {
+        let mut s = world().scenario().clone();
+        s.file.planner.kind = crate::PlannerKind::Robust;
+        s.file.forecast.members = 4;
+        s.file.forecast.every_s = 60.0;
+        let mut own = World::new(s.clone()).expect("world");
+        let options = WorkerOptions {
+            threads: Some(1),
+            ..WorkerOptions::default()
+        };
+        let worker = Worker::spawn(World::new(s).expect("world"), options).expect("spawn");
+        for _ in 0..4 {
+            worker.send(Command::Step);
+            own.step();
+        }
+        assert!(worker.wait_idle(Duration::from_secs(60)));
+        let snap = worker.take_latest().expect("a snapshot");
+        assert_eq!(snap.world.steps(), 4);
+        assert_eq!(snap.world.route_ahead(), own.route_ahead());
+        assert_eq!(snap.world.p_safe(), own.p_safe());
+        assert!(own.p_safe().is_some(), "a robust run rates its route");
+        assert!(default_threads() >= 1);
+    }
+
     #[test]
     fn steps_and_commands_arrive_as_snapshots() {
         let worker = Worker::spawn(world(), WorkerOptions::default()).expect("spawn");
@@ -332,6 +378,7 @@ mod tests {
     fn a_slow_step_does_not_hold_up_the_viewer() {
         let options = WorkerOptions {
             extra_step_delay: Duration::from_millis(800),
+            ..WorkerOptions::default()
         };
         let worker = Worker::spawn(world(), options).expect("spawn");
         worker.send(Command::Step);

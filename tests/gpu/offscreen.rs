@@ -344,6 +344,163 @@ fn the_risk_layer_colours_roads_by_the_forecast() {
     );
 }
 
+/// With a forecast, the departure layer colours road cells by the minutes left to leave them
+/// (the class of the World's departure map), and the route ribbon by its risk cell by cell:
+/// near white where no member closes a cell before the evacuee passes it, red without the
+/// layer.
+#[test]
+fn the_departure_layer_and_the_route_ribbon_show_the_forecast() {
+    let Some(gpu) = gpu() else { return };
+    let mut scenario = crate::harness::small_world().scenario().clone();
+    scenario.file.planner.kind = emberpath::PlannerKind::Robust;
+    scenario.file.forecast.members = 4;
+    scenario.file.forecast.horizon_s = 1200.0;
+    let world = emberpath::sim::World::new(scenario).expect("route");
+    let latest = world
+        .latest_departure()
+        .expect("a robust run has a departure map");
+    let risk = world
+        .route_ahead_risk()
+        .expect("a robust run rates its route");
+    let mut renderer = Renderer::new(&gpu.device, COLOR_FORMAT);
+    let terrain = &world.scenario().terrain;
+    let camera = OrbitCamera::top_down(terrain);
+    let size = (1024u32, 1024u32);
+    let render = |renderer: &mut Renderer, layers: Layers| {
+        let frame = Frame {
+            world: &world,
+            scene_id: 1,
+            camera,
+            size_px: size,
+            palette: Palette::Paper,
+            layers,
+            clock_s: 0.0,
+            pins: &[],
+        };
+        render_image(&gpu, renderer, &frame).expect("render")
+    };
+    let px = |cell: Cell| {
+        camera
+            .project(
+                world_from_cell(terrain, cell),
+                (size.0 as f32, size.1 as f32),
+            )
+            .map(|(x, y)| (x.round() as u32, y.round() as u32))
+    };
+    let nearest_class = |rgb: [u8; 3]| {
+        let d = |c: [u8; 3]| -> i32 {
+            (0..3)
+                .map(|k| (i32::from(c[k]) - i32::from(rgb[k])).pow(2))
+                .sum()
+        };
+        style::DEPARTURE_CLASSES
+            .iter()
+            .enumerate()
+            .min_by_key(|(_, (_, c))| d(*c))
+            .map(|(k, _)| k)
+    };
+    let class_of = |minutes: f32| {
+        let rgb = style::departure_rgb(minutes);
+        style::DEPARTURE_CLASSES.iter().position(|(_, c)| *c == rgb)
+    };
+    let departure = render(
+        &mut renderer,
+        Layers {
+            departure: true,
+            route: false,
+            markers: false,
+            shading: false,
+            ..Layers::default()
+        },
+    );
+    let now = world.time_s();
+    let mut checked = 0;
+    let mut classes_seen = std::collections::BTreeSet::new();
+    for (k, (cell, class)) in world.scenario().map.classes().iter_cells().enumerate() {
+        if k % 5 != 0 || !class.is_road() {
+            continue;
+        }
+        if world.fire_state(cell) != emberpath::sim::FireState::Unburned {
+            continue;
+        }
+        // Cells beside a road of another class or colour blur at this scale: keep the
+        // cells whose four neighbours are road too.
+        let inner = [(1i64, 0i64), (-1, 0), (0, 1), (0, -1)]
+            .iter()
+            .all(|(dx, dy)| {
+                let (x, y) = (i64::from(cell.x) + dx, i64::from(cell.y) + dy);
+                x >= 0
+                    && y >= 0
+                    && world
+                        .scenario()
+                        .map
+                        .classes()
+                        .get(Cell::new(x as u32, y as u32))
+                        .is_some_and(|c| c.is_road())
+            });
+        let Some((x, y)) = px(cell).filter(|_| inner) else {
+            continue;
+        };
+        let l = *latest.get(cell).expect("cell");
+        let want = class_of(((f64::from(l) - now) / 60.0) as f32);
+        let [r, g, b, _] = departure.get_pixel(x, y).0;
+        assert_eq!(
+            nearest_class([r, g, b]),
+            want,
+            "{cell}: ({r}, {g}, {b}), latest {l} s"
+        );
+        classes_seen.insert(want);
+        checked += 1;
+    }
+    assert!(checked >= 20, "only {checked} road cells checked");
+    assert!(
+        classes_seen.len() >= 2,
+        "one colour class only ({classes_seen:?}): the check would pass on a flat colour"
+    );
+
+    // The route ribbon: near white on the cells no member closes first, red without the layer.
+    let with = render(
+        &mut renderer,
+        Layers {
+            markers: false,
+            ..Layers::default()
+        },
+    );
+    let without = render(
+        &mut renderer,
+        Layers {
+            risk: false,
+            markers: false,
+            ..Layers::default()
+        },
+    );
+    let ahead = world.route_ahead();
+    let mut on_route = 0;
+    for (k, &cell) in ahead.iter().enumerate().skip(2).step_by(9) {
+        // Both segments touching the cell share its colour class.
+        if risk[k] > 0.0 || risk[k - 1] > 0.0 || risk.get(k + 1).is_some_and(|&p| p > 0.0) {
+            continue;
+        }
+        let Some((x, y)) = px(cell) else { continue };
+        let [r, g, b, _] = with.get_pixel(x, y).0;
+        assert!(
+            r > 200 && g > 200 && b > 200,
+            "{cell}: ({r}, {g}, {b}) with the layer"
+        );
+        let [r, g, b, _] = without.get_pixel(x, y).0;
+        assert!(
+            r > 150 && g < 90 && b < 90,
+            "{cell}: ({r}, {g}, {b}) without it"
+        );
+        on_route += 1;
+    }
+    assert!(
+        on_route >= 5,
+        "only {on_route} route cells checked of {}",
+        ahead.len()
+    );
+}
+
 /// Ctrl-clicks add an exit where they land and remove the exit they land on; the route goes to
 /// the best of them, and a reset keeps them.
 #[test]
