@@ -97,6 +97,49 @@ fn main() {
             })
             .collect();
         let found = world.robust_candidate().map(|(r, p)| (r.cells.len(), p));
+        // Where the re-plan's time goes: the deterministic prediction, each level's search
+        // alone on one thread, and P(safe) of a route.
+        let o = world.outlook().expect("a forecast");
+        let e = &o.ensemble;
+        let margin = world.scenario().file.planner.safety_margin_s;
+        let time_ms = |f: &mut dyn FnMut()| {
+            let v: Vec<f64> = (0..7)
+                .map(|_| {
+                    let t = Instant::now();
+                    f();
+                    t.elapsed().as_secs_f64() * 1e3
+                })
+                .collect();
+            median(v)
+        };
+        let predict = time_ms(&mut || {
+            std::hint::black_box(world.predicted_fire_arrival_s());
+        });
+        let mut parts = format!("prediction {predict:.1} ms");
+        for (q, level) in o.quantiles.iter().zip(&o.levels) {
+            let mut found = false;
+            let ms = time_ms(&mut || {
+                let r = emberpath::plan::time_aware::fastest_route_where(
+                    &world.scenario().map,
+                    Some(world.blocked()),
+                    world.scenario().file.evacuee.speeds(),
+                    world.time_landmarks(),
+                    world.evacuee(),
+                    world.time_s(),
+                    world.exits(),
+                    |i, t| t + margin <= e.tick_time_s(level[i]),
+                );
+                found = r.is_ok();
+                if let Ok(r) = r {
+                    std::hint::black_box(e.p_safe(&r.cells, &r.times_s, margin));
+                }
+            });
+            parts += &format!(
+                ", level {q}: {ms:.1} ms ({})",
+                if found { "route" } else { "none" }
+            );
+        }
+        println!("  one thread each: {parts}");
         println!(
             "  robust re-plan (4 levels + P(safe), 32 members): median {:.2} ms, max {:.2} ms (target ≤ 20 ms); route {:?}",
             median(times.clone()),

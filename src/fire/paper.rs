@@ -68,6 +68,35 @@ fn moved(x: f64, y: f64, heading_rad: f64, speed_cells_per_step: f64) -> (f64, f
     )
 }
 
+/// The columns of row `cy` (clipped to `0..w`) whose cell centres lie in the disk of radius `r`
+/// around (`x`, `y`) by the test `dx² + dy² ≤ r²` (a row of a disk is one run: the square root
+/// gives its ends, and the exact test settles the cells at them).
+fn disk_row_span(x: f64, y: f64, r: f64, cy: i64, w: i64) -> Option<(i64, i64)> {
+    let dy = cy as f64 - y;
+    let inside = |cx: i64| {
+        let dx = cx as f64 - x;
+        dx * dx + dy * dy <= r * r
+    };
+    let half = (r * r - dy * dy).max(0.0).sqrt();
+    let (lo, hi) = ((x - r).floor() as i64, (x + r).ceil() as i64);
+    let (lo, hi) = (lo.max(0), hi.min(w - 1));
+    let mut a = ((x - half).ceil() as i64).clamp(lo, hi.max(lo));
+    let mut b = ((x + half).floor() as i64).clamp(lo, hi.max(lo));
+    while a > lo && inside(a - 1) {
+        a -= 1;
+    }
+    while a <= b && !inside(a) {
+        a += 1;
+    }
+    while b < hi && inside(b + 1) {
+        b += 1;
+    }
+    while b >= a && !inside(b) {
+        b -= 1;
+    }
+    (a <= b && lo <= hi).then_some((a, b))
+}
+
 impl PaperFire {
     pub fn new(
         width: u32,
@@ -314,23 +343,31 @@ impl FireModel for PaperModel {
             let heading = wind.heading_rad() + s.turn_rad;
             let (mut x, mut y) = (s.x, s.y);
             let mut r = s.radius_cells;
+            // The disk drawn at the step before: its cells already hold an earlier time, so
+            // only the part of each row outside it is written (the disks overlap heavily).
+            let mut previous: Option<(f64, f64, f64)> = None;
             for k in 1..=self.prediction_steps {
                 if k <= s.starts_in_steps {
                     continue;
                 }
                 (x, y) = moved(x, y, heading, speed);
                 let t = now_s + f64::from(k) * dt_s;
-                let (x0, x1) = ((x - r).floor() as i64, (x + r).ceil() as i64);
                 let (y0, y1) = ((y - r).floor() as i64, (y + r).ceil() as i64);
                 for cy in y0.max(0)..=y1.min(h - 1) {
-                    for cx in x0.max(0)..=x1.min(w - 1) {
-                        let (dx, dy) = (cx as f64 - x, cy as f64 - y);
-                        if dx * dx + dy * dy <= r * r {
-                            let c = Cell::new(cx as u32, cy as u32);
-                            predicted[c] = predicted[c].min(t);
-                        }
+                    let Some((a, b)) = disk_row_span(x, y, r, cy, w) else {
+                        continue;
+                    };
+                    let (skip_a, skip_b) = previous
+                        .and_then(|(px, py, pr)| disk_row_span(px, py, pr, cy, w))
+                        .unwrap_or((i64::MAX, i64::MIN));
+                    let row = predicted.as_mut_slice();
+                    let base = (cy * w) as usize;
+                    for cx in (a..=b).filter(|cx| !(skip_a..=skip_b).contains(cx)) {
+                        let i = base + cx as usize;
+                        row[i] = row[i].min(t);
                     }
                 }
+                previous = Some((x, y, r));
                 r += self.fire.params.growth_cells_per_step;
             }
         }
@@ -391,6 +428,67 @@ mod tests {
             starts_in_steps: 0,
         };
         PaperFire::new(200, 200, vec![source], params, 1)
+    }
+
+    /// The prediction written a row run at a time, outside the previous disk, equals every
+    /// disk's every cell tested one by one: sources near and over the edges, growing and not,
+    /// fast and slow winds.
+    #[test]
+    fn the_prediction_equals_disks_drawn_cell_by_cell() {
+        let (w, h) = (90u32, 70u32);
+        let mut state = 12_345u64;
+        let mut next = move || {
+            state = state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for case in 0..40 {
+            let sources: Vec<Source> = (0..3)
+                .map(|k| Source {
+                    x: next() * 110.0 - 10.0,
+                    y: next() * 90.0 - 10.0,
+                    radius_cells: next() * 9.0,
+                    turn_rad: next() * 6.0,
+                    starts_in_steps: (k * case) % 4,
+                })
+                .collect();
+            let params = PaperFireParams {
+                max_turn_deg: 0.0,
+                growth_cells_per_step: next() * 1.5,
+                ..PaperFireParams::default()
+            };
+            let fire = PaperFire::new(w, h, sources, params, 7);
+            let model = PaperModel::new(fire, 10.0, 12);
+            let mut burn = Grid::new(w, h, f64::INFINITY);
+            burn[Cell::new(3, 4)] = 5.0;
+            let wind = Wind {
+                speed_mps: next() * 2.0,
+                from_deg: next() * 360.0,
+            };
+            let (now, dt) = (100.0, 10.0);
+            let fast = model.predicted_arrival_s(&burn, now, dt, wind);
+            // Every cell of every disk, as it was drawn before.
+            let mut slow = burn.clone();
+            let speed = model.cells_per_step(wind, dt);
+            for s in model.fire.sources() {
+                let heading = wind.heading_rad() + s.turn_rad;
+                let (mut x, mut y, mut r) = (s.x, s.y, s.radius_cells);
+                for k in 1..=model.prediction_steps {
+                    if k <= s.starts_in_steps {
+                        continue;
+                    }
+                    (x, y) = moved(x, y, heading, speed);
+                    let t = now + f64::from(k) * dt;
+                    for (c, v) in slow.as_mut_slice().iter_mut().enumerate() {
+                        let (cx, cy) = ((c as u32 % w) as f64, (c as u32 / w) as f64);
+                        if (cx - x).powi(2) + (cy - y).powi(2) <= r * r {
+                            *v = v.min(t);
+                        }
+                    }
+                    r += model.fire.params.growth_cells_per_step;
+                }
+            }
+            assert_eq!(fast, slow, "case {case}");
+        }
     }
 
     #[test]

@@ -206,7 +206,7 @@ impl AStar {
 /// diagonals that pass a blocked straight neighbour. `is_blocked(k)` tests the target of move k
 /// and is only asked about moves the mask holds (their cells exist).
 #[inline]
-fn drop_blocked(
+pub(crate) fn drop_blocked(
     moves: u32,
     corner_cutting: bool,
     mut is_blocked: impl FnMut(usize) -> bool,

@@ -161,11 +161,14 @@ impl TimeBounds {
     }
 }
 
-/// Search state reused from one search to the next on a thread (a search on a 1024² map would
-/// otherwise allocate and clear 12 MB): an entry is valid only where its stamp is the search's.
+/// Search state per road node, reused from one search to the next on a thread (a search would
+/// otherwise allocate and clear it each time): an entry is valid only where its stamp is the
+/// search's.
 #[derive(Default)]
 struct Scratch {
     time: Vec<f64>,
+    /// The heuristic of a cell reached in this search (it depends on the cell alone).
+    h: Vec<f64>,
     parent: Vec<u32>,
     stamp: Vec<u32>,
     search: u32,
@@ -175,6 +178,7 @@ impl Scratch {
     fn begin(&mut self, n: usize) {
         if self.stamp.len() != n || self.search == u32::MAX {
             self.time = vec![f64::INFINITY; n];
+            self.h = vec![f64::INFINITY; n];
             self.parent = vec![u32::MAX; n];
             self.stamp = vec![0; n];
             self.search = 0;
@@ -194,6 +198,11 @@ impl Scratch {
         self.stamp[i] = self.search;
         self.time[i] = t;
         self.parent[i] = parent;
+    }
+    /// The heuristic stored with a cell reached in this search.
+    #[inline]
+    fn h(&self, i: usize) -> Option<f64> {
+        (self.stamp[i] == self.search).then(|| self.h[i])
     }
 }
 
@@ -228,7 +237,6 @@ pub fn fastest_route_where(
         check_request(map, blocked, start, goal)?;
     }
     let grid = map.classes();
-    let traversable = |c: Cell| map.is_traversable(c, blocked);
     let cs = map.cell_size_m();
     let bounds = bounds.filter(|b| b.fits(map, speeds));
     let fastest = speeds.good_mps.max(speeds.bad_mps);
@@ -253,55 +261,88 @@ pub fn fastest_route_where(
         }
         best
     };
+    // The search runs over the road graph (road cells only): its state stays in cache.
+    let graph = map.graph();
+    let info = graph.nodes();
+    let node_of = |c: Cell| graph.node_of_cell(grid.index(c) as u32);
+    let (Some(start_n), goal_ns) = (
+        node_of(start),
+        goals.iter().filter_map(|&g| node_of(g)).collect::<Vec<u32>>(),
+    ) else {
+        return Err(PlanError::Unreachable {
+            component_cells: 0,
+        });
+    };
+    let w = map.width() as isize;
+    // Row-major offsets of the eight moves (for the blocked mask) and each move's time on each
+    // class (`RoadClass as usize`), computed as the re-timing below computes them.
+    let offsets: [isize; 8] = NEIGHBOURS_8.map(|s| s.dy as isize * w + s.dx as isize);
+    let class_speed = [speeds.bad_mps, speeds.good_mps, speeds.bad_mps];
+    let step_s: [[f64; 3]; 8] =
+        NEIGHBOURS_8.map(|s| class_speed.map(|v| s.length_cells() * cs / v));
     SCRATCH.with_borrow_mut(|scratch| {
-        scratch.begin(grid.len());
+        scratch.begin(graph.len());
         let mut heap = BinaryHeap::new();
-        let start_i = grid.index(start);
-        scratch.set(start_i, t0_s, u32::MAX);
-        heap.push(Smallest(t0_s + heuristic(start, start_i), start_i as u32));
+        let start_u = start_n as usize;
+        scratch.set(start_u, t0_s, u32::MAX);
+        scratch.h[start_u] = heuristic(start, grid.index(start));
+        heap.push(Smallest(t0_s + scratch.h[start_u], start_n));
         let mut expanded = 0;
         let mut reached = None;
-        while let Some(Smallest(f, i)) = heap.pop() {
-            let i = i as usize;
-            let cell = grid.cell_at(i);
-            let t = scratch.time(i);
-            if f > t + heuristic(cell, i) {
+        while let Some(Smallest(f, u)) = heap.pop() {
+            let ui = u as usize;
+            let t = scratch.time(ui);
+            // Every queued node was reached, so its heuristic is stored.
+            if f > t + scratch.h[ui] {
                 continue; // stale entry
             }
             expanded += 1;
-            if goals.contains(&cell) {
-                reached = Some(i);
+            if goal_ns.contains(&u) {
+                reached = Some(ui);
                 break;
             }
-            for step in NEIGHBOURS_8 {
-                let Some(next) = grid.neighbour(cell, step) else {
-                    continue;
-                };
-                if !traversable(next) || !crate::grid::diagonal_allowed(cell, step, traversable) {
+            let here = info[ui];
+            let around = here.neighbours(u);
+            let mut moves = u32::from(here.moves);
+            if let Some(b) = blocked {
+                let cell = here.cell as usize;
+                moves = crate::plan::astar::drop_blocked(moves, false, |k| {
+                    b.get_index(cell.wrapping_add_signed(offsets[k]))
+                });
+            }
+            while moves != 0 {
+                let k = moves.trailing_zeros() as usize;
+                moves &= moves - 1;
+                let v = around[k] as usize;
+                let t_next = t + step_s[k][here.neighbour_class(k)];
+                if t_next >= scratch.time(v) {
                     continue;
                 }
-                let t_next = t + step.length_cells() * cs / speeds.on(map.class(next));
-                let n = grid.index(next);
-                if t_next < scratch.time(n) && usable(n, t_next) {
-                    let h = heuristic(next, n);
+                let n = info[v].cell as usize;
+                if usable(n, t_next) {
+                    let h = scratch
+                        .h(v)
+                        .unwrap_or_else(|| heuristic(Cell::new(info[v].x, info[v].y), n));
                     if h.is_finite() {
-                        scratch.set(n, t_next, i as u32);
-                        heap.push(Smallest(t_next + h, n as u32));
+                        scratch.set(v, t_next, u);
+                        scratch.h[v] = h;
+                        heap.push(Smallest(t_next + h, v as u32));
                     }
                 }
             }
         }
-        let Some(goal_i) = reached else {
+        let Some(goal_u) = reached else {
             // What the search could reach in time (a component count would cost another pass).
             return Err(PlanError::Unreachable {
                 component_cells: expanded,
             });
         };
-        let mut cells = vec![grid.cell_at(goal_i)];
-        let mut i = goal_i;
-        while scratch.parent[i] != u32::MAX {
-            i = scratch.parent[i] as usize;
-            cells.push(grid.cell_at(i));
+        let cell_of = |u: usize| Cell::new(info[u].x, info[u].y);
+        let mut cells = vec![cell_of(goal_u)];
+        let mut u = goal_u;
+        while scratch.parent[u] != u32::MAX {
+            u = scratch.parent[u] as usize;
+            cells.push(cell_of(u));
         }
         cells.reverse();
         // The times along the path as the walk makes them. A parent can only have improved

@@ -332,6 +332,11 @@ impl World {
     }
 
     /// Predicted fire arrival per cell, seconds, as the fire model projects it from now.
+    /// The landmark bounds on travel time the time-dependent searches use, once built.
+    pub fn time_landmarks(&self) -> Option<&crate::plan::time_aware::TimeBounds> {
+        self.time_landmarks.as_deref()
+    }
+
     pub fn predicted_fire_arrival_s(&self) -> Grid<f64> {
         self.fire.predicted_arrival_s(
             &self.burn_time_s,

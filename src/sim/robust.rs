@@ -12,7 +12,6 @@
 
 use std::sync::Arc;
 
-use rayon::prelude::*;
 
 use super::World;
 use crate::forecast::{
@@ -229,27 +228,24 @@ impl World {
             let p = e.p_safe(&route.cells, &route.times_s, margin);
             Some((route, p))
         };
-        let (mut found, extra): (Vec<Option<(TimedRoute, f64)>>, _) = rayon::join(
-            || {
-                o.levels
-                    .par_iter()
-                    .map(|level| {
-                        let route = fastest_route_where(
-                            map,
-                            Some(&self.blocked),
-                            speeds,
-                            self.time_landmarks.as_deref(),
-                            self.evacuee,
-                            self.time_s,
-                            &self.exits,
-                            |i, t| t + margin <= e.tick_time_s(level[i]),
-                        )
-                        .ok()?;
-                        let p = e.p_safe(&route.cells, &route.times_s, margin);
-                        Some((route, p))
-                    })
-                    .collect()
-            },
+        let level_route = |k: usize| {
+            let level = &o.levels[k];
+            let route = fastest_route_where(
+                map,
+                Some(&self.blocked),
+                speeds,
+                self.time_landmarks.as_deref(),
+                self.evacuee,
+                self.time_s,
+                &self.exits,
+                |i, t| t + margin <= e.tick_time_s(level[i]),
+            )
+            .ok()?;
+            let p = e.p_safe(&route.cells, &route.times_s, margin);
+            Some((route, p))
+        };
+        let (mut found, extra) = rayon::join(
+            || feasible_levels(o.levels.len(), level_route),
             deterministic,
         );
         found.push(extra);
@@ -263,5 +259,68 @@ impl World {
             }
         }
         best
+    }
+}
+
+/// Each level's route (`search(k)`, level `k` of `n`, most cautious first), searching only the
+/// levels that can have one. A more cautious level has every deadline at or before a less
+/// cautious one's, so where a level has no route no more cautious level has one (the search is
+/// exact with deadlines): the levels are tried from the least cautious, two at a time (the
+/// second in parallel, ahead of knowing whether it is needed), and the search stops at the
+/// first without a route. The result is what searching every level would give.
+fn feasible_levels<R: Send>(
+    n: usize,
+    search: impl Fn(usize) -> Option<R> + Sync,
+) -> Vec<Option<R>> {
+    let mut found: Vec<Option<R>> = (0..n).map(|_| None).collect();
+    // `next` levels (0..next) are left to try, the least cautious of them is `next - 1`.
+    let mut next = n;
+    while next > 0 {
+        if next == 1 {
+            found[0] = search(0);
+            break;
+        }
+        let (a, b) = rayon::join(|| search(next - 1), || search(next - 2));
+        let (a_found, b_found) = (a.is_some(), b.is_some());
+        found[next - 1] = a;
+        if !a_found {
+            // b is more cautious and cannot have a route either.
+            break;
+        }
+        found[next - 2] = b;
+        if !b_found {
+            break;
+        }
+        next -= 2;
+    }
+    found
+}
+
+#[cfg(test)]
+mod tests {
+    use super::feasible_levels;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+
+    /// With routes at levels `first..n` only, every level that has one is found, and at most
+    /// one level past the first without a route is searched.
+    #[test]
+    fn levels_stop_at_the_first_without_a_route() {
+        for n in 1..=6usize {
+            for first in 0..=n {
+                let searched = AtomicUsize::new(0);
+                let found = feasible_levels(n, |k| {
+                    searched.fetch_add(1, Ordering::Relaxed);
+                    (k >= first).then_some(k)
+                });
+                let want: Vec<Option<usize>> = (0..n).map(|k| (k >= first).then_some(k)).collect();
+                assert_eq!(found, want, "n {n}, routes from level {first}");
+                let with_route = n - first;
+                let s = searched.load(Ordering::Relaxed);
+                assert!(
+                    s <= (with_route + 2).min(n),
+                    "n {n}, first {first}: {s} searches"
+                );
+            }
+        }
     }
 }
