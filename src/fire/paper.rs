@@ -438,7 +438,9 @@ mod tests {
         let (w, h) = (90u32, 70u32);
         let mut state = 12_345u64;
         let mut next = move || {
-            state = state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1);
             (state >> 11) as f64 / (1u64 << 53) as f64
         };
         for case in 0..40 {

@@ -267,11 +267,12 @@ pub fn fastest_route_where(
     let node_of = |c: Cell| graph.node_of_cell(grid.index(c) as u32);
     let (Some(start_n), goal_ns) = (
         node_of(start),
-        goals.iter().filter_map(|&g| node_of(g)).collect::<Vec<u32>>(),
+        goals
+            .iter()
+            .filter_map(|&g| node_of(g))
+            .collect::<Vec<u32>>(),
     ) else {
-        return Err(PlanError::Unreachable {
-            component_cells: 0,
-        });
+        return Err(PlanError::Unreachable { component_cells: 0 });
     };
     let w = map.width() as isize;
     // Row-major offsets of the eight moves (for the blocked mask) and each move's time on each

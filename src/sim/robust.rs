@@ -12,7 +12,6 @@
 
 use std::sync::Arc;
 
-
 use super::World;
 use crate::forecast::{
     Ensemble, ForecastError, ForecastParams, ForecastStart, Outlook, SmokeStart,
