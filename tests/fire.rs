@@ -71,6 +71,86 @@ fn surface_fire_matches_behave_within_one_percent() {
     println!("worst relative difference {:.3} %", worst * 100.0);
 }
 
+/// Fuel model 7 ran 0.57 % slow with no wind and no slope, because its live woody
+/// surface-area-to-volume ratio was Anderson's 1550 ft⁻¹ and the loads the exact conversion of
+/// tons per acre, where behave has 1500 and lb/ft² to three decimals. With behave's table every
+/// model agrees to the reference's printed precision, and so at winds outside that table: the
+/// midflame winds behave derived from a 20-ft wind (`waf` rows, 0.17–2.6 mph, printed to six
+/// decimals) spread at behave's head ROS within 0.01 %.
+#[test]
+fn every_standard_model_agrees_with_behave_to_its_printed_precision() {
+    let Some(rows) = reference_rows() else { return };
+    let mut worst = (0.0f64, 0.0);
+    for r in &rows {
+        let fuel = fuel_models::standard(r[0] as u8).expect("fuel model 1-13");
+        let fire = surface_fire(
+            fuel,
+            &Moisture::REFERENCE,
+            r[1] * FT_PER_MIN_PER_MPH,
+            0.0,
+            r[2] / 100.0,
+        );
+        // Four decimals printed: half a unit of the last is the most rounding can explain.
+        let ours = fire.head_ros_ch_per_h();
+        assert!(
+            (ours - r[3]).abs() <= 0.5e-4 + 1e-4 * r[3].abs(),
+            "fm {} wind {} slope {}: {ours} vs {}",
+            r[0],
+            r[1],
+            r[2],
+            r[3]
+        );
+        let d = (ours / r[3] - 1.0).abs();
+        if d > worst.0 {
+            worst = (d, r[0]);
+        }
+    }
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/reference/behave_anderson_direction_waf.csv");
+    let text = std::fs::read_to_string(&path).expect("the reference next to the other");
+    let col = |name: &str| {
+        text.lines()
+            .next()
+            .and_then(|h| h.split(',').position(|c| c == name))
+            .expect("column")
+    };
+    let (c_case, c_mid, c_slope, c_ros) = (
+        col("case"),
+        col("midflame_mph"),
+        col("slope_pct"),
+        col("ros_ch_per_h"),
+    );
+    let mut checked = 0;
+    for line in text.lines().skip(1).filter(|l| l.contains(",waf,")) {
+        let f: Vec<&str> = line.split(',').collect();
+        assert_eq!(f[c_case], "waf");
+        let num = |i: usize| f[i].parse::<f64>().expect("number");
+        let fuel = fuel_models::standard(num(0) as u8).expect("fuel model 1-13");
+        let fire = surface_fire(
+            fuel,
+            &Moisture::REFERENCE,
+            num(c_mid) * FT_PER_MIN_PER_MPH,
+            0.0,
+            num(c_slope) / 100.0,
+        );
+        let (ours, theirs) = (fire.head_ros_ch_per_h(), num(c_ros));
+        assert!(
+            (ours / theirs - 1.0).abs() <= 1e-4,
+            "fm {} midflame {} mph slope {}: {ours} vs {theirs}",
+            f[0],
+            f[c_mid],
+            f[c_slope]
+        );
+        checked += 1;
+    }
+    assert_eq!(checked, 52, "13 models × 2 slopes × 2 canopies");
+    println!(
+        "worst relative difference over the reference {:.4} % (fm {})",
+        worst.0 * 100.0,
+        worst.1
+    );
+}
+
 /// The same numbers come out of the command line.
 #[test]
 fn fire_behavior_cli_prints_the_reference_numbers() {

@@ -1,16 +1,20 @@
 //! The 13 standard fire behaviour fuel models (Anderson 1982, after Albini 1976).
 //!
-//! Loads are in tons per acre as published; [`FuelModel::load_lb_per_ft2`] converts. The 10-h and
-//! 100-h classes have surface-area-to-volume ratios of 109 and 30 ft⁻¹ in every model, and every
-//! class has a heat content of 8000 BTU/lb.
+//! The values are BehavePlus's (firelab/behave `fuelModels.cpp`, the reference we validate
+//! against): loads in lb/ft² to three decimals, Albini's (1976) units, rather than Anderson's
+//! (1982) tons per acre converted exactly, and fuel model 7's live woody surface-area-to-volume
+//! ratio 1500 ft⁻¹ rather than Anderson's 1550. With the exact conversion and 1550, model 7 ran
+//! 0.57 % slow with no wind and no slope and model 10 0.19 % fast (the rounding of the loads is
+//! most of the rest). The 10-h and 100-h classes have surface-area-to-volume ratios of 109 and
+//! 30 ft⁻¹ in every model, and every class has a heat content of 8000 BTU/lb.
 
 /// One standard fuel model.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FuelModel {
     pub number: u8,
     pub name: &'static str,
-    /// 1-h, 10-h, 100-h dead, live herbaceous and live woody loads, tons/acre.
-    pub load_tons_per_acre: [f64; 5],
+    /// 1-h, 10-h, 100-h dead, live herbaceous and live woody loads, lb/ft².
+    pub loads_lb_per_ft2: [f64; 5],
     /// Surface-area-to-volume ratio of the same five classes, ft⁻¹.
     pub sav_per_ft: [f64; 5],
     pub depth_ft: f64,
@@ -22,14 +26,14 @@ pub struct FuelModel {
 impl FuelModel {
     /// The load of one of the five classes, lb/ft².
     pub fn load_lb_per_ft2(&self, class: usize) -> f64 {
-        self.load_tons_per_acre[class] * crate::units::LB_PER_FT2_PER_TON_PER_ACRE
+        self.loads_lb_per_ft2[class]
     }
 }
 
 const fn model(
     number: u8,
     name: &'static str,
-    load_tons_per_acre: [f64; 5],
+    loads_lb_per_ft2: [f64; 5],
     sav_1h: f64,
     sav_live: [f64; 2],
     depth_ft: f64,
@@ -38,7 +42,7 @@ const fn model(
     FuelModel {
         number,
         name,
-        load_tons_per_acre,
+        loads_lb_per_ft2,
         sav_per_ft: [sav_1h, 109.0, 30.0, sav_live[0], sav_live[1]],
         depth_ft,
         dead_extinction_moisture_pct,
@@ -51,7 +55,7 @@ pub const STANDARD_13: [FuelModel; 13] = [
     model(
         1,
         "short grass",
-        [0.74, 0.0, 0.0, 0.0, 0.0],
+        [0.034, 0.000, 0.000, 0.000, 0.000],
         3500.0,
         [1500.0, 1500.0],
         1.0,
@@ -60,7 +64,7 @@ pub const STANDARD_13: [FuelModel; 13] = [
     model(
         2,
         "timber (grass and understory)",
-        [2.0, 1.0, 0.5, 0.5, 0.0],
+        [0.092, 0.046, 0.023, 0.023, 0.000],
         3000.0,
         [1500.0, 1500.0],
         1.0,
@@ -69,7 +73,7 @@ pub const STANDARD_13: [FuelModel; 13] = [
     model(
         3,
         "tall grass",
-        [3.01, 0.0, 0.0, 0.0, 0.0],
+        [0.138, 0.000, 0.000, 0.000, 0.000],
         1500.0,
         [1500.0, 1500.0],
         2.5,
@@ -78,7 +82,7 @@ pub const STANDARD_13: [FuelModel; 13] = [
     model(
         4,
         "chaparral",
-        [5.01, 4.01, 2.0, 0.0, 5.01],
+        [0.230, 0.184, 0.092, 0.000, 0.230],
         2000.0,
         [1500.0, 1500.0],
         6.0,
@@ -87,7 +91,7 @@ pub const STANDARD_13: [FuelModel; 13] = [
     model(
         5,
         "brush",
-        [1.0, 0.5, 0.0, 0.0, 2.0],
+        [0.046, 0.023, 0.000, 0.000, 0.092],
         2000.0,
         [1500.0, 1500.0],
         2.0,
@@ -96,7 +100,7 @@ pub const STANDARD_13: [FuelModel; 13] = [
     model(
         6,
         "dormant brush",
-        [1.5, 2.5, 2.0, 0.0, 0.0],
+        [0.069, 0.115, 0.092, 0.000, 0.000],
         1750.0,
         [1500.0, 1500.0],
         2.5,
@@ -105,16 +109,16 @@ pub const STANDARD_13: [FuelModel; 13] = [
     model(
         7,
         "southern rough",
-        [1.13, 1.87, 1.5, 0.0, 0.37],
+        [0.052, 0.086, 0.069, 0.000, 0.017],
         1750.0,
-        [1500.0, 1550.0],
+        [1500.0, 1500.0],
         2.5,
         40.0,
     ),
     model(
         8,
         "closed timber litter",
-        [1.5, 1.0, 2.5, 0.0, 0.0],
+        [0.069, 0.046, 0.115, 0.000, 0.000],
         2000.0,
         [1500.0, 1500.0],
         0.2,
@@ -123,7 +127,7 @@ pub const STANDARD_13: [FuelModel; 13] = [
     model(
         9,
         "hardwood litter",
-        [2.92, 0.41, 0.15, 0.0, 0.0],
+        [0.134, 0.019, 0.007, 0.000, 0.000],
         2500.0,
         [1500.0, 1500.0],
         0.2,
@@ -132,7 +136,7 @@ pub const STANDARD_13: [FuelModel; 13] = [
     model(
         10,
         "timber (litter and understory)",
-        [3.01, 2.0, 5.01, 0.0, 2.0],
+        [0.138, 0.092, 0.230, 0.000, 0.092],
         2000.0,
         [1500.0, 1500.0],
         1.0,
@@ -141,7 +145,7 @@ pub const STANDARD_13: [FuelModel; 13] = [
     model(
         11,
         "light logging slash",
-        [1.5, 4.51, 5.51, 0.0, 0.0],
+        [0.069, 0.207, 0.253, 0.000, 0.000],
         1500.0,
         [1500.0, 1500.0],
         1.0,
@@ -150,7 +154,7 @@ pub const STANDARD_13: [FuelModel; 13] = [
     model(
         12,
         "medium logging slash",
-        [4.01, 14.03, 16.53, 0.0, 0.0],
+        [0.184, 0.644, 0.759, 0.000, 0.000],
         1500.0,
         [1500.0, 1500.0],
         2.3,
@@ -159,7 +163,7 @@ pub const STANDARD_13: [FuelModel; 13] = [
     model(
         13,
         "heavy logging slash",
-        [7.01, 23.04, 28.05, 0.0, 0.0],
+        [0.322, 1.058, 1.288, 0.000, 0.000],
         1500.0,
         [1500.0, 1500.0],
         3.0,
