@@ -256,6 +256,21 @@ fn scenario_errors_name_the_file_line_column_and_field() {
         &["simulate", "--scenario", outside.to_str().expect("utf8")],
         &["outside.toml:10:1", "fire.sources[0]", "outside"],
     );
+    // Fuel models are checked against the 13 and the 40: 99 is neither; SB40's 102 runs.
+    let fuel = scenario_file(
+        "fuel.toml",
+        &DEMO_SCENARIO.replace("[fire]\n", "[fire]\nfuel_model = 99\n"),
+    );
+    assert_fails(
+        &["simulate", "--scenario", fuel.to_str().expect("utf8")],
+        &["fuel.toml", "fire.fuel_model", "99", "Scott & Burgan"],
+    );
+    let gr2 = DEMO_SCENARIO.replace("[fire]\n", "[fire]\nfuel_model = 102\n");
+    assert!(
+        gr2.contains("fuel_model = 102"),
+        "the demo scenario has a [fire] table"
+    );
+    Scenario::load(&scenario_file("gr2.toml", &gr2)).expect("GR2 is a fuel model");
     // The planner is typed: an unknown one is refused where it is written, with the choices.
     let planner = scenario_file(
         "planner.toml",

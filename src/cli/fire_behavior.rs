@@ -1,4 +1,4 @@
-//! `emberpath fire-behavior`: surface fire spread of one standard fuel model.
+//! `emberpath fire-behavior`: surface fire spread of one fuel model.
 
 use std::process::ExitCode;
 
@@ -8,21 +8,51 @@ use serde_json::json;
 
 use emberpath::fire::fuel_models;
 use emberpath::fire::rothermel::{Moisture, surface_fire};
+use emberpath::fire::wind::{Canopy, wind_adjustment_factor};
 use emberpath::units::{FT_PER_MIN_PER_MPH, M_PER_FT};
 
-/// Surface fire spread of a standard fuel model (Rothermel).
+/// Surface fire spread of a fuel model (Rothermel).
 ///
-/// Head fire rate of spread, length-to-width ratio and flame length of a surface fire in one of
-/// the 13 standard fuel models (Rothermel 1972 with Albini 1976, as BehavePlus computes it),
-/// with the wind blowing upslope and no wind limit.
+/// Head fire rate of spread, its direction, length-to-width ratio, flame length and intensities
+/// of a surface fire in one of the 13 standard fuel models or Scott & Burgan's 40 (Rothermel
+/// 1972 with Albini 1976, as BehavePlus computes it; no wind limit). The wind is a midflame wind
+/// entered directly, or a 20-ft wind with the wind adjustment factor computed from the fuel bed
+/// depth and any canopy (Albini & Baughman 1979, as behave's UseCrownRatio method). Wind and
+/// slope add as vectors when the wind does not blow upslope.
 #[derive(Debug, Args)]
 pub struct FireBehaviorArgs {
-    /// Standard fuel model, 1–13 (Anderson 1982).
+    /// Fuel model: 1–13 or FM1–FM13 (Anderson 1982), 101–204 or GR1…SB4 (Scott & Burgan 2005),
+    /// codes in any case.
     #[arg(long)]
-    fuel_model: u8,
+    fuel_model: String,
     /// Midflame wind speed in miles per hour (entered directly, no wind adjustment factor).
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "wind20_mph")]
+    midflame_wind_mph: Option<f64>,
+    /// 20-ft wind speed in miles per hour; the midflame wind is it times the computed wind
+    /// adjustment factor.
+    #[arg(long, allow_hyphen_values = true)]
+    wind20_mph: Option<f64>,
+    /// Canopy cover in percent, for the wind adjustment factor (default 0: in the open).
+    #[arg(
+        long,
+        default_value_t = 0.0,
+        allow_hyphen_values = true,
+        requires = "wind20_mph"
+    )]
+    canopy_cover_pct: f64,
+    /// Canopy height in feet, for the wind adjustment factor.
+    #[arg(long, allow_hyphen_values = true, requires = "wind20_mph")]
+    canopy_height_ft: Option<f64>,
+    /// Crown ratio (crown length over tree height, 0–1); default (height − base) / height when
+    /// --canopy-base-height-ft is given, required with a canopy otherwise.
+    #[arg(long, allow_hyphen_values = true, requires = "wind20_mph")]
+    crown_ratio: Option<f64>,
+    /// Canopy base height in feet (sets the crown ratio when --crown-ratio is not given).
+    #[arg(long, allow_hyphen_values = true)]
+    canopy_base_height_ft: Option<f64>,
+    /// Direction the wind blows toward, degrees clockwise from upslope (0 = upslope).
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
-    midflame_wind_mph: f64,
+    wind_toward_deg_from_upslope: f64,
     /// Slope in percent (rise over run × 100).
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     slope_percent: f64,
@@ -32,6 +62,76 @@ pub struct FireBehaviorArgs {
     /// Print the result as JSON.
     #[arg(long)]
     json: bool,
+}
+
+/// The fastest wind taken, mph (60 m/s, a strong hurricane): above it the model's fits are
+/// meaningless.
+const MAX_WIND_MPH: f64 = 134.2;
+
+fn check_number(flag: &str, value: f64, lo: f64, hi: f64, what: &str) -> anyhow::Result<()> {
+    if !(value.is_finite() && value >= lo && value <= hi) {
+        bail!("{flag} {value}: {what}");
+    }
+    Ok(())
+}
+
+/// The canopy the wind adjustment factor sees, checked.
+fn canopy(args: &FireBehaviorArgs) -> anyhow::Result<Option<Canopy>> {
+    check_number(
+        "--canopy-cover-pct",
+        args.canopy_cover_pct,
+        0.0,
+        100.0,
+        "must be a percentage from 0 to 100",
+    )?;
+    if args.canopy_cover_pct == 0.0 {
+        return Ok(None);
+    }
+    let Some(height_ft) = args.canopy_height_ft else {
+        bail!(
+            "--canopy-cover-pct {}: give --canopy-height-ft too",
+            args.canopy_cover_pct
+        );
+    };
+    check_number(
+        "--canopy-height-ft",
+        height_ft,
+        0.0,
+        400.0,
+        "must be a height from 0 to 400 ft",
+    )?;
+    let crown_ratio = match (args.crown_ratio, args.canopy_base_height_ft) {
+        (Some(r), _) => r,
+        (None, Some(base)) => {
+            check_number(
+                "--canopy-base-height-ft",
+                base,
+                0.0,
+                height_ft,
+                &format!("must be from 0 to the canopy height ({height_ft} ft)"),
+            )?;
+            if height_ft <= 0.0 {
+                bail!("--canopy-height-ft {height_ft}: a base height needs a canopy above it");
+            }
+            Canopy::crown_ratio_from_base(height_ft, base)
+        }
+        (None, None) => bail!(
+            "--canopy-cover-pct {}: give --crown-ratio or --canopy-base-height-ft too",
+            args.canopy_cover_pct
+        ),
+    };
+    check_number(
+        "--crown-ratio",
+        crown_ratio,
+        0.0,
+        1.0,
+        "must be from 0 to 1",
+    )?;
+    Ok(Some(Canopy {
+        cover_fraction: args.canopy_cover_pct / 100.0,
+        height_ft,
+        crown_ratio,
+    }))
 }
 
 fn parse_moisture(text: &str) -> anyhow::Result<Moisture> {
@@ -65,49 +165,115 @@ fn parse_moisture(text: &str) -> anyhow::Result<Moisture> {
 }
 
 pub fn run(args: FireBehaviorArgs) -> anyhow::Result<ExitCode> {
-    let Some(fuel) = fuel_models::standard(args.fuel_model) else {
-        bail!(
-            "--fuel-model {}: choose a standard fuel model from 1 to 13",
-            args.fuel_model
-        );
+    let fuel =
+        fuel_models::parse(&args.fuel_model).map_err(|e| anyhow::anyhow!("--fuel-model: {e}"))?;
+    if let Some(base) = args.canopy_base_height_ft {
+        check_number(
+            "--canopy-base-height-ft",
+            base,
+            0.0,
+            400.0,
+            "must be a height from 0 to 400 ft",
+        )?;
+        if let Some(h) = args.canopy_height_ft
+            && base > h
+        {
+            bail!("--canopy-base-height-ft {base}: above the canopy height ({h} ft)");
+        }
+    }
+    let (midflame_mph, waf) = match (args.midflame_wind_mph, args.wind20_mph) {
+        (_, Some(u20)) => {
+            check_number(
+                "--wind20-mph",
+                u20,
+                0.0,
+                MAX_WIND_MPH,
+                &format!("must be a speed from 0 to {MAX_WIND_MPH} mph"),
+            )?;
+            let waf = wind_adjustment_factor(fuel.depth_ft, canopy(&args)?);
+            (u20 * waf, Some(waf))
+        }
+        (Some(u), None) => {
+            check_number(
+                "--midflame-wind-mph",
+                u,
+                0.0,
+                MAX_WIND_MPH,
+                &format!("must be a speed of 0 or more, at most {MAX_WIND_MPH} mph"),
+            )?;
+            (u, None)
+        }
+        (None, None) => (0.0, None),
     };
-    if !args.midflame_wind_mph.is_finite() || args.midflame_wind_mph < 0.0 {
-        bail!(
-            "--midflame-wind-mph {}: must be a speed of 0 or more",
-            args.midflame_wind_mph
-        );
-    }
-    if !args.slope_percent.is_finite() || args.slope_percent < 0.0 {
-        bail!("--slope-percent {}: must be 0 or more", args.slope_percent);
-    }
+    check_number(
+        "--wind-toward-deg-from-upslope",
+        args.wind_toward_deg_from_upslope,
+        -360.0,
+        360.0,
+        "must be an angle from -360 to 360 degrees",
+    )?;
+    check_number(
+        "--slope-percent",
+        args.slope_percent,
+        0.0,
+        1000.0,
+        "must be 0 or more (at most 1000 %)",
+    )?;
     let moisture = parse_moisture(&args.moisture)?;
     let fire = surface_fire(
         fuel,
         &moisture,
-        args.midflame_wind_mph * FT_PER_MIN_PER_MPH,
-        0.0,
+        midflame_mph * FT_PER_MIN_PER_MPH,
+        args.wind_toward_deg_from_upslope.to_radians(),
         args.slope_percent / 100.0,
     );
+    let direction_deg = fire.head_from_upslope_rad.to_degrees().rem_euclid(360.0);
+    let values = [
+        fire.head_ros_ch_per_h(),
+        fire.length_to_width,
+        fire.flame_length_ft,
+        fire.fireline_intensity_btu_per_ft_s,
+        fire.reaction_intensity,
+        fire.heat_per_unit_area_btu_per_ft2,
+        direction_deg,
+    ];
+    if values.iter().any(|v| !v.is_finite()) {
+        bail!(
+            "fuel model {} under these inputs gives a non-finite result: nothing printed",
+            fuel.code
+        );
+    }
     if args.json {
         println!(
             "{}",
             serde_json::to_string(&json!({
                 "fuel_model": fuel.number,
-                "midflame_wind_mph": args.midflame_wind_mph,
+                "fuel_code": fuel.code,
+                "midflame_wind_mph": midflame_mph,
+                "waf": waf,
                 "slope_percent": args.slope_percent,
                 "ros_ch_per_h": fire.head_ros_ch_per_h(),
                 "ros_m_per_min": fire.head_ros_m_per_min(),
+                "direction_of_max_spread_deg_from_upslope": direction_deg,
                 "length_to_width": fire.length_to_width,
                 "flame_length_ft": fire.flame_length_ft,
                 "flame_length_m": fire.flame_length_ft * M_PER_FT,
                 "fireline_intensity_btu_per_ft_s": fire.fireline_intensity_btu_per_ft_s,
+                "reaction_intensity_btu_per_ft2_min": fire.reaction_intensity,
+                "heat_per_unit_area_btu_per_ft2": fire.heat_per_unit_area_btu_per_ft2,
                 "effective_wind_mph": fire.effective_wind_mph,
             }))?
         );
     } else {
-        println!("fuel model     {} ({})", fuel.number, fuel.name);
         println!(
-            "head spread    {:.4} ch/h = {:.4} m/min",
+            "fuel model     {} {} ({})",
+            fuel.number, fuel.code, fuel.name
+        );
+        if let Some(w) = waf {
+            println!("wind           WAF {w:.4}: midflame {midflame_mph:.3} mph");
+        }
+        println!(
+            "head spread    {:.4} ch/h = {:.4} m/min, {direction_deg:.1}° from upslope",
             fire.head_ros_ch_per_h(),
             fire.head_ros_m_per_min()
         );
@@ -118,8 +284,10 @@ pub fn run(args: FireBehaviorArgs) -> anyhow::Result<ExitCode> {
             fire.flame_length_ft * M_PER_FT
         );
         println!(
-            "intensity      {:.1} BTU/ft/s (Byram)",
-            fire.fireline_intensity_btu_per_ft_s
+            "intensity      {:.1} BTU/ft/s (Byram), reaction {:.1} BTU/ft²/min, {:.1} BTU/ft²",
+            fire.fireline_intensity_btu_per_ft_s,
+            fire.reaction_intensity,
+            fire.heat_per_unit_area_btu_per_ft2
         );
         println!("effective wind {:.2} mph", fire.effective_wind_mph);
     }

@@ -4,10 +4,13 @@
 //! ([`paper`], whose moving circles are [`source::Source`]s) and the Rothermel spread on a map
 //! ([`surface`]) implement.
 
+pub mod fuel;
 pub mod fuel_models;
 pub mod model;
 pub mod paper;
 pub mod rothermel;
+pub mod sb40;
 pub mod source;
 pub mod spread;
 pub mod surface;
+pub mod wind;

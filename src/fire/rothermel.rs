@@ -19,8 +19,53 @@ const PARTICLE_DENSITY_LB_PER_FT3: f64 = 32.0;
 const TOTAL_MINERAL: f64 = 0.0555;
 /// Effective (silica-free) mineral content S_e, fraction (R72, all standard models).
 const EFFECTIVE_MINERAL: f64 = 0.01;
-/// The classes of each category: dead 0..3, live 3..5.
-const CATEGORIES: [std::ops::Range<usize>; 2] = [0..3, 3..5];
+/// One fuel particle class of the bed: its load, σ, moisture and category (0 dead, 1 live).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Particle {
+    load_lb_per_ft2: f64,
+    sav_per_ft: f64,
+    moisture: f64,
+    category: usize,
+}
+
+/// The share of the live herbaceous load that has cured, moving to the dead category: all of it
+/// below 30 % moisture, none above 120 %, `1.333 − 1.11 M_h` between (Scott & Burgan 2005 eq. 1,
+/// with the constants BehavePlus uses), fraction.
+fn cured_fraction(herb_moisture: f64) -> f64 {
+    if herb_moisture < 0.30 {
+        1.0
+    } else if herb_moisture <= 1.20 {
+        1.333 - 1.11 * herb_moisture
+    } else {
+        0.0
+    }
+}
+
+/// The bed's six particle classes: dead 1-h, 10-h, 100-h and cured herbaceous (the 1-h moisture,
+/// the herb's σ), live herbaceous and woody. Static models keep all their herbaceous load live.
+fn particles(fuel: &FuelModel, moisture: &Moisture) -> [Particle; 6] {
+    let load = |j: usize| fuel.load_lb_per_ft2(j);
+    let sav = |j: usize| fuel.sav_per_ft[j];
+    let cured = if fuel.dynamic {
+        cured_fraction(moisture.live_herb)
+    } else {
+        0.0
+    };
+    let p = |load_lb_per_ft2, sav_per_ft, moisture, category| Particle {
+        load_lb_per_ft2,
+        sav_per_ft,
+        moisture,
+        category,
+    };
+    [
+        p(load(0), sav(0), moisture.one_hour, 0),
+        p(load(1), sav(1), moisture.ten_hour, 0),
+        p(load(2), sav(2), moisture.hundred_hour, 0),
+        p(load(3) * cured, sav(3), moisture.one_hour, 0),
+        p(load(3) * (1.0 - cured), sav(3), moisture.live_herb, 1),
+        p(load(4), sav(4), moisture.live_woody, 1),
+    ]
+}
 
 /// Fuel moisture as fractions (0.06 = 6 %).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -41,16 +86,6 @@ impl Moisture {
         live_herb: 0.60,
         live_woody: 0.90,
     };
-
-    fn by_class(&self) -> [f64; 5] {
-        [
-            self.one_hour,
-            self.ten_hour,
-            self.hundred_hour,
-            self.live_herb,
-            self.live_woody,
-        ]
-    }
 }
 
 /// The spread of a surface head fire.
@@ -66,6 +101,8 @@ pub struct SurfaceFire {
     pub length_to_width: f64,
     /// Reaction intensity, BTU/ft²/min.
     pub reaction_intensity: f64,
+    /// Heat per unit area, BTU/ft².
+    pub heat_per_unit_area_btu_per_ft2: f64,
     /// Byram's fireline intensity, BTU/ft/s.
     pub fireline_intensity_btu_per_ft_s: f64,
     pub flame_length_ft: f64,
@@ -176,23 +213,25 @@ fn mineral_damping() -> f64 {
 
 /// Live fuel moisture of extinction `M_x,live = 2.9 W (1 − M_f,dead / M_x,dead) − 0.226`, at least
 /// `M_x,dead`, fraction, where W is the ratio of fine dead to fine live load, each weighted by
-/// `exp(−138/σ)` (dead) or `exp(−500/σ)` (live) (A76, as behave computes it).
-fn live_extinction_moisture(fuel: &FuelModel, moisture: &[f64; 5]) -> f64 {
-    let dead_x = fuel.dead_extinction_moisture_pct / 100.0;
-    let load = |j: usize| fuel.load_lb_per_ft2(j);
-    let fine_dead_by_class = |j: usize| load(j) * effective_heating_number(fuel.sav_per_ft[j]);
-    let fine_dead: f64 = (0..3).map(fine_dead_by_class).sum();
-    let fine_live: f64 = (3..5)
-        .map(|j| load(j) * (-500.0 / fuel.sav_per_ft[j]).exp())
+/// `exp(−138/σ)` (dead) or `exp(−500/σ)` (live), and `M_f,dead` the fine dead moisture weighted
+/// the same way (A76, as behave computes it; cured herbage counts as dead).
+fn live_extinction_moisture(dead_extinction: f64, particles: &[Particle]) -> f64 {
+    let in_cat = |c: usize| particles.iter().filter(move |p| p.category == c);
+    let fine_dead_weight =
+        |p: &Particle| p.load_lb_per_ft2 * effective_heating_number(p.sav_per_ft);
+    let fine_dead: f64 = in_cat(0).map(fine_dead_weight).sum();
+    let fine_live: f64 = in_cat(1)
+        .map(|p| p.load_lb_per_ft2 * (-500.0 / p.sav_per_ft).exp())
         .sum();
     if !(fine_live > 0.0 && fine_dead > 0.0) {
-        return dead_x;
+        return dead_extinction;
     }
-    let fine_dead_moisture: f64 = (0..3)
-        .map(|j| fine_dead_by_class(j) * moisture[j])
+    let fine_dead_moisture: f64 = in_cat(0)
+        .map(|p| fine_dead_weight(p) * p.moisture)
         .sum::<f64>()
         / fine_dead;
-    (2.9 * (fine_dead / fine_live) * (1.0 - fine_dead_moisture / dead_x) - 0.226).max(dead_x)
+    (2.9 * (fine_dead / fine_live) * (1.0 - fine_dead_moisture / dead_extinction) - 0.226)
+        .max(dead_extinction)
 }
 
 // ---- Spread ----------------------------------------------------------------------------------
@@ -275,43 +314,44 @@ struct Bed {
 }
 
 fn bed(fuel: &FuelModel, moisture: &Moisture) -> Bed {
-    let m = moisture.by_class();
-    let load = |j: usize| fuel.load_lb_per_ft2(j);
-    let sav = |j: usize| fuel.sav_per_ft[j];
-    let area = |j: usize| surface_area(sav(j), load(j));
-    let cat_area: [f64; 2] = CATEGORIES.map(|c| c.map(area).sum());
+    let all = particles(fuel, moisture);
+    // Only classes with fuel take part (their weights would be zero anyway).
+    let present: Vec<Particle> = all
+        .into_iter()
+        .filter(|p| p.load_lb_per_ft2 > 0.0)
+        .collect();
+    let area = |p: &Particle| surface_area(p.sav_per_ft, p.load_lb_per_ft2);
+    let mut cat_area = [0.0; 2];
+    for p in &present {
+        cat_area[p.category] += area(p);
+    }
     let total_area: f64 = cat_area.iter().sum();
     // Weighting factors: f_i = A_i / A_T, f_ij = A_ij / A_i (R72).
     let f_cat = cat_area.map(|a| a / total_area);
-    let f_in = |i: usize, j: usize| {
-        if cat_area[i] > 0.0 {
-            area(j) / cat_area[i]
-        } else {
-            0.0
-        }
-    };
+    let f_in = |p: &Particle| area(p) / cat_area[p.category];
     let mut net_load = [0.0; 2];
     let mut cat_moisture = [0.0; 2];
     let mut cat_sav = [0.0; 2];
-    for (i, c) in CATEGORIES.iter().enumerate() {
-        let mut size_weights = [0.0; 6];
-        for j in c.clone().filter(|&j| load(j) > 0.0) {
-            size_weights[size_class(sav(j))] += f_in(i, j);
-        }
-        for j in c.clone().filter(|&j| load(j) > 0.0) {
-            net_load[i] += size_weights[size_class(sav(j))] * net_load_lb_per_ft2(load(j));
-            cat_moisture[i] += f_in(i, j) * m[j];
-            cat_sav[i] += f_in(i, j) * sav(j);
-        }
+    let mut size_weights = [[0.0; 6]; 2];
+    for p in &present {
+        size_weights[p.category][size_class(p.sav_per_ft)] += f_in(p);
+    }
+    for p in &present {
+        let i = p.category;
+        net_load[i] +=
+            size_weights[i][size_class(p.sav_per_ft)] * net_load_lb_per_ft2(p.load_lb_per_ft2);
+        cat_moisture[i] += f_in(p) * p.moisture;
+        cat_sav[i] += f_in(p) * p.sav_per_ft;
     }
     let sigma = f_cat[0] * cat_sav[0] + f_cat[1] * cat_sav[1];
-    let total_load: f64 = (0..5).map(load).sum();
+    let total_load: f64 = present.iter().map(|p| p.load_lb_per_ft2).sum();
     let bulk_density = bulk_density_lb_per_ft3(total_load, fuel.depth_ft);
     let beta = packing_ratio(bulk_density);
     let relative_packing = beta / optimum_packing_ratio(sigma);
+    let dead_extinction = fuel.dead_extinction_moisture_pct / 100.0;
     let extinction = [
-        fuel.dead_extinction_moisture_pct / 100.0,
-        live_extinction_moisture(fuel, &m),
+        dead_extinction,
+        live_extinction_moisture(dead_extinction, &present),
     ];
     let reaction_intensity = (0..2)
         .filter(|&i| cat_area[i] > 0.0)
@@ -324,19 +364,13 @@ fn bed(fuel: &FuelModel, moisture: &Moisture) -> Bed {
         .sum::<f64>()
         * optimum_reaction_velocity_per_min(sigma, relative_packing);
     let heat_sink = bulk_density
-        * CATEGORIES
+        * present
             .iter()
-            .enumerate()
-            .map(|(i, c)| {
-                f_cat[i]
-                    * c.clone()
-                        .filter(|&j| load(j) > 0.0)
-                        .map(|j| {
-                            f_in(i, j)
-                                * effective_heating_number(sav(j))
-                                * heat_of_preignition_btu_per_lb(m[j])
-                        })
-                        .sum::<f64>()
+            .map(|p| {
+                f_cat[p.category]
+                    * f_in(p)
+                    * effective_heating_number(p.sav_per_ft)
+                    * heat_of_preignition_btu_per_lb(p.moisture)
             })
             .sum::<f64>();
     Bed {
@@ -388,6 +422,7 @@ pub fn surface_fire(
         effective_wind_mph,
         length_to_width: length_to_width(effective_wind_mph),
         reaction_intensity: bed.reaction_intensity,
+        heat_per_unit_area_btu_per_ft2: heat_per_area,
         fireline_intensity_btu_per_ft_s: fireline_intensity,
         flame_length_ft: flame_length_ft(fireline_intensity),
     }

@@ -68,7 +68,7 @@ impl RothermelModel {
         for y in 0..h {
             for x in 0..w {
                 let c = Cell::new(x, y);
-                let Some(fuel) = fuel_models::standard(self.fuel[c]) else {
+                let Some(fuel) = fuel_models::by_number(self.fuel[c]) else {
                     self.intensity_kw_per_m[c] = 0.0;
                     continue;
                 };

@@ -111,7 +111,8 @@ pub struct FireSection {
     /// Paper model: probability of a cell in the random mask.
     #[serde(default = "default_p")]
     pub spread_probability: f64,
-    /// Rothermel model: fuel model used where a file map has no fuel raster.
+    /// Rothermel model: fuel model used where a file map has no fuel raster (1–13 or a Scott &
+    /// Burgan number, 101–204).
     #[serde(default = "default_fuel")]
     pub fuel_model: u8,
     /// Ignitions from a Sentinel-2 fire detection (a GeoTIFF, relative to the scenario file):

@@ -303,6 +303,15 @@ fn check_weather_and_run(file: &ScenarioFile, errors: &Errors<'_>) -> Result<(),
             ));
         }
     }
+    if crate::fire::fuel_models::by_number(file.fire.fuel_model).is_none() {
+        return Err(errors.invalid(
+            "fire.fuel_model",
+            format!(
+                "{}: not a fuel model (1–13, or Scott & Burgan's 101–109, 121–124, 141–149, 161–165, 181–189, 201–204)",
+                file.fire.fuel_model
+            ),
+        ));
+    }
     let d = file.smoke.optical_density_per_particle_per_m;
     if !(d.is_finite() && d >= 0.0) {
         return Err(errors.invalid(

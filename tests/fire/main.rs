@@ -1,193 +1,13 @@
-//! Fire behaviour against published reference values (../shared/reference).
+//! Fire behaviour: against published reference values (`behave`), the spread model's shapes
+//! and the paper model.
 
-use std::path::Path;
+mod behave;
+
 use std::process::Command;
 
 use emberpath::fire::fuel_models;
 use emberpath::fire::rothermel::{Moisture, surface_fire};
 use emberpath::units::FT_PER_MIN_PER_MPH;
-
-fn reference_rows() -> Option<Vec<Vec<f64>>> {
-    let path =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/reference/behave_surface_ros.csv");
-    let Ok(text) = std::fs::read_to_string(&path) else {
-        assert!(
-            std::env::var("EMBERPATH_REQUIRE_DATA").as_deref() != Ok("1"),
-            "{} is missing and EMBERPATH_REQUIRE_DATA=1",
-            path.display()
-        );
-        println!("skipped: {} not found", path.display());
-        return None;
-    };
-    let mut lines = text.lines();
-    assert_eq!(
-        lines.next(),
-        Some("fm,midflame_mph,slope_pct,ros_ch_per_h,ros_m_per_min,LW,flame_ft")
-    );
-    Some(
-        lines
-            .filter(|l| !l.trim().is_empty())
-            .map(|l| l.split(',').map(|v| v.parse().expect("number")).collect())
-            .collect(),
-    )
-}
-
-fn close(ours: f64, theirs: f64) -> bool {
-    (ours / theirs - 1.0).abs() <= 0.01
-}
-
-/// Every row of the behave reference within 1 %: head ROS (ch/h and m/min), LW and flame length.
-#[test]
-fn surface_fire_matches_behave_within_one_percent() {
-    let Some(rows) = reference_rows() else { return };
-    assert_eq!(rows.len(), 52, "13 fuel models × 2 winds × 2 slopes");
-    let mut worst = 0.0f64;
-    for r in &rows {
-        let fuel = fuel_models::standard(r[0] as u8).expect("fuel model 1-13");
-        let fire = surface_fire(
-            fuel,
-            &Moisture::REFERENCE,
-            r[1] * FT_PER_MIN_PER_MPH,
-            0.0,
-            r[2] / 100.0,
-        );
-        let pairs = [
-            (fire.head_ros_ch_per_h(), r[3]),
-            (fire.head_ros_m_per_min(), r[4]),
-            (fire.length_to_width, r[5]),
-            (fire.flame_length_ft, r[6]),
-        ];
-        for (ours, theirs) in pairs {
-            assert!(
-                close(ours, theirs),
-                "fm {} wind {} slope {}: {ours} vs {theirs}",
-                r[0],
-                r[1],
-                r[2]
-            );
-            worst = worst.max((ours / theirs - 1.0).abs());
-        }
-    }
-    println!("worst relative difference {:.3} %", worst * 100.0);
-}
-
-/// Fuel model 7 ran 0.57 % slow with no wind and no slope, because its live woody
-/// surface-area-to-volume ratio was Anderson's 1550 ft⁻¹ and the loads the exact conversion of
-/// tons per acre, where behave has 1500 and lb/ft² to three decimals. With behave's table every
-/// model agrees to the reference's printed precision, and so at winds outside that table: the
-/// midflame winds behave derived from a 20-ft wind (`waf` rows, 0.17–2.6 mph, printed to six
-/// decimals) spread at behave's head ROS within 0.01 %.
-#[test]
-fn every_standard_model_agrees_with_behave_to_its_printed_precision() {
-    let Some(rows) = reference_rows() else { return };
-    let mut worst = (0.0f64, 0.0);
-    for r in &rows {
-        let fuel = fuel_models::standard(r[0] as u8).expect("fuel model 1-13");
-        let fire = surface_fire(
-            fuel,
-            &Moisture::REFERENCE,
-            r[1] * FT_PER_MIN_PER_MPH,
-            0.0,
-            r[2] / 100.0,
-        );
-        // Four decimals printed: half a unit of the last is the most rounding can explain.
-        let ours = fire.head_ros_ch_per_h();
-        assert!(
-            (ours - r[3]).abs() <= 0.5e-4 + 1e-4 * r[3].abs(),
-            "fm {} wind {} slope {}: {ours} vs {}",
-            r[0],
-            r[1],
-            r[2],
-            r[3]
-        );
-        let d = (ours / r[3] - 1.0).abs();
-        if d > worst.0 {
-            worst = (d, r[0]);
-        }
-    }
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/reference/behave_anderson_direction_waf.csv");
-    let text = std::fs::read_to_string(&path).expect("the reference next to the other");
-    let col = |name: &str| {
-        text.lines()
-            .next()
-            .and_then(|h| h.split(',').position(|c| c == name))
-            .expect("column")
-    };
-    let (c_case, c_mid, c_slope, c_ros) = (
-        col("case"),
-        col("midflame_mph"),
-        col("slope_pct"),
-        col("ros_ch_per_h"),
-    );
-    let mut checked = 0;
-    for line in text.lines().skip(1).filter(|l| l.contains(",waf,")) {
-        let f: Vec<&str> = line.split(',').collect();
-        assert_eq!(f[c_case], "waf");
-        let num = |i: usize| f[i].parse::<f64>().expect("number");
-        let fuel = fuel_models::standard(num(0) as u8).expect("fuel model 1-13");
-        let fire = surface_fire(
-            fuel,
-            &Moisture::REFERENCE,
-            num(c_mid) * FT_PER_MIN_PER_MPH,
-            0.0,
-            num(c_slope) / 100.0,
-        );
-        let (ours, theirs) = (fire.head_ros_ch_per_h(), num(c_ros));
-        assert!(
-            (ours / theirs - 1.0).abs() <= 1e-4,
-            "fm {} midflame {} mph slope {}: {ours} vs {theirs}",
-            f[0],
-            f[c_mid],
-            f[c_slope]
-        );
-        checked += 1;
-    }
-    assert_eq!(checked, 52, "13 models × 2 slopes × 2 canopies");
-    println!(
-        "worst relative difference over the reference {:.4} % (fm {})",
-        worst.0 * 100.0,
-        worst.1
-    );
-}
-
-/// The same numbers come out of the command line.
-#[test]
-fn fire_behavior_cli_prints_the_reference_numbers() {
-    let Some(rows) = reference_rows() else { return };
-    for r in rows.iter().step_by(7) {
-        let out = Command::new(env!("CARGO_BIN_EXE_emberpath"))
-            .args([
-                "fire-behavior",
-                "--fuel-model",
-                &format!("{}", r[0]),
-                "--midflame-wind-mph",
-                &format!("{}", r[1]),
-                "--slope-percent",
-                &format!("{}", r[2]),
-                "--moisture",
-                "6,7,8,60,90",
-                "--json",
-            ])
-            .output()
-            .expect("run");
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
-        for (key, want) in [
-            ("ros_ch_per_h", r[3]),
-            ("ros_m_per_min", r[4]),
-            ("length_to_width", r[5]),
-            ("flame_length_ft", r[6]),
-        ] {
-            let got = v[key].as_f64().expect(key);
-            assert!(close(got, want), "{key}: {got} vs {want}");
-        }
-    }
-}
 
 #[test]
 fn ellipse_spread_falls_from_head_to_back() {
@@ -221,7 +41,67 @@ fn ellipse_spread_falls_from_head_to_back() {
 #[test]
 fn fire_behavior_rejects_bad_input() {
     for (args, words) in [
-        (vec!["--fuel-model", "14"], "from 1 to 13"),
+        (vec!["--fuel-model", "14"], "unknown fuel model"),
+        (vec!["--fuel-model", "GR0"], "unknown fuel model"),
+        (
+            vec![
+                "--fuel-model",
+                "1",
+                "--wind20-mph",
+                "5",
+                "--canopy-cover-pct",
+                "50",
+                "--canopy-height-ft",
+                "30",
+                "--crown-ratio",
+                "1.5",
+            ],
+            "from 0 to 1",
+        ),
+        (
+            vec![
+                "--fuel-model",
+                "1",
+                "--wind20-mph",
+                "5",
+                "--canopy-cover-pct",
+                "50",
+                "--canopy-height-ft",
+                "30",
+                "--canopy-base-height-ft",
+                "40",
+            ],
+            "canopy height",
+        ),
+        (
+            vec![
+                "--fuel-model",
+                "1",
+                "--wind20-mph",
+                "5",
+                "--canopy-cover-pct",
+                "50",
+                "--canopy-height-ft",
+                "30",
+            ],
+            "--crown-ratio or --canopy-base-height-ft",
+        ),
+        (
+            vec!["--fuel-model", "1", "--wind20-mph", "NaN"],
+            "from 0 to",
+        ),
+        (
+            vec!["--fuel-model", "1", "--wind20-mph", "1e308"],
+            "from 0 to",
+        ),
+        (
+            vec!["--fuel-model", "1", "--midflame-wind-mph", "inf"],
+            "0 or more",
+        ),
+        (
+            vec!["--fuel-model", "1", "--canopy-cover-pct", "50"],
+            "--wind20-mph",
+        ),
         (
             vec!["--fuel-model", "1", "--midflame-wind-mph", "-2"],
             "0 or more",
