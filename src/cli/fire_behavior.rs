@@ -6,10 +6,11 @@ use anyhow::{Context, bail};
 use clap::Args;
 use serde_json::json;
 
+use emberpath::fire::crown::{CanopyFuel, CrownFire, SurfaceInput, crown_fire};
 use emberpath::fire::fuel_models;
 use emberpath::fire::rothermel::{Moisture, surface_fire};
 use emberpath::fire::wind::{Canopy, wind_adjustment_factor};
-use emberpath::units::{FT_PER_MIN_PER_MPH, M_PER_FT};
+use emberpath::units::{FT_PER_MIN_PER_CH_PER_H, FT_PER_MIN_PER_MPH, M_PER_FT};
 
 /// Surface fire spread of a fuel model (Rothermel).
 ///
@@ -50,6 +51,17 @@ pub struct FireBehaviorArgs {
     /// Canopy base height in feet (sets the crown ratio when --crown-ratio is not given).
     #[arg(long, allow_hyphen_values = true)]
     canopy_base_height_ft: Option<f64>,
+    /// Canopy bulk density in kg/m³: with a base height and foliar moisture, the crown fire too
+    /// (needs --wind20-mph and --canopy-height-ft).
+    #[arg(long, allow_hyphen_values = true, requires_all = ["canopy_base_height_ft", "foliar_moisture_pct"])]
+    canopy_bulk_density_kg_m3: Option<f64>,
+    /// Foliar moisture content in percent, for crown fire initiation.
+    #[arg(
+        long,
+        allow_hyphen_values = true,
+        requires = "canopy_bulk_density_kg_m3"
+    )]
+    foliar_moisture_pct: Option<f64>,
     /// Direction the wind blows toward, degrees clockwise from upslope (0 = upslope).
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     wind_toward_deg_from_upslope: f64,
@@ -228,6 +240,59 @@ pub fn run(args: FireBehaviorArgs) -> anyhow::Result<ExitCode> {
         args.slope_percent / 100.0,
     );
     let direction_deg = fire.head_from_upslope_rad.to_degrees().rem_euclid(360.0);
+    let crown = match args.canopy_bulk_density_kg_m3 {
+        None => None,
+        Some(cbd) => {
+            check_number(
+                "--canopy-bulk-density-kg-m3",
+                cbd,
+                1e-3,
+                2.0,
+                "must be a density from 0.001 to 2 kg/m³",
+            )?;
+            let fmc = args.foliar_moisture_pct.unwrap_or(100.0);
+            check_number(
+                "--foliar-moisture-pct",
+                fmc,
+                30.0,
+                300.0,
+                "must be a percentage from 30 to 300",
+            )?;
+            let (Some(u20), Some(waf), Some(height_ft), Some(base_height_ft)) = (
+                args.wind20_mph,
+                waf,
+                args.canopy_height_ft,
+                args.canopy_base_height_ft,
+            ) else {
+                bail!(
+                    "--canopy-bulk-density-kg-m3: the crown fire needs --wind20-mph, --canopy-height-ft and --canopy-base-height-ft"
+                );
+            };
+            let canopy = CanopyFuel {
+                base_height_ft,
+                height_ft,
+                bulk_density_kg_per_m3: cbd,
+                foliar_moisture: fmc / 100.0,
+            };
+            let heading = args.wind_toward_deg_from_upslope.to_radians();
+            let slope = args.slope_percent / 100.0;
+            let o_active = emberpath::fire::crown::critical_open_wind_ft_per_min(&moisture, cbd);
+            let at_o = surface_fire(fuel, &moisture, o_active * waf, heading, slope);
+            let surface = SurfaceInput {
+                ros_ft_per_min: fire.head_ros_ft_per_min,
+                fireline_btu_per_ft_s: fire.fireline_intensity_btu_per_ft_s,
+                flame_length_ft: fire.flame_length_ft,
+                heat_per_unit_area_btu_per_ft2: fire.heat_per_unit_area_btu_per_ft2,
+                ros_at_critical_open_wind_ft_per_min: at_o.head_ros_ft_per_min,
+            };
+            Some(crown_fire(
+                &surface,
+                &canopy,
+                &moisture,
+                u20 * FT_PER_MIN_PER_MPH,
+            ))
+        }
+    };
     let values = [
         fire.head_ros_ch_per_h(),
         fire.length_to_width,
@@ -237,16 +302,19 @@ pub fn run(args: FireBehaviorArgs) -> anyhow::Result<ExitCode> {
         fire.heat_per_unit_area_btu_per_ft2,
         direction_deg,
     ];
-    if values.iter().any(|v| !v.is_finite()) {
+    let crown_values = crown.map_or(Vec::new(), |c| crown_numbers(&c));
+    if values
+        .iter()
+        .chain(crown_values.iter().map(|(_, v)| v))
+        .any(|v| !v.is_finite())
+    {
         bail!(
             "fuel model {} under these inputs gives a non-finite result: nothing printed",
             fuel.code
         );
     }
     if args.json {
-        println!(
-            "{}",
-            serde_json::to_string(&json!({
+        let mut out = json!({
                 "fuel_model": fuel.number,
                 "fuel_code": fuel.code,
                 "midflame_wind_mph": midflame_mph,
@@ -262,8 +330,14 @@ pub fn run(args: FireBehaviorArgs) -> anyhow::Result<ExitCode> {
                 "reaction_intensity_btu_per_ft2_min": fire.reaction_intensity,
                 "heat_per_unit_area_btu_per_ft2": fire.heat_per_unit_area_btu_per_ft2,
                 "effective_wind_mph": fire.effective_wind_mph,
-            }))?
-        );
+        });
+        if let Some(c) = &crown {
+            out["fire_type"] = json!(c.fire_type.name());
+            for (key, v) in &crown_values {
+                out[*key] = json!(v);
+            }
+        }
+        println!("{}", serde_json::to_string(&out)?);
     } else {
         println!(
             "fuel model     {} {} ({})",
@@ -290,6 +364,47 @@ pub fn run(args: FireBehaviorArgs) -> anyhow::Result<ExitCode> {
             fire.heat_per_unit_area_btu_per_ft2
         );
         println!("effective wind {:.2} mph", fire.effective_wind_mph);
+        if let Some(c) = &crown {
+            println!(
+                "crown fire     {} (transition ratio {:.3}, active ratio {:.3}): crown ROS {:.4} ch/h, final {:.4} ch/h, crown fraction burned {:.3}",
+                c.fire_type.name(),
+                c.transition_ratio,
+                c.active_ratio,
+                c.crown_ros_ft_per_min / FT_PER_MIN_PER_CH_PER_H,
+                c.sr_final_ros_ft_per_min / FT_PER_MIN_PER_CH_PER_H,
+                c.crown_fraction_burned
+            );
+        }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The crown fire's numbers under their JSON keys.
+fn crown_numbers(c: &CrownFire) -> Vec<(&'static str, f64)> {
+    let ch = |ft_per_min: f64| ft_per_min / FT_PER_MIN_PER_CH_PER_H;
+    vec![
+        ("crown_ros_ch_per_h", ch(c.crown_ros_ft_per_min)),
+        // Scott & Reinhardt's final ROS: passive crown fire spread when torching.
+        ("final_ros_ch_per_h", ch(c.sr_final_ros_ft_per_min)),
+        ("crown_fraction_burned", c.crown_fraction_burned),
+        (
+            "critical_surface_fireline_btu_ft_s",
+            c.critical_surface_intensity_btu_per_ft_s,
+        ),
+        ("transition_ratio", c.transition_ratio),
+        (
+            "critical_crown_ros_ch_per_h",
+            ch(c.critical_crown_ros_ft_per_min),
+        ),
+        ("active_ratio", c.active_ratio),
+        ("crown_fireline_btu_ft_s", c.crown_fireline_btu_per_ft_s),
+        ("crown_flame_length_ft", c.crown_flame_length_ft),
+        ("crown_length_to_width", c.crown_length_to_width),
+        ("final_fireline_btu_ft_s", c.sr_final_fireline_btu_per_ft_s),
+        ("final_flame_length_ft", c.sr_final_flame_length_ft),
+        (
+            "critical_open_wind_mph",
+            c.critical_open_wind_ft_per_min / FT_PER_MIN_PER_MPH,
+        ),
+    ]
 }

@@ -4,6 +4,7 @@
 //! ([`paper`], whose moving circles are [`source::Source`]s) and the Rothermel spread on a map
 //! ([`surface`]) implement.
 
+pub mod crown;
 pub mod fuel;
 pub mod fuel_models;
 pub mod model;

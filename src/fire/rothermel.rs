@@ -382,6 +382,22 @@ fn bed(fuel: &FuelModel, moisture: &Moisture) -> Bed {
     }
 }
 
+/// The midflame wind, ft/min, at which a head fire in `fuel` with `moisture` on flat ground
+/// spreads at `ros_ft_per_min` (`φ_w = R / R_0 − 1`, then R72 eq 47 solved for U); 0 when that
+/// is no faster than with no wind.
+pub fn midflame_wind_for_ros_ft_per_min(
+    fuel: &FuelModel,
+    moisture: &Moisture,
+    ros_ft_per_min: f64,
+) -> f64 {
+    let bed = bed(fuel, moisture);
+    let sigma = bed.sav_per_ft;
+    let relative_packing = bed.packing_ratio / optimum_packing_ratio(sigma);
+    let no_wind_ros = bed.reaction_intensity * propagating_flux_ratio(sigma, bed.packing_ratio)
+        / bed.heat_sink_btu_per_ft3;
+    effective_wind_ft_per_min(sigma, relative_packing, ros_ft_per_min / no_wind_ros - 1.0)
+}
+
 /// Surface head fire in `fuel` with `moisture`, a midflame wind heading `wind_heading_from_upslope_rad`
 /// (radians clockwise from upslope; 0 = blowing upslope) and a slope of `slope_fraction`
 /// (rise over run: 0.3 = 30 %).

@@ -356,3 +356,139 @@ fn fire_behavior_matches_behave_across_the_slope_and_under_canopies() {
         "13 models × 2 directions, × 2 slopes × 2 canopies"
     );
 }
+
+/// Runs `fire-behavior --json` with `args`, the JSON back.
+fn fire_behavior_json(args: &[&str]) -> serde_json::Value {
+    let out = Command::new(env!("CARGO_BIN_EXE_emberpath"))
+        .arg("fire-behavior")
+        .arg("--json")
+        .args(args)
+        .output()
+        .expect("run");
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("JSON")
+}
+
+/// The crown fire against behave's Crown module on FM10, TU5 and TL8 under canopies (two base
+/// heights, two bulk densities, two winds, two slopes): the fire type exactly, and within 1 %
+/// the critical surface intensity (our kW/m conversion is the exact one, behave's differs by
+/// 0.08 %), transition and active ratios, Rothermel's crown ROS, the critical crown ROS, the
+/// final ROS, the crown fireline intensity and flame length, the crown L/W, Scott & Reinhardt's
+/// final ROS, flame and intensity, and the critical open wind. Every row of that table is a
+/// surface fire (crown fraction burned 0), so behave's own torching check from `testBehave.cpp`
+/// follows: GS4 under a 30 ft canopy.
+#[test]
+fn crown_fire_matches_behave() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/reference/behave_crown.csv");
+    let Ok(text) = std::fs::read_to_string(&path) else {
+        common_skip_or_fail(&path);
+        return;
+    };
+    let header: Vec<&str> = text.lines().next().expect("header").split(',').collect();
+    let col = |name: &str| header.iter().position(|c| *c == name).expect(name);
+    let mut rows = 0;
+    for line in text.lines().skip(1).filter(|l| !l.trim().is_empty()) {
+        let f: Vec<&str> = line.split(',').collect();
+        let v = |name: &str| f[col(name)];
+        let json = fire_behavior_json(&[
+            "--fuel-model",
+            v("code"),
+            "--wind20-mph",
+            v("wind20_mph"),
+            "--slope-percent",
+            v("slope_pct"),
+            "--canopy-cover-pct",
+            v("canopy_cover_pct"),
+            "--canopy-height-ft",
+            v("canopy_height_ft"),
+            "--canopy-base-height-ft",
+            v("canopy_base_height_ft"),
+            "--canopy-bulk-density-kg-m3",
+            v("canopy_bulk_density_kg_m3"),
+            "--foliar-moisture-pct",
+            v("foliar_moisture_pct"),
+        ]);
+        assert_eq!(json["fire_type"], v("fire_type"), "{line}");
+        for (ours, theirs) in [
+            ("ros_ch_per_h", "surface_ros_ch_per_h"),
+            (
+                "fireline_intensity_btu_per_ft_s",
+                "surface_fireline_btu_ft_s",
+            ),
+            (
+                "critical_surface_fireline_btu_ft_s",
+                "critical_surface_fireline_btu_ft_s",
+            ),
+            ("transition_ratio", "transition_ratio"),
+            ("crown_ros_ch_per_h", "crown_ros_ch_per_h"),
+            ("critical_crown_ros_ch_per_h", "critical_crown_ros_ch_per_h"),
+            ("active_ratio", "active_ratio"),
+            ("final_ros_ch_per_h", "sr_final_ros_ch_per_h"),
+            ("crown_fireline_btu_ft_s", "crown_fireline_btu_ft_s"),
+            ("crown_flame_length_ft", "crown_flame_ft"),
+            ("crown_length_to_width", "LW_crown"),
+            ("final_flame_length_ft", "sr_final_flame_ft"),
+            ("final_fireline_btu_ft_s", "sr_final_fireline_btu_ft_s"),
+            ("critical_open_wind_mph", "sr_critical_open_wind_mph"),
+        ] {
+            let got = json[ours]
+                .as_f64()
+                .unwrap_or_else(|| panic!("{ours} in {json}"));
+            let want: f64 = v(theirs).parse().expect(theirs);
+            assert!(close(got, want), "{line}: {ours} {got} vs {want}");
+        }
+        let cfb = json["crown_fraction_burned"].as_f64().expect("cfb");
+        let want: f64 = v("sr_crown_fraction_burned").parse().expect("cfb");
+        assert!(
+            (cfb - want).abs() < 1e-6,
+            "{line}: crown fraction burned {cfb} vs {want}"
+        );
+        rows += 1;
+    }
+    assert_eq!(rows, 48, "3 models × 2 × 2 × 2 × 2");
+    // testBehave.cpp: GS4, canopy 30 ft over a 6 ft base, CBD 0.03 lb/ft³, cover 50 %, crown
+    // ratio 0.5, foliar moisture 120 %, 5 mph 20-ft wind, 30 % slope: torching.
+    let json = fire_behavior_json(&[
+        "--fuel-model",
+        "GS4",
+        "--wind20-mph",
+        "5",
+        "--slope-percent",
+        "30",
+        "--canopy-cover-pct",
+        "50",
+        "--canopy-height-ft",
+        "30",
+        "--crown-ratio",
+        "0.5",
+        "--canopy-base-height-ft",
+        "6",
+        "--canopy-bulk-density-kg-m3",
+        "0.4805539",
+        "--foliar-moisture-pct",
+        "120",
+    ]);
+    assert_eq!(json["fire_type"], "torching");
+    for (key, want) in [
+        ("crown_ros_ch_per_h", 10.259921),
+        ("crown_length_to_width", 1.625),
+        ("crown_flame_length_ft", 29.320557),
+        ("crown_fireline_btu_ft_s", 1775.061222),
+        ("ros_ch_per_h", 8.876216),
+    ] {
+        let got = json[key].as_f64().expect(key);
+        assert!((got / want - 1.0).abs() < 1e-5, "{key}: {got} vs {want}");
+    }
+    // Torching: a passive crown fire between the surface and the active crown ROS.
+    let cfb = json["crown_fraction_burned"].as_f64().expect("cfb");
+    let fin = json["final_ros_ch_per_h"].as_f64().expect("final");
+    assert!(cfb > 0.0 && cfb < 1.0, "{cfb}");
+    assert!(
+        (fin - (8.876216 + cfb * (10.259921 - 8.876216))).abs() < 1e-3,
+        "{fin}"
+    );
+}
