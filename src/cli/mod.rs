@@ -10,6 +10,7 @@ mod plan;
 mod render;
 mod scen;
 mod simulate;
+mod spot_distance;
 
 use std::process::ExitCode;
 
@@ -68,6 +69,7 @@ enum Command {
     Scen(scen::ScenArgs),
     DemoMap(demo_map::DemoMapArgs),
     FireBehavior(fire_behavior::FireBehaviorArgs),
+    SpotDistance(spot_distance::SpotDistanceArgs),
     Simulate(simulate::SimulateArgs),
     Compare(compare::CompareArgs),
     CompareMerge(compare::MergeArgs),
@@ -104,6 +106,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Scen(args) => scen::run(args),
         Command::DemoMap(args) => demo_map::run(args),
         Command::FireBehavior(args) => fire_behavior::run(args),
+        Command::SpotDistance(args) => spot_distance::run(args),
         Command::Simulate(args) => simulate::run(args),
         Command::Compare(args) => compare::run(args),
         Command::CompareMerge(args) => compare::run_merge(args),

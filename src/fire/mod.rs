@@ -12,6 +12,7 @@ pub mod paper;
 pub mod rothermel;
 pub mod sb40;
 pub mod source;
+pub mod spot;
 pub mod spread;
 pub mod surface;
 pub mod wind;

@@ -492,3 +492,95 @@ fn crown_fire_matches_behave() {
         "{fin}"
     );
 }
+
+/// `spot-distance` against behave's Spot module: torching trees, burning piles (closed and
+/// open canopy) and surface fires of three flame lengths, flat and ridge-to-valley distances,
+/// firebrand and cover heights, and the torching flame's height, ratio and duration, to 1e-5.
+#[test]
+fn spot_distance_matches_behave() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/reference/behave_spot.csv");
+    let Ok(text) = std::fs::read_to_string(&path) else {
+        common_skip_or_fail(&path);
+        return;
+    };
+    let header: Vec<&str> = text.lines().next().expect("header").split(',').collect();
+    let col = |name: &str| header.iter().position(|c| *c == name).expect(name);
+    let mut rows = 0;
+    for line in text.lines().skip(1).filter(|l| !l.trim().is_empty()) {
+        let f: Vec<&str> = line.split(',').collect();
+        let v = |name: &str| f[col(name)];
+        let source = v("source").replace('_', "-");
+        let location = v("ridge_location").replace('_', "-");
+        let species = v("species").replace('_', "-");
+        let mut args = vec![
+            "spot-distance",
+            "--json",
+            "--source",
+            &source,
+            "--wind20-mph",
+            v("wind20_mph"),
+            "--cover-height-ft",
+            v("downwind_cover_height_ft"),
+            "--location",
+            &location,
+            "--ridge-to-valley-mi",
+            v("ridge_to_valley_distance_mi"),
+            "--ridge-to-valley-ft",
+            v("ridge_to_valley_elevation_ft"),
+        ];
+        if v("downwind_canopy") == "open" {
+            args.push("--open-canopy");
+        }
+        let torching = source == "torching-trees";
+        match source.as_str() {
+            "torching-trees" => args.extend([
+                "--species",
+                &species,
+                "--dbh-in",
+                v("dbh_in"),
+                "--tree-height-ft",
+                v("tree_height_ft"),
+                "--trees",
+                v("torching_trees"),
+            ]),
+            "burning-pile" => args.extend(["--flame-height-ft", v("pile_flame_height_ft")]),
+            _ => args.extend(["--flame-length-ft", v("surface_flame_length_ft")]),
+        }
+        let out = Command::new(env!("CARGO_BIN_EXE_emberpath"))
+            .args(&args)
+            .output()
+            .expect("run");
+        assert!(
+            out.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let json: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+        let mut pairs = vec![
+            ("flat_distance_mi", "flat_distance_mi"),
+            ("mountain_distance_mi", "mountain_distance_mi"),
+            ("firebrand_height_ft", "firebrand_height_ft"),
+            ("cover_height_used_ft", "cover_height_used_ft"),
+        ];
+        if torching {
+            pairs.extend([
+                ("torch_flame_height_ft", "torch_flame_height_ft"),
+                ("torch_flame_ratio", "torch_flame_ratio"),
+                ("torch_flame_duration", "torch_flame_duration"),
+            ]);
+        }
+        for (ours, theirs) in pairs {
+            let got = json[ours]
+                .as_f64()
+                .unwrap_or_else(|| panic!("{ours} in {json}"));
+            let want: f64 = v(theirs).parse().expect(theirs);
+            // Six decimals printed.
+            assert!(
+                (got - want).abs() <= 1e-6 + 1e-5 * want.abs(),
+                "{line}: {ours} {got} vs {want}"
+            );
+        }
+        rows += 1;
+    }
+    assert_eq!(rows, 10);
+}

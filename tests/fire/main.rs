@@ -128,6 +128,76 @@ fn fire_behavior_rejects_bad_input() {
     }
 }
 
+#[test]
+fn spot_distance_rejects_bad_input() {
+    for (args, words) in [
+        (
+            vec![
+                "--source",
+                "torching-trees",
+                "--species",
+                "oak",
+                "--dbh-in",
+                "20",
+                "--tree-height-ft",
+                "30",
+                "--trees",
+                "1",
+            ],
+            "engelmann-spruce",
+        ),
+        (
+            vec![
+                "--source",
+                "torching-trees",
+                "--species",
+                "douglas-fir",
+                "--tree-height-ft",
+                "30",
+                "--trees",
+                "1",
+            ],
+            "--dbh-in",
+        ),
+        (
+            vec!["--source", "burning-pile", "--flame-height-ft", "-5"],
+            "--flame-height-ft",
+        ),
+        (
+            vec!["--source", "surface-fire", "--flame-length-ft", "NaN"],
+            "--flame-length-ft",
+        ),
+        (
+            vec![
+                "--source",
+                "surface-fire",
+                "--flame-length-ft",
+                "5",
+                "--location",
+                "hilltop",
+            ],
+            "ridge-top",
+        ),
+    ] {
+        let out = Command::new(env!("CARGO_BIN_EXE_emberpath"))
+            .args([
+                "spot-distance",
+                "--wind20-mph",
+                "5",
+                "--cover-height-ft",
+                "30",
+            ])
+            .args(&args)
+            .output()
+            .expect("run");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            !out.status.success() && err.contains(words) && !err.contains("panicked"),
+            "{args:?}: {err}"
+        );
+    }
+}
+
 /// Largest radial error, in cells, between the arrival-time contour at `t_s` and the analytic
 /// ellipse (the elliptical wavelet from the ignition, which sits at its rear focus).
 fn contour_error_cells(
