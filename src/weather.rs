@@ -41,6 +41,9 @@ impl Wind {
 #[serde(deny_unknown_fields)]
 pub struct WeatherEntry {
     pub time_s: f64,
+    /// The 20-ft (6.1 m) wind, m/s: what the Rothermel model adjusts to midflame per cell (a
+    /// 10-m wind is about 1.15 times it). Smoke drifts with it and the paper model's sources
+    /// move by it.
     pub wind_speed_mps: f64,
     /// Direction the wind blows from, degrees clockwise from north.
     pub wind_from_deg: f64,

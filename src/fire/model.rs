@@ -24,9 +24,6 @@ pub const REFERENCE_RADIUS_CELLS: f64 = 40.0;
 /// crown-like brush fire does not flood the particle budget.
 const SMOKE_WEIGHT_RANGE: (f64, f64) = (0.1, 10.0);
 
-/// Midflame wind as a share of the scenario's (20-ft) wind: a mid-range wind adjustment factor.
-pub const WIND_ADJUSTMENT: f64 = 0.4;
-
 /// What makes one member of a forecast ensemble differ from the fire it starts from
 /// (`forecast`): its own random stream and a factor on the spread rate.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -7,10 +7,11 @@ use std::sync::Arc;
 
 use crate::fire::fuel_models;
 use crate::fire::model::{
-    FireModel, Ignition, MemberSpec, REFERENCE_INTENSITY_KW_PER_M, WIND_ADJUSTMENT, clamp_weight,
+    FireModel, Ignition, MemberSpec, REFERENCE_INTENSITY_KW_PER_M, clamp_weight,
 };
 use crate::fire::rothermel::{Moisture, surface_fire};
 use crate::fire::spread::{CellSpread, Stencil, arrival_times};
+use crate::fire::wind::wind_adjustment_factor;
 use crate::grid::{Cell, Grid};
 use crate::terrain::Heightfield;
 use crate::units::{FT_PER_MIN_PER_MPS, KW_PER_M_PER_BTU_PER_FT_S};
@@ -63,7 +64,9 @@ impl RothermelModel {
     fn spread_from(&mut self, burning: &[(Cell, f64)]) {
         let (w, h) = (self.fuel.width(), self.fuel.height());
         let heading = self.wind.heading_rad();
-        let midflame = self.wind.speed_mps * WIND_ADJUSTMENT * FT_PER_MIN_PER_MPS;
+        // The scenario's wind is the 20-ft wind; each cell's midflame wind is it times the wind
+        // adjustment factor of its fuel bed (unsheltered: no canopy layers yet).
+        let wind20_ft_per_min = self.wind.speed_mps * FT_PER_MIN_PER_MPS;
         let mut spread = Grid::new(w, h, CellSpread::default());
         for y in 0..h {
             for x in 0..w {
@@ -74,6 +77,7 @@ impl RothermelModel {
                 };
                 let upslope = self.terrain.upslope_heading_rad(c);
                 let slope = self.terrain.slope_fraction(c);
+                let midflame = wind20_ft_per_min * wind_adjustment_factor(fuel.depth_ft, None);
                 let fire = surface_fire(fuel, &self.moisture, midflame, heading - upslope, slope);
                 spread[c] = CellSpread {
                     head_ros_mps: fire.head_ros_m_per_min() / 60.0 * self.ros_factor,
@@ -166,6 +170,42 @@ impl FireModel for RothermelModel {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The scenario's wind is a 20-ft wind: downwind of an ignition on flat chaparral (bed
+    /// 6 ft deep, WAF 0.547) the fire arrives at the head ROS of that WAF's midflame wind, not
+    /// of a fixed 0.4.
+    #[test]
+    fn each_cell_takes_the_wind_adjustment_of_its_fuel_bed() {
+        let (w, h) = (120u32, 21u32);
+        let wind = Wind {
+            speed_mps: 2.0,
+            from_deg: 270.0,
+        };
+        let terrain = Heightfield::flat(w, h, 10.0);
+        let cell_m = terrain.cell_size_m();
+        let model = RothermelModel::new(
+            Grid::new(w, h, 4u8),
+            terrain,
+            &[(Cell::new(10, 10), 0.0)],
+            wind,
+            36_000.0,
+        );
+        let fm4 = fuel_models::standard(4).expect("fm4");
+        let head = |waf: f64| {
+            let midflame = 2.0 * FT_PER_MIN_PER_MPS * waf;
+            surface_fire(fm4, &Moisture::REFERENCE, midflame, 0.0, 0.0).head_ros_m_per_min() / 60.0
+        };
+        let waf = wind_adjustment_factor(fm4.depth_ft, None);
+        assert!((waf - 0.547).abs() < 1e-3, "{waf}");
+        let t = model.arrival_s()[Cell::new(110, 10)];
+        let ros = 100.0 * cell_m / t;
+        assert!(
+            (ros / head(waf) - 1.0).abs() < 0.02,
+            "{ros} vs {}",
+            head(waf)
+        );
+        assert!((ros / head(0.4) - 1.0).abs() > 0.1, "not the old fixed 0.4");
+    }
 
     #[test]
     fn rothermel_smoke_grows_with_fireline_intensity() {
