@@ -59,6 +59,14 @@ pub struct SimulateArgs {
     /// blue, goal yellow.
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Write the fire's arrival (burn time, seconds since the start) as a single-band Float32
+    /// GeoTIFF in the map's UTM zone; unburned cells hold the no-data value −9999.
+    #[arg(long)]
+    burn_time_tif: Option<PathBuf>,
+    /// Write the peak smoke concentration of the run (particles per cell, the highest any step
+    /// saw) as a Float32 GeoTIFF in the map's UTM zone.
+    #[arg(long)]
+    smoke_max_tif: Option<PathBuf>,
     /// Seconds between two fire perimeters in --fire-geojson.
     #[arg(long, default_value_t = 600.0, value_parser = super::parse_positive)]
     perimeter_every_s: f64,
@@ -98,6 +106,18 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
             scenario.name
         );
     }
+    if (args.burn_time_tif.is_some() || args.smoke_max_tif.is_some()) && scenario.georef.is_none() {
+        bail!(
+            "{}: a GeoTIFF for GIS needs a georeferenced map (map.kind = \"osm\", or a mask with a .geo.json beside it)",
+            scenario.name
+        );
+    }
+    if args.smoke_max_tif.is_some() && !scenario.file.smoke.enabled {
+        bail!(
+            "--smoke-max-tif: smoke is off in {} (smoke.enabled = false)",
+            scenario.name
+        );
+    }
     for (snapped_from, to) in &scenario.snapped {
         if snapped_from != to {
             eprintln!("snapped {snapped_from} to the nearest road cell {to}");
@@ -134,9 +154,19 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
     );
     bar.set_message(name.clone());
     let mut record_error = None;
+    // The peak smoke concentration per cell, kept only when asked for.
+    let mut smoke_max: Option<Vec<f32>> = args.smoke_max_tif.as_ref().map(|_| {
+        let m = &world.scenario().map;
+        vec![0.0; m.width() as usize * m.height() as usize]
+    });
     while !world.is_finished() && !interrupted.load(Ordering::SeqCst) {
         world.step();
         bar.set_position(world.steps());
+        if let (Some(peak), Some(smoke)) = (&mut smoke_max, world.smoke()) {
+            for (p, &c) in peak.iter_mut().zip(smoke.concentration().as_slice()) {
+                *p = p.max(c);
+            }
+        }
         if let Some(r) = &mut recorder
             && let Err(e) = r.log_step(&world)
         {
@@ -164,6 +194,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
     }
     let summary = world.summary();
     export_geojson(&args, &world, &summary)?;
+    export_geotiffs(&args, &world, smoke_max.as_deref())?;
     // Several groups of people: each runs on its own (no congestion), after the first.
     let groups: Vec<(emberpath::Cell, u32, emberpath::sim::Summary)> = {
         let s = world.scenario();
@@ -336,6 +367,41 @@ fn export_geojson(
         times.push(end);
         let features = geojson::fire_perimeters(georef, world.burn_time_s(), &times);
         write(path, geojson::feature_collection(features))?;
+    }
+    Ok(())
+}
+
+/// The no-data value of the burn-time GeoTIFF (unburned cells).
+const BURN_TIME_NODATA: f32 = -9999.0;
+
+/// `--burn-time-tif` and `--smoke-max-tif` (their maps were checked for a georeference).
+fn export_geotiffs(
+    args: &SimulateArgs,
+    world: &World,
+    smoke_max: Option<&[f32]>,
+) -> anyhow::Result<()> {
+    let map = &world.scenario().map;
+    let georef = world.scenario().georef.as_ref();
+    let (w, h) = (map.width(), map.height());
+    if let Some(path) = &args.burn_time_tif {
+        let values: Vec<f32> = world
+            .burn_time_s()
+            .as_slice()
+            .iter()
+            .map(|&t| {
+                if t.is_finite() {
+                    t as f32
+                } else {
+                    BURN_TIME_NODATA
+                }
+            })
+            .collect();
+        emberpath::geo::geotiff::write_f32(path, w, h, &values, georef, Some(BURN_TIME_NODATA))
+            .with_context(|| format!("writing {}", path.display()))?;
+    }
+    if let (Some(path), Some(peak)) = (&args.smoke_max_tif, smoke_max) {
+        emberpath::geo::geotiff::write_f32(path, w, h, peak, georef, None)
+            .with_context(|| format!("writing {}", path.display()))?;
     }
     Ok(())
 }
