@@ -620,3 +620,60 @@ fn burn_time_and_smoke_geotiffs_open_in_gdal() {
     }
     assert_eq!(value_at(unburned), -9999.0);
 }
+
+/// The road map `import-osm` writes opens in GDAL with its CRS and origin: the world file and
+/// the `.aux.xml` beside the PNG give EPSG:32631 and the sidecar's origin and cell size to 1 mm.
+#[test]
+fn imported_road_maps_open_in_gdal_with_their_crs() {
+    let Some(pbf) = data("osm/andorra.osm.pbf") else {
+        return;
+    };
+    let Some(()) = gdal() else { return };
+    let dir = scratch("gdal-import");
+    let png = dir.join("roads.png");
+    let v = json_of(&emberpath(&[
+        "import-osm",
+        s(&pbf),
+        "--out",
+        s(&png),
+        "--cell-size-m",
+        "25",
+        "--json",
+    ]));
+    assert!(Path::new(v["world_file"].as_str().expect("world file")).exists());
+    assert!(Path::new(v["aux_xml"].as_str().expect("aux.xml")).exists());
+    let georef = emberpath::geo::Georef::read_sidecar(&png)
+        .expect("readable")
+        .expect("a sidecar");
+    let o = std::process::Command::new("gdalinfo")
+        .arg("-json")
+        .arg(&png)
+        .output()
+        .expect("gdalinfo");
+    assert!(o.status.success(), "{}", stderr(&o));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
+    let wkt = j["coordinateSystem"]["wkt"]
+        .as_str()
+        .expect("GDAL sees a CRS");
+    assert!(wkt.contains("ID[\"EPSG\",32631]"), "{wkt}");
+    let gt: Vec<f64> = j["geoTransform"]
+        .as_array()
+        .expect("GDAL sees an origin")
+        .iter()
+        .map(|x| x.as_f64().expect("number"))
+        .collect();
+    let want = [
+        georef.west_easting_m,
+        georef.cell_size_m,
+        0.0,
+        georef.north_northing_m,
+        0.0,
+        -georef.cell_size_m,
+    ];
+    for (g, w) in gt.iter().zip(want) {
+        assert!(
+            (g - w).abs() < 1e-3,
+            "geotransform {gt:?} vs the sidecar {want:?}"
+        );
+    }
+}

@@ -59,6 +59,10 @@ pub fn run(args: ImportOsmArgs) -> anyhow::Result<ExitCode> {
         .georef
         .write_sidecar(&args.out)
         .context("writing the georeference")?;
+    let gis = imported
+        .georef
+        .write_gis_sidecars(&args.out)
+        .context("writing the world file and GDAL's .aux.xml")?;
     let (_, good, bad) = map.class_counts();
     let (largest, total) = map.largest_component_4();
     let share = if total == 0 {
@@ -73,6 +77,8 @@ pub fn run(args: ImportOsmArgs) -> anyhow::Result<ExitCode> {
             serde_json::json!({
                 "out": args.out,
                 "georef": sidecar,
+                "world_file": gis[0],
+                "aux_xml": gis[1],
                 "crs": imported.georef.crs,
                 "width": map.width(),
                 "height": map.height(),
@@ -96,13 +102,15 @@ pub fn run(args: ImportOsmArgs) -> anyhow::Result<ExitCode> {
             import_ms
         );
         println!(
-            "wrote {} ({}×{} cells of {} m, {}) and {}",
+            "wrote {} ({}×{} cells of {} m, {}), {}, {} and {}",
             args.out.display(),
             map.width(),
             map.height(),
             map.cell_size_m(),
             imported.georef.crs,
-            sidecar.display()
+            sidecar.display(),
+            gis[0].display(),
+            gis[1].display()
         );
         println!(
             "road cells: {good} good, {bad} bad; {:.1} % in one 4-connected network",

@@ -201,6 +201,40 @@ impl Georef {
             .map_err(|source| GeoError::Write { path, source })
     }
 
+    /// Writes what GIS tools read beside a PNG: a world file (`.pgw`: pixel size, rotation,
+    /// the centre of the top-left pixel) and GDAL's PAM file (`NAME.png.aux.xml`) with the
+    /// zone's WKT in `<SRS>` and the geotransform; GDAL's PNG driver ignores a `.prj`, and both
+    /// GDAL and QGIS read these. Returns the two paths.
+    pub fn write_gis_sidecars(&self, image: &Path) -> Result<[PathBuf; 2], GeoError> {
+        let cs = self.cell_size_m;
+        let world = image.with_extension("pgw");
+        let text = format!(
+            "{cs}\n0\n0\n{}\n{}\n{}\n",
+            -cs,
+            self.west_easting_m + cs / 2.0,
+            self.north_northing_m - cs / 2.0
+        );
+        crate::io::write_atomically(&world, text.as_bytes()).map_err(|source| GeoError::Write {
+            path: world.clone(),
+            source,
+        })?;
+        let mut name = image.as_os_str().to_owned();
+        name.push(".aux.xml");
+        let pam = PathBuf::from(name);
+        let xml = format!(
+            "<PAMDataset>\n  <SRS dataAxisToSRSAxisMapping=\"1,2\">{}</SRS>\n  <GeoTransform>{}, {cs}, 0, {}, 0, {}</GeoTransform>\n</PAMDataset>\n",
+            self.zone.wkt(),
+            self.west_easting_m,
+            self.north_northing_m,
+            -cs
+        );
+        crate::io::write_atomically(&pam, xml.as_bytes()).map_err(|source| GeoError::Write {
+            path: pam.clone(),
+            source,
+        })?;
+        Ok([world, pam])
+    }
+
     /// The sidecar beside `image`, when there is one.
     pub fn read_sidecar(image: &Path) -> Result<Option<Self>, GeoError> {
         let path = Self::sidecar_path(image);

@@ -44,6 +44,31 @@ impl Zone {
         }
     }
 
+    /// The zone's coordinate system as OGC WKT 1 (WGS 84 / UTM zone zzN or zzS, with its EPSG
+    /// code), as GDAL writes it: what a `.aux.xml` holds in its `<SRS>`.
+    pub fn wkt(self) -> String {
+        let central_meridian = i32::from(self.number) * 6 - 183;
+        let false_northing = if self.north { 0 } else { 10_000_000 };
+        format!(
+            concat!(
+                r#"PROJCS["WGS 84 / UTM zone {n}{h}",GEOGCS["WGS 84",DATUM["WGS_1984","#,
+                r#"SPHEROID["WGS 84",6378137,298.257223563,AUTHORITY["EPSG","7030"]],"#,
+                r#"AUTHORITY["EPSG","6326"]],PRIMEM["Greenwich",0,AUTHORITY["EPSG","8901"]],"#,
+                r#"UNIT["degree",0.0174532925199433,AUTHORITY["EPSG","9122"]],"#,
+                r#"AUTHORITY["EPSG","4326"]],PROJECTION["Transverse_Mercator"],"#,
+                r#"PARAMETER["latitude_of_origin",0],PARAMETER["central_meridian",{cm}],"#,
+                r#"PARAMETER["scale_factor",0.9996],PARAMETER["false_easting",500000],"#,
+                r#"PARAMETER["false_northing",{fnorth}],UNIT["metre",1,AUTHORITY["EPSG","9001"]],"#,
+                r#"AXIS["Easting",EAST],AXIS["Northing",NORTH],AUTHORITY["EPSG","{epsg}"]]"#
+            ),
+            n = self.number,
+            h = if self.north { "N" } else { "S" },
+            cm = central_meridian,
+            fnorth = false_northing,
+            epsg = self.epsg(),
+        )
+    }
+
     pub fn epsg(self) -> u32 {
         let base = if self.north { 32600 } else { 32700 };
         base + u32::from(self.number)
@@ -140,6 +165,25 @@ pub fn inverse(zone: Zone, easting_m: f64, northing_m: f64) -> (f64, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_wkt_names_the_zone_its_meridian_and_hemisphere() {
+        let south = Zone {
+            number: 33,
+            north: false,
+        };
+        let w = south.wkt();
+        assert!(w.starts_with("PROJCS[\"WGS 84 / UTM zone 33S\""), "{w}");
+        assert!(w.contains("PARAMETER[\"central_meridian\",15]"), "{w}");
+        assert!(w.contains("PARAMETER[\"false_northing\",10000000]"), "{w}");
+        assert!(w.ends_with("AUTHORITY[\"EPSG\",\"32733\"]]"), "{w}");
+        let north = Zone {
+            number: 31,
+            north: true,
+        }
+        .wkt();
+        assert!(north.contains("zone 31N") && north.contains("\"central_meridian\",3]"));
+    }
 
     /// Reference values from PROJ (pyproj 3, EPSG:4326 → EPSG:326zz/327zz).
     #[test]
