@@ -207,6 +207,58 @@ mod tests {
         assert!((ros / head(0.4) - 1.0).abs() > 0.1, "not the old fixed 0.4");
     }
 
+    /// Slope alone on a uniform slope (rising to the east, 30 %): with no wind the head runs
+    /// upslope at `R_0 (1 + φ_s)`, the back downslope at the slope's ellipse's backing rate, and
+    /// across the slope between the two.
+    #[test]
+    fn slope_alone_drives_the_head_upslope() {
+        let (w, h) = (140u32, 41u32);
+        let cell_m = 10.0;
+        let rise = 0.3 * cell_m;
+        let mut z = Grid::new(w, h, 0.0f32);
+        for y in 0..h {
+            for x in 0..w {
+                z[Cell::new(x, y)] = (f64::from(x) * rise) as f32;
+            }
+        }
+        let terrain = Heightfield::new(z, cell_m);
+        assert!((terrain.slope_fraction(Cell::new(70, 20)) - 0.3).abs() < 1e-6);
+        let calm = Wind {
+            speed_mps: 0.0,
+            from_deg: 0.0,
+        };
+        let start = Cell::new(40, 20);
+        let model = RothermelModel::new(
+            Grid::new(w, h, 1u8),
+            terrain,
+            &[(start, 0.0)],
+            calm,
+            360_000.0,
+        );
+        let fm1 = fuel_models::standard(1).expect("fm1");
+        let fire = surface_fire(fm1, &Moisture::REFERENCE, 0.0, 0.0, 0.3);
+        let head_mps = fire.head_ros_m_per_min() / 60.0;
+        let up = model.arrival_s()[Cell::new(120, 20)];
+        let ros_up = 80.0 * cell_m / up;
+        assert!(
+            (ros_up / head_mps - 1.0).abs() < 0.02,
+            "upslope {ros_up} vs {head_mps}"
+        );
+        let down = model.arrival_s()[Cell::new(10, 20)];
+        let back_mps = fire.ros_at_ft_per_min(std::f64::consts::PI) * crate::units::M_PER_FT / 60.0;
+        let ros_down = 30.0 * cell_m / down;
+        assert!(
+            (ros_down / back_mps - 1.0).abs() < 0.05,
+            "downslope {ros_down} vs {back_mps}"
+        );
+        let across = model.arrival_s()[Cell::new(40, 0)];
+        let ros_across = 20.0 * cell_m / across;
+        assert!(
+            ros_down < ros_across && ros_across < ros_up,
+            "{ros_down} {ros_across} {ros_up}"
+        );
+    }
+
     #[test]
     fn rothermel_smoke_grows_with_fireline_intensity() {
         // Left half short grass (FM 1), right half chaparral (FM 4), flat; one ignition on each.
