@@ -349,3 +349,62 @@ mod paper_model {
         );
     }
 }
+
+/// Largest distance, in cells, between the arrival contour at 1, 2, … 6 h and the exact
+/// ellipse, for ELMFIRE's verification case 01 (elliptical spread): head ROS 843.99 m/h and
+/// L/W 2.236 (GR2 under a 10 mph 20-ft wind in ELMFIRE, whose L/W relation differs from
+/// behave's, so the case's own numbers are imposed), 30 m cells, flat uniform fuel.
+fn elmfire_case_01_errors(reach: u8) -> Vec<f64> {
+    use emberpath::fire::spread::{CellSpread, Stencil, arrival_times};
+    use emberpath::{Cell, Grid};
+    let lw: f64 = 2.236;
+    let cell = CellSpread {
+        head_ros_mps: 843.99 / 3600.0,
+        head_heading_rad: std::f64::consts::FRAC_PI_2,
+        eccentricity: (lw * lw - 1.0).sqrt() / lw,
+    };
+    let cell_m = 30.0;
+    let grid = Grid::new(240, 110, cell);
+    let ignition = Cell::new(30, 55);
+    let arrival = arrival_times(
+        &grid,
+        cell_m,
+        &[(ignition, 0.0)],
+        Stencil { reach },
+        7.0 * 3600.0,
+    );
+    (1..=6)
+        .map(|hour| {
+            let t_s = f64::from(hour) * 3600.0;
+            let mut worst = 0.0f64;
+            for (c, &t) in arrival.iter_cells() {
+                let dx = f64::from(c.x) - f64::from(ignition.x);
+                let dy = f64::from(c.y) - f64::from(ignition.y);
+                let d = dx.hypot(dy);
+                if d == 0.0 {
+                    continue;
+                }
+                let radius_cells = t_s * cell.ros_towards(dx.atan2(-dy)) / cell_m;
+                worst = worst.max(if t <= t_s {
+                    d - radius_cells
+                } else {
+                    radius_cells - d
+                });
+            }
+            worst
+        })
+        .collect()
+}
+
+/// ELMFIRE's case 01: with a stencil of reach 10 (256 directions) the 1–6 h contours lie within
+/// 2 cells of the exact ellipse. The spread model's default reach 5 (80 directions) is printed
+/// for the record: it misses at 3–6 h on this elongated fire (see the README).
+#[test]
+fn elmfire_case_01_contours_are_the_exact_ellipse_with_a_wide_stencil() {
+    let wide = elmfire_case_01_errors(10);
+    println!(
+        "ELMFIRE case 01, reach 10: {wide:.2?} cells; reach 5: {:.2?}",
+        elmfire_case_01_errors(5)
+    );
+    assert!(wide.iter().all(|&e| e <= 2.0), "{wide:?}");
+}
