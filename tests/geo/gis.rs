@@ -1,0 +1,193 @@
+//! GIS outputs read back by GDAL itself: the burn-time and peak-smoke GeoTIFFs and the road
+//! map's world file and `.aux.xml`.
+
+use super::*;
+
+/// `gdalinfo`'s path when GDAL is installed; `None` with a skip line when not, and with
+/// EMBERPATH_REQUIRE_GDAL=1 (set by `.ci/run`, which installs gdal-bin) its absence fails.
+fn gdal() -> Option<()> {
+    let found = std::process::Command::new("gdalinfo")
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if found {
+        return Some(());
+    }
+    assert!(
+        std::env::var("EMBERPATH_REQUIRE_GDAL").as_deref() != Ok("1"),
+        "gdalinfo is missing and EMBERPATH_REQUIRE_GDAL=1"
+    );
+    println!("skipped: gdalinfo not found (install gdal-bin)");
+    None
+}
+
+/// `simulate --burn-time-tif` and `--smoke-max-tif` on the Andorra scene, read back by GDAL
+/// itself: the UTM zone's EPSG code, the geotransform to 1 mm, Float32, no-data −9999 for the
+/// burn time, and pixel values equal to the run's burn times (a fresh run of the same seed).
+#[test]
+fn burn_time_and_smoke_geotiffs_open_in_gdal() {
+    let Some(_) = data("osm/andorra.osm.pbf") else {
+        return;
+    };
+    let Some(()) = gdal() else { return };
+    let dir = scratch("gdal");
+    let (bt, sm) = (dir.join("burn.tif"), dir.join("smoke.tif"));
+    let scen = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios/andorra.toml");
+    let o = emberpath(&[
+        "simulate",
+        "--scenario",
+        scen.to_str().expect("utf8"),
+        "--burn-time-tif",
+        bt.to_str().expect("utf8"),
+        "--smoke-max-tif",
+        sm.to_str().expect("utf8"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let scenario = Scenario::load(&scen).expect("scenario");
+    let georef = scenario.georef.clone().expect("Andorra is georeferenced");
+    let mut world = emberpath::sim::World::new(scenario).expect("route");
+    world.run(|_| {});
+    let info = |path: &Path| -> serde_json::Value {
+        let o = std::process::Command::new("gdalinfo")
+            .arg("-json")
+            .arg(path)
+            .output()
+            .expect("gdalinfo");
+        assert!(
+            o.status.success(),
+            "gdalinfo {}: {}",
+            path.display(),
+            stderr(&o)
+        );
+        serde_json::from_slice(&o.stdout).expect("gdalinfo JSON")
+    };
+    for path in [&bt, &sm] {
+        let j = info(path);
+        let wkt = j["coordinateSystem"]["wkt"].as_str().expect("a CRS");
+        let epsg = georef.zone.epsg();
+        assert!(
+            wkt.contains(&format!("ID[\"EPSG\",{epsg}]")),
+            "{}: {wkt}",
+            path.display()
+        );
+        let gt: Vec<f64> = j["geoTransform"]
+            .as_array()
+            .expect("geotransform")
+            .iter()
+            .map(|v| v.as_f64().expect("number"))
+            .collect();
+        let want = [
+            georef.west_easting_m,
+            georef.cell_size_m,
+            0.0,
+            georef.north_northing_m,
+            0.0,
+            -georef.cell_size_m,
+        ];
+        for (g, w) in gt.iter().zip(want) {
+            assert!(
+                (g - w).abs() < 1e-3,
+                "{}: geotransform {gt:?} vs {want:?}",
+                path.display()
+            );
+        }
+        assert_eq!(j["size"], serde_json::json!([georef.width, georef.height]));
+        assert_eq!(j["bands"][0]["type"], "Float32");
+    }
+    assert_eq!(info(&bt)["bands"][0]["noDataValue"], -9999.0);
+    // Pixel values where the fire burned, and no-data where it did not.
+    let burn = world.burn_time_s();
+    let burned: Vec<(emberpath::Cell, f64)> = burn
+        .iter_cells()
+        .filter(|(_, t)| t.is_finite())
+        .map(|(c, t)| (c, *t))
+        .step_by(97)
+        .take(6)
+        .collect();
+    assert!(burned.len() >= 3, "the Andorra fire burns");
+    let unburned = burn
+        .iter_cells()
+        .find(|(_, t)| !t.is_finite())
+        .map(|(c, _)| c)
+        .expect("an unburned cell");
+    let value_at = |c: emberpath::Cell| -> f64 {
+        let o = std::process::Command::new("gdallocationinfo")
+            .args([
+                "-valonly",
+                bt.to_str().expect("utf8"),
+                &c.x.to_string(),
+                &c.y.to_string(),
+            ])
+            .output()
+            .expect("gdallocationinfo");
+        String::from_utf8_lossy(&o.stdout)
+            .trim()
+            .parse()
+            .expect("a value")
+    };
+    for (c, t) in burned {
+        assert!(
+            (value_at(c) - t).abs() < 1e-2,
+            "{c}: {} vs {t}",
+            value_at(c)
+        );
+    }
+    assert_eq!(value_at(unburned), -9999.0);
+}
+
+/// The road map `import-osm` writes opens in GDAL with its CRS and origin: the world file and
+/// the `.aux.xml` beside the PNG give EPSG:32631 and the sidecar's origin and cell size to 1 mm.
+#[test]
+fn imported_road_maps_open_in_gdal_with_their_crs() {
+    let Some(pbf) = data("osm/andorra.osm.pbf") else {
+        return;
+    };
+    let Some(()) = gdal() else { return };
+    let dir = scratch("gdal-import");
+    let png = dir.join("roads.png");
+    let v = json_of(&emberpath(&[
+        "import-osm",
+        s(&pbf),
+        "--out",
+        s(&png),
+        "--cell-size-m",
+        "25",
+        "--json",
+    ]));
+    assert!(Path::new(v["world_file"].as_str().expect("world file")).exists());
+    assert!(Path::new(v["aux_xml"].as_str().expect("aux.xml")).exists());
+    let georef = emberpath::geo::Georef::read_sidecar(&png)
+        .expect("readable")
+        .expect("a sidecar");
+    let o = std::process::Command::new("gdalinfo")
+        .arg("-json")
+        .arg(&png)
+        .output()
+        .expect("gdalinfo");
+    assert!(o.status.success(), "{}", stderr(&o));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
+    let wkt = j["coordinateSystem"]["wkt"]
+        .as_str()
+        .expect("GDAL sees a CRS");
+    assert!(wkt.contains("ID[\"EPSG\",32631]"), "{wkt}");
+    let gt: Vec<f64> = j["geoTransform"]
+        .as_array()
+        .expect("GDAL sees an origin")
+        .iter()
+        .map(|x| x.as_f64().expect("number"))
+        .collect();
+    let want = [
+        georef.west_easting_m,
+        georef.cell_size_m,
+        0.0,
+        georef.north_northing_m,
+        0.0,
+        -georef.cell_size_m,
+    ];
+    for (g, w) in gt.iter().zip(want) {
+        assert!(
+            (g - w).abs() < 1e-3,
+            "geotransform {gt:?} vs the sidecar {want:?}"
+        );
+    }
+}
