@@ -191,3 +191,74 @@ fn imported_road_maps_open_in_gdal_with_their_crs() {
         );
     }
 }
+
+/// `departure --geotiff` on a georeferenced map (the demo road mask given a UTM 33S sidecar,
+/// a paper-model fire): GDAL reads the minutes left as Float32 in EPSG:32733 with the
+/// sidecar's geotransform and the no-data value −9999 off road.
+#[test]
+fn departure_geotiff_opens_in_gdal() {
+    use emberpath::geo::{Georef, Zone};
+    let Some(()) = gdal() else { return };
+    let dir = scratch("gdal-departure");
+    let demo = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/demo_roads.png");
+    let png = dir.join("roads.png");
+    std::fs::copy(&demo, &png).expect("copy the demo mask");
+    let (w, h) = image::image_dimensions(&png).expect("dimensions");
+    let zone = Zone::from_epsg(32733).expect("zone");
+    let georef = Georef::new(zone, 300_000.0, 7_000_000.0, 5.0, w, h);
+    georef.write_sidecar(&png).expect("sidecar");
+    let scen = dir.join("dep.toml");
+    std::fs::write(
+        &scen,
+        r#"[map]
+kind = "file"
+path = "roads.png"
+cell_size_m = 5
+[fire]
+model = "paper"
+[[fire.sources]]
+x = 60
+y = 150
+radius_cells = 3
+[evacuee]
+start = [17, 200]
+goal = [200, 17]
+[forecast]
+members = 4
+horizon_s = 900
+"#,
+    )
+    .expect("scenario");
+    let (pic, tif) = (dir.join("dep.png"), dir.join("dep.tif"));
+    let o = emberpath(&[
+        "departure",
+        "--scenario",
+        s(&scen),
+        "--out",
+        s(&pic),
+        "--geotiff",
+        s(&tif),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = std::process::Command::new("gdalinfo")
+        .arg("-json")
+        .arg(&tif)
+        .output()
+        .expect("gdalinfo");
+    assert!(o.status.success(), "{}", stderr(&o));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
+    let wkt = j["coordinateSystem"]["wkt"].as_str().expect("a CRS");
+    assert!(wkt.contains("ID[\"EPSG\",32733]"), "{wkt}");
+    let gt: Vec<f64> = j["geoTransform"]
+        .as_array()
+        .expect("geotransform")
+        .iter()
+        .map(|x| x.as_f64().expect("number"))
+        .collect();
+    for (g, want) in gt.iter().zip([300_000.0, 5.0, 0.0, 7_000_000.0, 0.0, -5.0]) {
+        assert!((g - want).abs() < 1e-3, "{gt:?}");
+    }
+    assert_eq!(j["bands"][0]["type"], "Float32");
+    assert_eq!(j["bands"][0]["noDataValue"], -9999.0);
+    assert_eq!(j["size"], serde_json::json!([w, h]));
+}
