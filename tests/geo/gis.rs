@@ -21,6 +21,55 @@ fn gdal() -> Option<()> {
     None
 }
 
+/// `gdalinfo -json` of `path`, after checking that GDAL sees the georeference's EPSG code in
+/// the CRS and its geotransform (west, cell, 0, north, 0, −cell) to 1 mm.
+fn gdal_info_placed_as(path: &Path, georef: &emberpath::geo::Georef) -> serde_json::Value {
+    let o = std::process::Command::new("gdalinfo")
+        .arg("-json")
+        .arg(path)
+        .output()
+        .expect("gdalinfo");
+    assert!(
+        o.status.success(),
+        "gdalinfo {}: {}",
+        path.display(),
+        stderr(&o)
+    );
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).expect("gdalinfo JSON");
+    let wkt = j["coordinateSystem"]["wkt"]
+        .as_str()
+        .expect("GDAL sees a CRS");
+    let epsg = georef.zone.epsg();
+    assert!(
+        wkt.contains(&format!("ID[\"EPSG\",{epsg}]")),
+        "{}: {wkt}",
+        path.display()
+    );
+    let gt: Vec<f64> = j["geoTransform"]
+        .as_array()
+        .expect("GDAL sees an origin")
+        .iter()
+        .map(|v| v.as_f64().expect("number"))
+        .collect();
+    let want = [
+        georef.west_easting_m,
+        georef.cell_size_m,
+        0.0,
+        georef.north_northing_m,
+        0.0,
+        -georef.cell_size_m,
+    ];
+    assert_eq!(gt.len(), 6, "{}: {gt:?}", path.display());
+    for (g, w) in gt.iter().zip(want) {
+        assert!(
+            (g - w).abs() < 1e-3,
+            "{}: geotransform {gt:?} vs {want:?}",
+            path.display()
+        );
+    }
+    j
+}
+
 /// `simulate --burn-time-tif` and `--smoke-max-tif` on the Andorra scene, read back by GDAL
 /// itself: the UTM zone's EPSG code, the geotransform to 1 mm, Float32, no-data −9999 for the
 /// burn time, and pixel values equal to the run's burn times (a fresh run of the same seed).
@@ -47,54 +96,15 @@ fn burn_time_and_smoke_geotiffs_open_in_gdal() {
     let georef = scenario.georef.clone().expect("Andorra is georeferenced");
     let mut world = emberpath::sim::World::new(scenario).expect("route");
     world.run(|_| {});
-    let info = |path: &Path| -> serde_json::Value {
-        let o = std::process::Command::new("gdalinfo")
-            .arg("-json")
-            .arg(path)
-            .output()
-            .expect("gdalinfo");
-        assert!(
-            o.status.success(),
-            "gdalinfo {}: {}",
-            path.display(),
-            stderr(&o)
-        );
-        serde_json::from_slice(&o.stdout).expect("gdalinfo JSON")
-    };
     for path in [&bt, &sm] {
-        let j = info(path);
-        let wkt = j["coordinateSystem"]["wkt"].as_str().expect("a CRS");
-        let epsg = georef.zone.epsg();
-        assert!(
-            wkt.contains(&format!("ID[\"EPSG\",{epsg}]")),
-            "{}: {wkt}",
-            path.display()
-        );
-        let gt: Vec<f64> = j["geoTransform"]
-            .as_array()
-            .expect("geotransform")
-            .iter()
-            .map(|v| v.as_f64().expect("number"))
-            .collect();
-        let want = [
-            georef.west_easting_m,
-            georef.cell_size_m,
-            0.0,
-            georef.north_northing_m,
-            0.0,
-            -georef.cell_size_m,
-        ];
-        for (g, w) in gt.iter().zip(want) {
-            assert!(
-                (g - w).abs() < 1e-3,
-                "{}: geotransform {gt:?} vs {want:?}",
-                path.display()
-            );
-        }
+        let j = gdal_info_placed_as(path, &georef);
         assert_eq!(j["size"], serde_json::json!([georef.width, georef.height]));
         assert_eq!(j["bands"][0]["type"], "Float32");
     }
-    assert_eq!(info(&bt)["bands"][0]["noDataValue"], -9999.0);
+    assert_eq!(
+        gdal_info_placed_as(&bt, &georef)["bands"][0]["noDataValue"],
+        -9999.0
+    );
     // Pixel values where the fire burned, and no-data where it did not.
     let burn = world.burn_time_s();
     let burned: Vec<(emberpath::Cell, f64)> = burn
@@ -159,37 +169,8 @@ fn imported_road_maps_open_in_gdal_with_their_crs() {
     let georef = emberpath::geo::Georef::read_sidecar(&png)
         .expect("readable")
         .expect("a sidecar");
-    let o = std::process::Command::new("gdalinfo")
-        .arg("-json")
-        .arg(&png)
-        .output()
-        .expect("gdalinfo");
-    assert!(o.status.success(), "{}", stderr(&o));
-    let j: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
-    let wkt = j["coordinateSystem"]["wkt"]
-        .as_str()
-        .expect("GDAL sees a CRS");
-    assert!(wkt.contains("ID[\"EPSG\",32631]"), "{wkt}");
-    let gt: Vec<f64> = j["geoTransform"]
-        .as_array()
-        .expect("GDAL sees an origin")
-        .iter()
-        .map(|x| x.as_f64().expect("number"))
-        .collect();
-    let want = [
-        georef.west_easting_m,
-        georef.cell_size_m,
-        0.0,
-        georef.north_northing_m,
-        0.0,
-        -georef.cell_size_m,
-    ];
-    for (g, w) in gt.iter().zip(want) {
-        assert!(
-            (g - w).abs() < 1e-3,
-            "geotransform {gt:?} vs the sidecar {want:?}"
-        );
-    }
+    assert_eq!(georef.zone.epsg(), 32631);
+    gdal_info_placed_as(&png, &georef);
 }
 
 /// `departure --geotiff` on a georeferenced map (the demo road mask given a UTM 33S sidecar,
@@ -240,24 +221,7 @@ horizon_s = 900
         s(&tif),
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let o = std::process::Command::new("gdalinfo")
-        .arg("-json")
-        .arg(&tif)
-        .output()
-        .expect("gdalinfo");
-    assert!(o.status.success(), "{}", stderr(&o));
-    let j: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
-    let wkt = j["coordinateSystem"]["wkt"].as_str().expect("a CRS");
-    assert!(wkt.contains("ID[\"EPSG\",32733]"), "{wkt}");
-    let gt: Vec<f64> = j["geoTransform"]
-        .as_array()
-        .expect("geotransform")
-        .iter()
-        .map(|x| x.as_f64().expect("number"))
-        .collect();
-    for (g, want) in gt.iter().zip([300_000.0, 5.0, 0.0, 7_000_000.0, 0.0, -5.0]) {
-        assert!((g - want).abs() < 1e-3, "{gt:?}");
-    }
+    let j = gdal_info_placed_as(&tif, &georef);
     assert_eq!(j["bands"][0]["type"], "Float32");
     assert_eq!(j["bands"][0]["noDataValue"], -9999.0);
     assert_eq!(j["size"], serde_json::json!([w, h]));
