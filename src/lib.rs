@@ -21,19 +21,27 @@
 //! - [`render`]: the wgpu renderer (terrain, roads, fire, smoke, route) over a `World`, on screen
 //!   or offscreen; [`render::camera`] the orbit camera, [`render::world_space`] picking.
 //! - [`app`]: the eframe app over the renderer and a stepping worker.
-//! - [`io`]: writing files so that no half-written file is ever left under its final name.
+//! - [`io`]: reading only regular files, and writing so that no half-written file is ever left
+//!   under its final name; [`limits`]: the resource budget every reader checks before it
+//!   allocates; [`fuzzing`]: each reader as a function of raw bytes, for the fuzz targets.
 
+#[cfg(feature = "app")]
 pub mod app;
 #[cfg(test)]
 mod architecture;
 pub mod fire;
 pub mod forecast;
+#[doc(hidden)]
+pub mod fuzzing;
 pub mod geo;
 pub mod grid;
 pub mod io;
+pub mod limits;
 pub mod plan;
 mod queue;
+#[cfg(feature = "app")]
 pub mod record;
+#[cfg(feature = "app")]
 pub mod render;
 pub mod rng;
 pub mod roads;

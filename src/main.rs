@@ -8,6 +8,20 @@ use clap::Parser;
 
 fn main() -> ExitCode {
     let args = cli::Cli::parse();
+    // One budget for the whole run, set before any input is read.
+    match emberpath::limits::Limits::from_env() {
+        Ok(mut limits) => {
+            if let Some(cells) = args.max_cells {
+                limits.max_cells = cells;
+            }
+            emberpath::limits::set(limits);
+        }
+        Err(message) => {
+            eprintln!("error: {message}");
+            return ExitCode::FAILURE;
+        }
+    }
+    cli::signals::install();
     match cli::run(args) {
         Ok(code) => code,
         Err(err) => {

@@ -24,6 +24,8 @@ use crate::style;
 pub enum RecordError {
     #[error("cannot write the recording {}: {message}", path.display())]
     Open { path: PathBuf, message: String },
+    #[error("no Rerun viewer at {url}: {message}")]
+    NoViewer { url: String, message: String },
     #[error("could not start the Rerun viewer {viewer}: {message}")]
     Spawn { viewer: String, message: String },
     #[error("recording failed: {0}")]
@@ -47,15 +49,66 @@ pub enum Sink {
     Spawn {
         viewer: Option<PathBuf>,
     },
-    /// Stream to a running viewer at this gRPC URL.
-    Connect(String),
+    /// Stream to a running viewer at this gRPC URL, waiting this long for it to answer.
+    Connect {
+        url: String,
+        wait: std::time::Duration,
+    },
+}
+
+/// Fails unless something accepts a connection at the URL's host and port within `wait`
+/// (Rerun's own client would buffer and retry silently for as long as the run lasts).
+fn check_viewer(url: &str, wait: std::time::Duration) -> Result<(), RecordError> {
+    let no_viewer = |message: String| RecordError::NoViewer {
+        url: url.into(),
+        message,
+    };
+    let rest = url.split_once("://").map_or(url, |(_, r)| r);
+    let authority = rest.split('/').next().unwrap_or(rest);
+    let default_port = if url.starts_with("rerun+https") || url.starts_with("https") {
+        443
+    } else {
+        9876
+    };
+    let address = if authority.starts_with('[') || authority.matches(':').count() == 1 {
+        authority.to_string()
+    } else {
+        format!("{authority}:{default_port}")
+    };
+    use std::net::ToSocketAddrs as _;
+    let deadline = std::time::Instant::now() + wait;
+    let mut last = String::from("nothing answered");
+    loop {
+        match address.to_socket_addrs() {
+            Ok(addrs) => {
+                for a in addrs {
+                    let left = deadline.saturating_duration_since(std::time::Instant::now());
+                    match std::net::TcpStream::connect_timeout(
+                        &a,
+                        left.max(std::time::Duration::from_millis(100)),
+                    ) {
+                        Ok(_) => return Ok(()),
+                        Err(e) => last = format!("{a}: {e}"),
+                    }
+                }
+            }
+            Err(e) => last = format!("{address}: {e}"),
+        }
+        if std::time::Instant::now() >= deadline {
+            return Err(no_viewer(format!(
+                "{last} (waited {:.0} s; --connect-wait sets how long)",
+                wait.as_secs_f64()
+            )));
+        }
+        std::thread::sleep(std::time::Duration::from_millis(250));
+    }
 }
 
 /// Logs a world to Rerun, step by step.
 pub struct Recorder {
     rec: rerun::RecordingStream,
-    /// (temporary, final) paths of a file recording.
-    file: Option<(PathBuf, PathBuf)>,
+    /// The temporary file and final path of a file recording.
+    file: Option<(crate::io::PendingFile, PathBuf)>,
     last_route: Vec<Cell>,
     /// The fire image last logged (0 unburned, 1 burning, 2 burned per cell).
     last_fire: Vec<u8>,
@@ -87,17 +140,20 @@ impl Recorder {
             .with_blueprint(blueprint());
         let (rec, file) = match sink {
             Sink::File(path) => {
-                let tmp = crate::io::temporary_path(path);
-                // Creating the file first gives a plain error for a bad folder or permissions.
-                std::fs::File::create(&tmp).map_err(|e| RecordError::Open {
+                // Creating the file first gives a plain error for a bad folder, permissions or a
+                // target that is not a regular file; it is removed on any failure or signal.
+                let open_err = |e: std::io::Error| RecordError::Open {
                     path: path.clone(),
                     message: e.to_string(),
-                })?;
-                let rec = builder.save(&tmp).map_err(|e| RecordError::Open {
-                    path: path.clone(),
-                    message: e.to_string(),
-                })?;
-                (rec, Some((tmp, path.clone())))
+                };
+                let pending = crate::io::PendingFile::create(path).map_err(open_err)?;
+                let rec = builder
+                    .save(pending.temporary())
+                    .map_err(|e| RecordError::Open {
+                        path: path.clone(),
+                        message: e.to_string(),
+                    })?;
+                (rec, Some((pending, path.clone())))
             }
             Sink::Spawn { viewer } => (
                 builder
@@ -113,13 +169,16 @@ impl Recorder {
                     })?,
                 None,
             ),
-            Sink::Connect(url) => (
-                builder
-                    .connect_grpc_opts(url.clone())
-                    .map_err(|e| RecordError::Open {
-                        path: url.into(),
-                        message: e.to_string(),
-                    })?,
+            Sink::Connect { url, wait } => (
+                {
+                    check_viewer(url, *wait)?;
+                    builder
+                }
+                .connect_grpc_opts(url.clone())
+                .map_err(|e| RecordError::Open {
+                    path: url.into(),
+                    message: e.to_string(),
+                })?,
                 None,
             ),
         };
@@ -418,15 +477,48 @@ impl Recorder {
 
     /// Flushes and closes the recording; a file recording gets its final name only now.
     pub fn finish(self) -> Result<(), RecordError> {
-        self.rec.flush_blocking().map_err(log_err)?;
-        let file = self.file.clone();
+        let flushed = self.rec.flush_blocking();
+        // Dropping the stream writes the file's footer and closes it.
         drop(self.rec);
-        if let Some((tmp, path)) = file {
-            std::fs::rename(&tmp, &path).map_err(|source| RecordError::Finish { path, source })?;
+        match (flushed, self.file) {
+            (Ok(()), Some((pending, path))) => {
+                let source = match std::fs::metadata(pending.temporary()) {
+                    Ok(m) if m.len() > 0 => match pending.commit() {
+                        Ok(()) => return Ok(()),
+                        Err(e) => e,
+                    },
+                    _ => std::io::Error::other("the recording was not written"),
+                };
+                Err(RecordError::Finish { path, source })
+            }
+            (Ok(()), None) => Ok(()),
+            (Err(e), Some((pending, path))) => Err(RecordError::Finish {
+                source: diagnose(pending.temporary(), &e.to_string()),
+                path,
+            }),
+            (Err(e), None) => Err(log_err(e)),
         }
-        Ok(())
     }
+}
 
+/// Rerun's file writer reports only that its thread stopped: writing to the same file again
+/// gives the OS's reason (a full disk, a removed folder), or else the writer's message.
+fn diagnose(tmp: &Path, message: &str) -> std::io::Error {
+    use std::io::Write as _;
+    let probe = std::fs::OpenOptions::new()
+        .append(true)
+        .open(tmp)
+        .and_then(|mut f| {
+            f.write_all(&[0u8; 64 * 1024])?;
+            f.sync_all()
+        });
+    match probe {
+        Err(e) => e,
+        Ok(()) => std::io::Error::other(message.to_string()),
+    }
+}
+
+impl Recorder {
     /// The final path of a file recording.
     pub fn path(&self) -> Option<&Path> {
         self.file.as_ref().map(|(_, p)| p.as_path())

@@ -30,7 +30,8 @@ pub struct SmokeParams {
     pub plume_rise_mps: f64,
     /// Particles per cell at which a cell blocks the planner.
     pub block_threshold: f32,
-    /// Upper bound on live particles (oldest are dropped first when it is reached).
+    /// Upper bound on live particles (oldest are dropped first when it is reached); by
+    /// default the budget's ([`crate::limits::Limits::max_particles`]).
     pub max_particles: usize,
 }
 
@@ -41,7 +42,8 @@ impl Default for SmokeParams {
             lifetime_s: 600.0,
             plume_rise_mps: 2.0,
             block_threshold: 3.0,
-            max_particles: 200_000,
+            max_particles: usize::try_from(crate::limits::current().max_particles)
+                .unwrap_or(usize::MAX),
         }
     }
 }
@@ -122,7 +124,13 @@ impl Smoke {
             if self.rng.random::<f64>() < e.particles.fract() {
                 n += 1;
             }
-            for _ in 0..n {
+            // More than the cap from one cell would only push out its own particles.
+            let cap = self.params.max_particles;
+            for _ in 0..n.min(cap) {
+                if particles.len() >= cap.saturating_mul(2).max(1) {
+                    // Oldest first: they were pushed first.
+                    particles.drain(..particles.len() - cap);
+                }
                 let jitter_x: f64 = self.rng.random();
                 let jitter_y: f64 = self.rng.random();
                 let mut p = Particle {

@@ -243,7 +243,7 @@ fn coordinates_outside_the_map_or_not_numbers() {
         "--bad-road-cost",
         "-3",
     ]);
-    assert_fails_with(&o, &["positive number"]);
+    assert_fails_with(&o, &["--bad-road-cost", "a cost above 0", "\"-3\""]);
 }
 
 #[test]

@@ -164,8 +164,91 @@ duration_s = 1e7
 "#;
 
 #[test]
-fn ctrl_c_leaves_a_complete_recording() {
-    let dir = scratch("ctrlc");
+fn ctrl_c_term_and_hup_leave_a_complete_recording() {
+    for signal in ["INT", "TERM", "HUP"] {
+        a_signal_leaves_a_complete_recording(signal);
+    }
+}
+
+/// A second signal aborts the run: the recording is removed rather than left half-written.
+#[test]
+fn a_second_signal_removes_the_unfinished_recording() {
+    let dir = scratch("twice");
+    let scenario = dir.join("long.toml");
+    std::fs::write(&scenario, LONG_RUN).expect("write");
+    let rrd = dir.join("run.rrd");
+    let child = Command::new(env!("CARGO_BIN_EXE_emberpath"))
+        .args(["simulate", "--scenario"])
+        .arg(&scenario)
+        .arg("--rrd")
+        .arg(&rrd)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("run");
+    assert!(
+        wait_for(60, || has_partial(&dir)),
+        "the recording never started"
+    );
+    std::thread::sleep(Duration::from_millis(300));
+    // Two signals in a row: the run has no time to finish the file between them.
+    send(child.id(), "TERM");
+    send(child.id(), "TERM");
+    let out = child.wait_with_output().expect("wait");
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(130), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(!has_partial(&dir), "no partial file is left: {err}");
+    if rrd.exists() {
+        // The first signal's finish may have won the race: then the file is whole.
+        let Some(py) = python() else { return };
+        assert_verifies(&py, &rrd);
+    }
+}
+
+/// `--connect` to a port where nothing listens fails within the wait, naming the URL.
+#[test]
+fn connect_to_no_viewer_fails_within_the_wait() {
+    let port = TcpListener::bind("127.0.0.1:0")
+        .and_then(|l| l.local_addr())
+        .expect("a free port")
+        .port();
+    let url = format!("rerun+http://127.0.0.1:{port}/proxy");
+    let started = std::time::Instant::now();
+    let out = emberpath(&["simulate", "--connect", &url]);
+    let err = stderr(&out);
+    assert!(
+        !out.status.success() && out.status.code() != Some(101),
+        "{err}"
+    );
+    assert!(err.contains(&format!("no Rerun viewer at {url}")), "{err}");
+    // The default wait is 10 s; far less than the run's length, and bounded.
+    assert!(
+        started.elapsed() < Duration::from_secs(60),
+        "took {:?}",
+        started.elapsed()
+    );
+    let out = emberpath(&["simulate", "--connect", &url, "--connect-wait", "0"]);
+    assert!(stderr(&out).contains("waited 0 s"), "{}", stderr(&out));
+}
+
+fn has_partial(dir: &Path) -> bool {
+    std::fs::read_dir(dir)
+        .expect("dir")
+        .filter_map(Result::ok)
+        .any(|e| e.file_name().to_string_lossy().contains(".partial"))
+}
+
+fn send(pid: u32, signal: &str) {
+    let status = Command::new("kill")
+        .args([&format!("-{signal}"), &pid.to_string()])
+        .status()
+        .expect("kill");
+    assert!(status.success());
+}
+
+fn a_signal_leaves_a_complete_recording(signal: &str) {
+    let dir = scratch(&format!("signal-{signal}"));
     let scenario = dir.join("long.toml");
     std::fs::write(&scenario, LONG_RUN).expect("write");
     let rrd = dir.join("run.rrd");
@@ -178,23 +261,18 @@ fn ctrl_c_leaves_a_complete_recording() {
         .stderr(Stdio::piped())
         .spawn()
         .expect("run");
-    let partial = |d: &Path| {
-        std::fs::read_dir(d)
-            .expect("dir")
-            .filter_map(Result::ok)
-            .any(|e| e.file_name().to_string_lossy().contains(".partial"))
-    };
+    let partial = has_partial;
     assert!(
         wait_for(60, || partial(&dir)),
         "the recording never started"
     );
-    // Let a few steps go by, then press Ctrl-C.
+    // Let a few steps go by, then send the signal (SIGINT is Ctrl-C).
     std::thread::sleep(Duration::from_millis(700));
-    interrupt(child.id());
+    send(child.id(), signal);
     let out = child.wait_with_output().expect("wait");
     let err = stderr(&out);
-    assert_eq!(out.status.code(), Some(130), "{err}");
-    assert!(err.contains("interrupted at step"), "{err}");
+    assert_eq!(out.status.code(), Some(130), "SIG{signal}: {err}");
+    assert!(err.contains("interrupted at step"), "SIG{signal}: {err}");
     assert!(!err.contains("panicked"), "{err}");
     assert!(rrd.exists(), "the recording is under its final name");
     assert!(!partial(&dir), "no partial file is left");

@@ -77,12 +77,18 @@ fn parse_shard(text: &str) -> Result<(u32, u32), String> {
     Ok((i, n))
 }
 
+/// The most threads `--jobs` may ask for.
+const MAX_JOBS: usize = 256;
+
 pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
     if args.runs == 0 {
         bail!("--runs 0: at least one run is needed");
     }
-    if args.jobs == 0 {
-        bail!("--jobs 0: at least one thread is needed");
+    if !(1..=MAX_JOBS).contains(&args.jobs) {
+        bail!(
+            "--jobs {}: from 1 to {MAX_JOBS} threads (each holds a World)",
+            args.jobs
+        );
     }
     let base = match &args.scenario {
         Some(p) => Scenario::load(p)?,
@@ -138,7 +144,8 @@ pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
 pub fn run_merge(args: MergeArgs) -> anyhow::Result<ExitCode> {
     let mut shards = Vec::new();
     for p in &args.parts {
-        let text = std::fs::read(p).with_context(|| format!("reading {}", p.display()))?;
+        let text =
+            emberpath::io::read_input(p).with_context(|| format!("reading {}", p.display()))?;
         let shard: Shard = serde_json::from_slice(&text).with_context(|| {
             format!(
                 "{}: not the output of `compare --shard i/n --out`",

@@ -21,7 +21,7 @@ pub struct ImportOsmArgs {
     /// The OSM file.
     file: PathBuf,
     /// Cell size, metres.
-    #[arg(long, default_value_t = 10.0, value_parser = super::parse_positive)]
+    #[arg(long, default_value_t = 10.0, value_parser = super::parse_cell_size)]
     cell_size_m: f64,
     /// Only this box, degrees: WEST,SOUTH,EAST,NORTH (default: all the roads).
     #[arg(long, allow_hyphen_values = true)]

@@ -9,6 +9,7 @@ mod import_osm;
 mod plan;
 mod render;
 mod scen;
+pub mod signals;
 mod simulate;
 mod spot_distance;
 
@@ -38,6 +39,10 @@ pub struct Cli {
     command: Option<Command>,
     #[command(flatten)]
     app: AppArgs,
+    /// The largest grid any input may make, in cells (default 100 000 000, or
+    /// EMBERPATH_MAX_CELLS); the other limits are set by EMBERPATH_MAX_* variables.
+    #[arg(long, global = true, value_name = "CELLS", value_parser = emberpath::limits::parse_limit)]
+    pub max_cells: Option<u64>,
 }
 
 /// Options of the app (no command).
@@ -133,4 +138,33 @@ pub fn parse_positive(text: &str) -> Result<f64, String> {
         .ok()
         .filter(|v| v.is_finite() && *v > 0.0)
         .ok_or_else(|| format!("expected a positive number, got {text:?}"))
+}
+
+/// Parses a number in `lo..=hi` (above `lo` when `lo` is 0), for clap; `what` names it.
+fn parse_bounded(text: &str, lo: f64, hi: f64, what: &str) -> Result<f64, String> {
+    text.trim()
+        .parse::<f64>()
+        .ok()
+        .filter(|v| v.is_finite() && (*v > lo || (lo > 0.0 && *v == lo)) && *v <= hi)
+        .ok_or_else(|| format!("expected {what}, got {text:?}"))
+}
+
+/// A cell size in metres: above 0, at most 100 km.
+pub fn parse_cell_size(text: &str) -> Result<f64, String> {
+    parse_bounded(
+        text,
+        0.0,
+        100_000.0,
+        "a cell size above 0 and at most 100000 m",
+    )
+}
+
+/// A travel speed in m/s: above 0, at most 100.
+pub fn parse_speed(text: &str) -> Result<f64, String> {
+    parse_bounded(text, 0.0, 100.0, "a speed above 0 and at most 100 m/s")
+}
+
+/// The cost of a straight step on bad road: above 0, at most a million.
+pub fn parse_cost(text: &str) -> Result<f64, String> {
+    parse_bounded(text, 0.0, 1.0e6, "a cost above 0 and at most 1000000")
 }

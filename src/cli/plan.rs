@@ -49,19 +49,19 @@ pub struct PlanArgs {
     #[arg(long, default_value = "optimal", value_parser = ["optimal", "paper", "paper-compat"])]
     planner: String,
     /// Cost of a straight step on bad road for `optimal` (good road costs 1).
-    #[arg(long, default_value_t = DEFAULT_BAD_ROAD_COST, value_parser = super::parse_positive, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = DEFAULT_BAD_ROAD_COST, value_parser = super::parse_cost, allow_hyphen_values = true)]
     bad_road_cost: f64,
     /// Size of one cell in metres (image masks carry none; default 1 m).
-    #[arg(long, value_parser = super::parse_positive, allow_hyphen_values = true)]
+    #[arg(long, value_parser = super::parse_cell_size, allow_hyphen_values = true)]
     cell_size_m: Option<f64>,
     /// Move a start or goal that is off the road to the nearest road cell.
     #[arg(long)]
     snap: bool,
     /// Travel speed on good road, m/s (for the travel time).
-    #[arg(long, default_value_t = 8.0, value_parser = super::parse_positive)]
+    #[arg(long, default_value_t = 8.0, value_parser = super::parse_speed)]
     speed_good_mps: f64,
     /// Travel speed on bad road, m/s.
-    #[arg(long, default_value_t = 2.0, value_parser = super::parse_positive)]
+    #[arg(long, default_value_t = 2.0, value_parser = super::parse_speed)]
     speed_bad_mps: f64,
     /// Print the result as JSON.
     #[arg(long)]
@@ -86,8 +86,7 @@ pub fn run(args: PlanArgs) -> anyhow::Result<ExitCode> {
         );
     }
     let mut map = loaded.map;
-    let georef = Georef::read_sidecar(&args.map)?
-        .filter(|g| g.width == map.width() && g.height == map.height());
+    let georef = Georef::read_sidecar(&args.map, map.width(), map.height())?;
     if let Some(size) = args.cell_size_m.or(georef.as_ref().map(|g| g.cell_size_m)) {
         map.set_cell_size_m(size);
     }

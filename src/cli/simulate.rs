@@ -6,10 +6,8 @@ use std::process::ExitCode;
 use anyhow::{Context, bail};
 use clap::Args;
 
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
-
 use emberpath::record::{Recorder, Sink};
+use emberpath::scenario::MAX_WIND_MPS;
 use emberpath::scenario::Scenario;
 use emberpath::sim::World;
 
@@ -35,7 +33,8 @@ pub struct SimulateArgs {
     /// Seed of the fire and smoke randomness (default: the scenario's).
     #[arg(long)]
     seed: Option<u64>,
-    /// Record the run to a Rerun file (.rrd); it is complete on every exit, Ctrl-C included.
+    /// Record the run to a Rerun file (.rrd); it is complete on every exit: Ctrl-C, SIGTERM or
+    /// SIGHUP finish it (a second signal removes it instead).
     #[arg(long, group = "sink")]
     rrd: Option<PathBuf>,
     /// Stream the run to a newly started Rerun viewer.
@@ -44,6 +43,9 @@ pub struct SimulateArgs {
     /// Stream the run to a Rerun viewer at this gRPC URL (e.g. rerun+http://127.0.0.1:9876/proxy).
     #[arg(long, group = "sink")]
     connect: Option<String>,
+    /// With --connect: how long to wait for the viewer to answer before failing, seconds.
+    #[arg(long, default_value_t = 10.0, requires = "connect", value_parser = parse_wait)]
+    connect_wait: f64,
     /// Print the summary as JSON.
     #[arg(long)]
     json: bool,
@@ -72,6 +74,15 @@ pub struct SimulateArgs {
     perimeter_every_s: f64,
 }
 
+/// A wait of 0 to 3600 seconds.
+fn parse_wait(text: &str) -> Result<f64, String> {
+    text.trim()
+        .parse::<f64>()
+        .ok()
+        .filter(|v| (0.0..=3600.0).contains(v))
+        .ok_or_else(|| format!("expected seconds from 0 to 3600, got {text:?}"))
+}
+
 pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
     if let Some(d) = args.wind_from_deg
         && !(0.0..=360.0).contains(&d)
@@ -81,9 +92,9 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
         );
     }
     if let Some(v) = args.wind_speed_mps
-        && !(v.is_finite() && v >= 0.0)
+        && !(v.is_finite() && (0.0..=MAX_WIND_MPS).contains(&v))
     {
-        bail!("--wind-speed-mps {v}: must be a speed of 0 or more");
+        bail!("--wind-speed-mps {v}: must be a speed from 0 to {MAX_WIND_MPS} m/s");
     }
     let mut scenario = match &args.scenario {
         Some(path) => Scenario::load(path)?,
@@ -99,6 +110,18 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
     }
     if let Some(seed) = args.seed {
         scenario.file.run.seed = seed;
+    }
+    if args.fire_geojson.is_some() {
+        // Checked before the run: each snapshot is a polygon set of the whole burned area.
+        let count = (scenario.file.run.duration_s / args.perimeter_every_s).ceil() + 1.0;
+        emberpath::limits::current()
+            .snapshots(count.min(u64::MAX as f64) as u64)
+            .with_context(|| {
+                format!(
+                    "--perimeter-every-s {} over a {} s run",
+                    args.perimeter_every_s, scenario.file.run.duration_s
+                )
+            })?;
     }
     if (args.route_geojson.is_some() || args.fire_geojson.is_some()) && scenario.georef.is_none() {
         bail!(
@@ -129,16 +152,15 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
     let sink = match (&args.rrd, args.spawn, &args.connect) {
         (Some(p), _, _) => Some(Sink::File(p.clone())),
         (_, true, _) => Some(Sink::Spawn { viewer: None }),
-        (_, _, Some(url)) => Some(Sink::Connect(url.clone())),
+        (_, _, Some(url)) => Some(Sink::Connect {
+            url: url.clone(),
+            wait: std::time::Duration::from_secs_f64(args.connect_wait),
+        }),
         _ => None,
     };
-    // The handler goes in first: a Ctrl-C from the moment the recording exists still finishes it.
-    let interrupted = Arc::new(AtomicBool::new(false));
-    {
-        let flag = interrupted.clone();
-        // Without a handler (e.g. one is already set) Ctrl-C simply ends the process.
-        let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
-    }
+    // From here a first signal (INT, TERM or HUP) stops the run and finishes the recording.
+    let finishing = super::signals::Finishing::start();
+    let interrupted = super::signals::interrupted;
     // Open the recording before the run, so a path that cannot be written fails at once.
     let mut recorder = sink
         .as_ref()
@@ -159,7 +181,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
         let m = &world.scenario().map;
         vec![0.0; m.width() as usize * m.height() as usize]
     });
-    while !world.is_finished() && !interrupted.load(Ordering::SeqCst) {
+    while !world.is_finished() && !interrupted() {
         world.step();
         bar.set_position(world.steps());
         if let (Some(peak), Some(smoke)) = (&mut smoke_max, world.smoke()) {
@@ -185,7 +207,8 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
     if let Some(e) = record_error {
         return Err(e).context("recording the run");
     }
-    if interrupted.load(Ordering::SeqCst) {
+    drop(finishing);
+    if interrupted() {
         eprintln!(
             "interrupted at step {}: the recording holds the run so far",
             world.steps()

@@ -47,40 +47,65 @@ impl Dem {
     /// `.tif`/`.tiff`.
     pub fn load(path: &Path) -> Result<Dem, GeoError> {
         let name = path.to_string_lossy().to_lowercase();
-        let read = |path: &Path| {
-            std::fs::read(path).map_err(|source| GeoError::Read {
-                path: path.to_path_buf(),
-                source,
-            })
-        };
+        if name.ends_with(".tif") || name.ends_with(".tiff") {
+            return read_geotiff_dem(path);
+        }
+        if !(name.ends_with(".zip") || name.ends_with(".hgt") || name.ends_with(".asc")) {
+            return Err(GeoError::format(
+                path,
+                "unknown elevation format: expected .hgt, .hgt.zip, .asc or .tif",
+            ));
+        }
+        let bytes = crate::io::read_input(path).map_err(|source| GeoError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_bytes(path, &bytes)
+    }
+
+    /// An elevation model from the bytes of a `.hgt`, `.hgt.zip` or `.asc` file, told apart by
+    /// `path`'s extension (which also names it in errors).
+    pub fn from_bytes(path: &Path, bytes: &[u8]) -> Result<Dem, GeoError> {
+        let name = path.to_string_lossy().to_lowercase();
         if name.ends_with(".zip") {
-            let bytes = read(path)?;
             let mut archive = zip::ZipArchive::new(std::io::Cursor::new(bytes))
                 .map_err(|e| GeoError::format(path, format!("not a readable zip: {e}")))?;
             let entry = (0..archive.len())
                 .filter_map(|i| archive.name_for_index(i).map(|n| (i, n.to_string())))
                 .find(|(_, n)| n.to_lowercase().ends_with(".hgt"))
                 .ok_or_else(|| GeoError::format(path, "the zip holds no .hgt file"))?;
-            let mut file = archive
+            let file = archive
                 .by_index(entry.0)
                 .map_err(|e| GeoError::format(path, format!("cannot unpack {}: {e}", entry.1)))?;
-            let mut data = Vec::new();
-            file.read_to_end(&mut data)
+            // No tile is larger than 3601² samples: a bigger entry is refused before it is
+            // unpacked, and one that lies about its size stops at the same limit.
+            let limit = MAX_HGT_BYTES.min(crate::limits::current().max_decompressed_bytes);
+            if file.size() > limit {
+                return Err(GeoError::format(
+                    path,
+                    format!(
+                        "entry {} unpacks to {} bytes, larger than any SRTM tile ({MAX_HGT_BYTES} bytes)",
+                        entry.1,
+                        file.size()
+                    ),
+                ));
+            }
+            let mut data = Vec::with_capacity(usize::try_from(file.size()).unwrap_or(0));
+            crate::limits::LimitedReader::new(file, limit, format!("entry {}", entry.1))
+                .read_to_end(&mut data)
                 .map_err(|e| GeoError::format(path, format!("cannot unpack {}: {e}", entry.1)))?;
             let inner = Path::new(&entry.1);
             parse_hgt(path, inner, &data)
         } else if name.ends_with(".hgt") {
-            parse_hgt(path, path, &read(path)?)
+            parse_hgt(path, path, bytes)
         } else if name.ends_with(".asc") {
-            let text = String::from_utf8(read(path)?)
+            let text = std::str::from_utf8(bytes)
                 .map_err(|_| GeoError::format(path, "an ESRI ASCII grid must be text"))?;
-            parse_ascii(path, &text)
-        } else if name.ends_with(".tif") || name.ends_with(".tiff") {
-            read_geotiff_dem(path)
+            parse_ascii(path, text)
         } else {
             Err(GeoError::format(
                 path,
-                "unknown elevation format: expected .hgt, .hgt.zip, .asc or .tif",
+                "unknown elevation format: expected .hgt, .hgt.zip or .asc",
             ))
         }
     }
@@ -194,6 +219,9 @@ fn fill_voids(grid: &mut Grid<f32>) {
     }
 }
 
+/// The bytes of the largest SRTM tile (3601² 16-bit samples).
+const MAX_HGT_BYTES: u64 = 3601 * 3601 * 2;
+
 fn parse_hgt(path: &Path, name: &Path, data: &[u8]) -> Result<Dem, GeoError> {
     let samples = data.len() / 2;
     let side = (samples as f64).sqrt().round() as usize;
@@ -281,15 +309,26 @@ fn parse_ascii(path: &Path, text: &str) -> Result<Dem, GeoError> {
             .parse::<f64>()
             .map_err(|_| GeoError::format(path, format!("header {k} is not a number")))
     };
-    let (ncols, nrows, cell) = (
-        get("ncols")? as usize,
-        get("nrows")? as usize,
-        get("cellsize")?,
-    );
-    if ncols < 2 || nrows < 2 || cell.is_nan() || cell <= 0.0 {
+    let count = |k: &str| -> Result<u64, GeoError> {
+        let text = header
+            .get(k)
+            .ok_or_else(|| GeoError::format(path, format!("the ESRI ASCII header lacks {k}")))?;
+        text.parse::<u64>().ok().filter(|&n| n >= 2).ok_or_else(|| {
+            GeoError::format(
+                path,
+                format!("header {k} must be a whole number of 2 or more, got {text:?}"),
+            )
+        })
+    };
+    let (ncols, nrows, cell) = (count("ncols")?, count("nrows")?, get("cellsize")?);
+    let cells = crate::limits::current()
+        .grid_cells(ncols, nrows)
+        .map_err(|e| GeoError::format(path, format!("the header declares {e}")))?;
+    let (ncols, nrows) = (ncols as usize, nrows as usize);
+    if !(cell.is_finite() && cell > 0.0) {
         return Err(GeoError::format(
             path,
-            "ncols and nrows must be 2 or more, cellsize positive",
+            format!("header cellsize must be a positive number, got {cell}"),
         ));
     }
     let (x0, y_top) = match (get("xllcorner"), get("yllcorner")) {
@@ -299,13 +338,34 @@ fn parse_ascii(path: &Path, text: &str) -> Result<Dem, GeoError> {
             get("yllcenter")? + cell * (nrows as f64 - 1.0),
         ),
     };
+    if !(x0.is_finite() && y_top.is_finite()) {
+        return Err(GeoError::format(
+            path,
+            "the header's corner (xllcorner/yllcorner or xllcenter/yllcenter) must be finite",
+        ));
+    }
     let nodata = get("nodata_value").ok();
-    let mut values = Vec::with_capacity(ncols * nrows);
+    let mut values = Vec::with_capacity(cells);
     for (i, line) in lines {
         for token in line.split_whitespace() {
+            if values.len() == cells {
+                return Err(GeoError::format(
+                    path,
+                    format!(
+                        "line {}: more values than the header's {ncols}×{nrows} cells",
+                        i + 1
+                    ),
+                ));
+            }
             let v: f64 = token.parse().map_err(|_| {
                 GeoError::format(path, format!("line {}: {token:?} is not a number", i + 1))
             })?;
+            if !v.is_finite() {
+                return Err(GeoError::format(
+                    path,
+                    format!("line {}: {token:?} is not a finite number", i + 1),
+                ));
+            }
             values.push(if Some(v) == nodata {
                 f32::NAN
             } else {
@@ -313,7 +373,7 @@ fn parse_ascii(path: &Path, text: &str) -> Result<Dem, GeoError> {
             });
         }
     }
-    if values.len() != ncols * nrows {
+    if values.len() != cells {
         return Err(GeoError::format(
             path,
             format!("{} values for {ncols}×{nrows} cells", values.len()),

@@ -41,14 +41,15 @@ pub fn write_f32(
         path: path.to_path_buf(),
         source: std::io::Error::other(message),
     };
-    let tmp = crate::io::temporary_path(path);
-    let result = (|| -> Result<(), GeoError> {
-        let file = std::fs::File::create(&tmp).map_err(|source| GeoError::Write {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        let mut tiff = TiffEncoder::new(std::io::BufWriter::new(file))
-            .map_err(|e| write_err(e.to_string()))?;
+    let os_err = |source: std::io::Error| GeoError::Write {
+        path: path.to_path_buf(),
+        source,
+    };
+    // Removed if anything below fails (or a signal comes): no partial file is ever left.
+    let mut pending = crate::io::PendingFile::create(path).map_err(os_err)?;
+    let mut out = std::io::BufWriter::new(pending.file());
+    {
+        let mut tiff = TiffEncoder::new(&mut out).map_err(|e| write_err(e.to_string()))?;
         let mut image = tiff
             .new_image::<colortype::Gray32Float>(width, height)
             .map_err(|e| write_err(e.to_string()))?;
@@ -105,18 +106,11 @@ pub fn write_f32(
         image
             .write_data(values)
             .map_err(|e| write_err(e.to_string()))?;
-        Ok(())
-    })();
-    match result {
-        Ok(()) => std::fs::rename(&tmp, path).map_err(|source| GeoError::Write {
-            path: path.to_path_buf(),
-            source,
-        }),
-        Err(e) => {
-            let _ = std::fs::remove_file(&tmp);
-            Err(e)
-        }
     }
+    // Flushed here, not on drop, so a full disk is an error rather than a short file.
+    std::io::Write::flush(&mut out).map_err(os_err)?;
+    drop(out);
+    pending.commit().map_err(os_err)
 }
 
 #[cfg(test)]

@@ -9,6 +9,7 @@ pub mod dem;
 pub mod geojson;
 pub mod geotiff;
 pub mod osm;
+pub mod osm_read;
 pub mod sentinel;
 pub mod utm;
 
@@ -183,6 +184,9 @@ impl Georef {
 
     /// The cell holding a longitude/latitude, if it is on the grid.
     pub fn cell_at_lonlat(&self, lon: f64, lat: f64) -> Option<Cell> {
+        if !((-180.0..=180.0).contains(&lon) && (-80.0..=84.0).contains(&lat)) {
+            return None;
+        }
         let (e, n) = utm::forward(self.zone, lon, lat);
         self.cell_at_m(e, n)
     }
@@ -235,17 +239,76 @@ impl Georef {
         Ok([world, pam])
     }
 
-    /// The sidecar beside `image`, when there is one.
-    pub fn read_sidecar(image: &Path) -> Result<Option<Self>, GeoError> {
+    /// The sidecar beside `image`, when there is one, checked against the image's size.
+    pub fn read_sidecar(image: &Path, width: u32, height: u32) -> Result<Option<Self>, GeoError> {
         let path = Self::sidecar_path(image);
-        let text = match std::fs::read_to_string(&path) {
-            Ok(t) => t,
+        match std::fs::symlink_metadata(&path) {
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
-            Err(source) => return Err(GeoError::Read { path, source }),
-        };
-        serde_json::from_str(&text)
-            .map(Some)
-            .map_err(|e| GeoError::format(&path, format!("not a georeference: {e}")))
+            _ => {}
+        }
+        // A sidecar is a few hundred bytes of JSON.
+        let text =
+            crate::io::read_input_text_up_to(&path, 1 << 20).map_err(|source| GeoError::Read {
+                path: path.clone(),
+                source,
+            })?;
+        Self::parse_sidecar(&text, &path, width, height).map(Some)
+    }
+
+    /// Parses and checks a sidecar's text: a zone of 1–60 whose EPSG code the `crs` names, a
+    /// positive cell size, a finite origin in UTM's range, and the size of the image it
+    /// describes. `path` names it in errors.
+    pub fn parse_sidecar(
+        text: &str,
+        path: &Path,
+        width: u32,
+        height: u32,
+    ) -> Result<Self, GeoError> {
+        let g: Georef = serde_json::from_str(text)
+            .map_err(|e| GeoError::format(path, format!("not a georeference: {e}")))?;
+        let bad = |message: String| Err(GeoError::format(path, message));
+        if !(1..=60).contains(&g.zone.number) {
+            return bad(format!(
+                "zone.number {} is not a UTM zone (1–60)",
+                g.zone.number
+            ));
+        }
+        if g.crs != format!("EPSG:{}", g.zone.epsg()) {
+            return bad(format!(
+                "crs {:?} does not match zone {}{} (EPSG:{})",
+                g.crs,
+                g.zone.number,
+                if g.zone.north { "N" } else { "S" },
+                g.zone.epsg()
+            ));
+        }
+        if !(g.cell_size_m.is_finite() && g.cell_size_m > 0.0 && g.cell_size_m <= 100_000.0) {
+            return bad(format!(
+                "cell_size_m {} must be a positive number of metres (at most 100 km)",
+                g.cell_size_m
+            ));
+        }
+        // UTM eastings lie within a few hundred km of 500 000 m, northings within 0–10 000 km.
+        let (east, north) = (g.west_easting_m, g.north_northing_m);
+        let extent_e = f64::from(g.width) * g.cell_size_m;
+        let extent_n = f64::from(g.height) * g.cell_size_m;
+        if !(east.is_finite() && (-1.0e6..=2.0e6).contains(&east) && (east + extent_e) <= 2.0e6) {
+            return bad(format!(
+                "west_easting_m {east} is not a UTM easting (−1 000 000 to 2 000 000 m with the grid)"
+            ));
+        }
+        if !(north.is_finite() && (north - extent_n) >= -1.0e6 && north <= 1.1e7) {
+            return bad(format!(
+                "north_northing_m {north} is not a UTM northing (0 to 10 000 000 m with the grid)"
+            ));
+        }
+        if (g.width, g.height) != (width, height) {
+            return bad(format!(
+                "describes a {}×{} grid, but the image beside it is {width}×{height}",
+                g.width, g.height
+            ));
+        }
+        Ok(g)
     }
 }
 

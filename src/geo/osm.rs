@@ -18,15 +18,17 @@
 //! | `highway` = path, footway, bridleway, cycleway, steps, pedestrian | bad, only with `include_paths` | 3 m |
 //!
 //! A cell drawn by both classes is good (a paved road over a track it crosses).
+//!
+//! The files are read by [`super::osm_read`].
 
-use std::collections::HashMap;
-use std::io::{BufRead, BufReader};
 use std::path::Path;
 
 use crate::geo::{GeoError, Georef, LonLatBox, Zone, utm};
 use crate::grid::{Cell, Grid};
 use crate::roads::demo::draw_line_4;
 use crate::roads::{RoadClass, RoadMap};
+
+pub use super::osm_read::{OsmRoad, ReadCounts, classify, read_roads, read_roads_from};
 
 /// What to take from the file.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -48,293 +50,6 @@ impl Default for ImportOptions {
     }
 }
 
-/// A road from the file: its class, its drawn width and its points (longitude, latitude).
-#[derive(Clone, Debug, PartialEq)]
-pub struct OsmRoad {
-    pub class: RoadClass,
-    pub width_m: f64,
-    pub points: Vec<(f64, f64)>,
-}
-
-/// What was read, for the user's information.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct ReadCounts {
-    pub nodes: usize,
-    pub ways: usize,
-    pub roads: usize,
-}
-
-/// The class and width of a way from its tags, or `None` when it is not a road we draw.
-pub fn classify<'a>(
-    tags: impl IntoIterator<Item = (&'a str, &'a str)>,
-    include_paths: bool,
-) -> Option<(RoadClass, f64)> {
-    let (mut highway, mut surface, mut tracktype, mut smoothness, mut area) =
-        (None, None, None, None, false);
-    for (k, v) in tags {
-        match k {
-            "highway" => highway = Some(v),
-            "surface" => surface = Some(v),
-            "tracktype" => tracktype = Some(v),
-            "smoothness" => smoothness = Some(v),
-            "area" => area = v == "yes",
-            _ => {}
-        }
-    }
-    if area {
-        return None;
-    }
-    let (base, width_m) = match highway? {
-        "motorway" | "trunk" | "motorway_link" | "trunk_link" => (RoadClass::Good, 20.0),
-        "primary" | "primary_link" => (RoadClass::Good, 14.0),
-        "secondary" | "secondary_link" => (RoadClass::Good, 12.0),
-        "tertiary" | "tertiary_link" => (RoadClass::Good, 10.0),
-        "unclassified" | "residential" | "living_street" | "road" => (RoadClass::Good, 8.0),
-        "service" => (RoadClass::Good, 6.0),
-        "track" => (
-            if tracktype == Some("grade1") {
-                RoadClass::Good
-            } else {
-                RoadClass::Bad
-            },
-            5.0,
-        ),
-        "path" | "footway" | "bridleway" | "cycleway" | "steps" | "pedestrian" if include_paths => {
-            (RoadClass::Bad, 3.0)
-        }
-        _ => return None,
-    };
-    let rough = matches!(
-        smoothness,
-        Some("bad" | "very_bad" | "horrible" | "very_horrible" | "impassable")
-    ) || matches!(
-        surface,
-        Some(
-            "unpaved"
-                | "gravel"
-                | "fine_gravel"
-                | "compacted"
-                | "dirt"
-                | "earth"
-                | "ground"
-                | "grass"
-                | "sand"
-                | "mud"
-                | "rock"
-                | "pebblestone"
-                | "woodchips"
-                | "wood"
-        )
-    ) || matches!(tracktype, Some("grade2" | "grade3" | "grade4" | "grade5"));
-    Some((if rough { RoadClass::Bad } else { base }, width_m))
-}
-
-/// Collects nodes and classified ways, then resolves the ways' points.
-#[derive(Default)]
-struct Collector {
-    nodes: HashMap<i64, (f64, f64)>,
-    ways: Vec<(RoadClass, f64, Vec<i64>)>,
-    counts: ReadCounts,
-}
-
-impl Collector {
-    fn node(&mut self, id: i64, lon: f64, lat: f64) {
-        self.counts.nodes += 1;
-        self.nodes.insert(id, (lon, lat));
-    }
-
-    fn finish(self) -> (Vec<OsmRoad>, ReadCounts) {
-        let mut counts = self.counts;
-        let roads: Vec<OsmRoad> = self
-            .ways
-            .into_iter()
-            .filter_map(|(class, width_m, refs)| {
-                let points: Vec<(f64, f64)> = refs
-                    .iter()
-                    .filter_map(|r| self.nodes.get(r).copied())
-                    .collect();
-                (points.len() >= 2).then_some(OsmRoad {
-                    class,
-                    width_m,
-                    points,
-                })
-            })
-            .collect();
-        counts.roads = roads.len();
-        (roads, counts)
-    }
-}
-
-/// Reads the roads of an OSM file (`.osm`, `.osm.gz`, `.osm.pbf`).
-pub fn read_roads(
-    path: &Path,
-    include_paths: bool,
-) -> Result<(Vec<OsmRoad>, ReadCounts), GeoError> {
-    let name = path.to_string_lossy().to_lowercase();
-    let mut collector = Collector::default();
-    if name.ends_with(".pbf") {
-        read_pbf(path, include_paths, &mut collector)?;
-    } else {
-        let file = std::fs::File::open(path).map_err(|source| GeoError::Read {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        let mut reader = BufReader::with_capacity(1 << 16, file);
-        let gz = reader
-            .fill_buf()
-            .map_err(|source| GeoError::Read {
-                path: path.to_path_buf(),
-                source,
-            })?
-            .starts_with(&[0x1f, 0x8b]);
-        if gz {
-            let decoder =
-                BufReader::with_capacity(1 << 16, flate2::read::MultiGzDecoder::new(reader));
-            read_xml(path, decoder, include_paths, &mut collector, true)?;
-        } else if name.ends_with(".gz") {
-            return Err(GeoError::format(path, "not a gzip file (no gzip header)"));
-        } else {
-            read_xml(path, reader, include_paths, &mut collector, false)?;
-        }
-    }
-    if collector.counts.ways == 0 {
-        return Err(GeoError::format(
-            path,
-            format!(
-                "no ways in the file ({} nodes): an OSM extract with roads is needed",
-                collector.counts.nodes
-            ),
-        ));
-    }
-    let (roads, counts) = collector.finish();
-    if roads.is_empty() {
-        return Err(GeoError::format(
-            path,
-            format!(
-                "none of the {} ways is a road (no usable highway=* tags)",
-                counts.ways
-            ),
-        ));
-    }
-    Ok((roads, counts))
-}
-
-fn attr(e: &quick_xml::events::BytesStart, key: &[u8]) -> Option<String> {
-    e.attributes()
-        .flatten()
-        .find(|a| a.key.as_ref() == key)
-        .and_then(|a| a.unescape_value().ok().map(|v| v.into_owned()))
-}
-
-/// A way being read from XML: its node references and its tags.
-type OpenWay = (Vec<i64>, Vec<(String, String)>);
-
-fn read_xml(
-    path: &Path,
-    input: impl BufRead,
-    include_paths: bool,
-    out: &mut Collector,
-    gz: bool,
-) -> Result<(), GeoError> {
-    use quick_xml::events::Event;
-    let mut reader = quick_xml::Reader::from_reader(input);
-    let mut buf = Vec::new();
-    // The way being read: its node references and tags.
-    let mut way: Option<OpenWay> = None;
-    let mut saw_osm = false;
-    loop {
-        let event = reader.read_event_into(&mut buf).map_err(|e| {
-            let what = if gz && matches!(e, quick_xml::Error::Io(_)) {
-                "corrupt gzip stream"
-            } else {
-                "not valid OSM XML"
-            };
-            GeoError::format(
-                path,
-                format!("{what} at byte {}: {e}", reader.buffer_position()),
-            )
-        })?;
-        match event {
-            Event::Start(e) | Event::Empty(e) => match e.name().as_ref() {
-                b"osm" => saw_osm = true,
-                b"node" => {
-                    let parse = |k: &[u8]| attr(&e, k).and_then(|v| v.parse::<f64>().ok());
-                    if let (Some(id), Some(lat), Some(lon)) = (
-                        attr(&e, b"id").and_then(|v| v.parse::<i64>().ok()),
-                        parse(b"lat"),
-                        parse(b"lon"),
-                    ) {
-                        out.node(id, lon, lat);
-                    }
-                }
-                b"way" => way = Some((Vec::new(), Vec::new())),
-                b"nd" => {
-                    if let (Some((refs, _)), Some(r)) =
-                        (way.as_mut(), attr(&e, b"ref").and_then(|v| v.parse().ok()))
-                    {
-                        refs.push(r);
-                    }
-                }
-                b"tag" => {
-                    if let (Some((_, tags)), Some(k), Some(v)) =
-                        (way.as_mut(), attr(&e, b"k"), attr(&e, b"v"))
-                    {
-                        tags.push((k, v));
-                    }
-                }
-                _ => {}
-            },
-            Event::End(e) if e.name().as_ref() == b"way" => {
-                if let Some((refs, tags)) = way.take() {
-                    out.counts.ways += 1;
-                    let tags = tags.iter().map(|(k, v)| (k.as_str(), v.as_str()));
-                    if let Some((class, width)) = classify(tags, include_paths) {
-                        out.ways.push((class, width, refs));
-                    }
-                }
-            }
-            Event::Eof => break,
-            _ => {}
-        }
-        buf.clear();
-    }
-    if !saw_osm {
-        return Err(GeoError::format(
-            path,
-            "not an OSM XML file (no <osm> element)",
-        ));
-    }
-    Ok(())
-}
-
-fn read_pbf(path: &Path, include_paths: bool, out: &mut Collector) -> Result<(), GeoError> {
-    use osmpbf::{Element, ElementReader};
-    let reader = ElementReader::from_path(path).map_err(|e| pbf_error(path, e))?;
-    reader
-        .for_each(|element| match element {
-            Element::Node(n) => out.node(n.id(), n.lon(), n.lat()),
-            Element::DenseNode(n) => out.node(n.id(), n.lon(), n.lat()),
-            Element::Way(w) => {
-                out.counts.ways += 1;
-                if let Some((class, width)) = classify(w.tags(), include_paths) {
-                    out.ways.push((class, width, w.refs().collect()));
-                }
-            }
-            Element::Relation(_) => {}
-        })
-        .map_err(|e| pbf_error(path, e))
-}
-
-fn pbf_error(path: &Path, e: osmpbf::Error) -> GeoError {
-    match e.into_kind() {
-        osmpbf::ErrorKind::Io(source) => GeoError::Read {
-            path: path.to_path_buf(),
-            source,
-        },
-        other => GeoError::format(path, format!("not a valid OSM PBF file: {other:?}")),
-    }
-}
-
 /// A road grid made from OSM roads, with its georeference.
 #[derive(Clone, Debug)]
 pub struct Imported {
@@ -350,7 +65,22 @@ pub fn import(path: &Path, options: &ImportOptions) -> Result<Imported, GeoError
             message: format!("cell size {} m must be positive", options.cell_size_m),
         });
     }
-    let (roads, counts) = read_roads(path, options.include_paths)?;
+    let (roads, counts) = read_roads(path, options.include_paths, options.bbox)?;
+    draw_roads(path, &roads, counts, options)
+}
+
+/// Projects and draws roads already read from `path` (which names them in errors).
+pub fn draw_roads(
+    path: &Path,
+    roads: &[OsmRoad],
+    counts: ReadCounts,
+    options: &ImportOptions,
+) -> Result<Imported, GeoError> {
+    if !(options.cell_size_m.is_finite() && options.cell_size_m > 0.0) {
+        return Err(GeoError::Invalid {
+            message: format!("cell size {} m must be positive", options.cell_size_m),
+        });
+    }
     let area = match options.bbox {
         Some(b) => b,
         None => {
@@ -413,10 +143,17 @@ pub fn import(path: &Path, options: &ImportOptions) -> Result<Imported, GeoError
     let (west, north) = ((e0 / cs).floor() * cs, (n1 / cs).ceil() * cs);
     let width = ((e1 - west) / cs).ceil().max(1.0);
     let height = ((north - n0) / cs).ceil().max(1.0);
-    if width * height > 2.0e8 {
+    // The budget every map reader applies, so `plan` can read whatever is written here.
+    let fits = width <= f64::from(u32::MAX) && height <= f64::from(u32::MAX);
+    let checked = crate::limits::current().grid_cells(width as u64, height as u64);
+    if let (false, _) | (_, Err(_)) = (fits, &checked) {
+        let why = checked
+            .err()
+            .map_or_else(|| "too large".to_string(), |e| e.to_string());
         return Err(GeoError::Invalid {
             message: format!(
-                "the grid would be {width}×{height} cells; use a larger --cell-size-m or a smaller --bbox"
+                "the grid of {} would be {width}×{height} cells: {why}; use a larger --cell-size-m or a smaller --bbox",
+                path.display()
             ),
         });
     }
@@ -558,5 +295,36 @@ mod tests {
         std::fs::write(&gz_path, gz.finish().expect("gz")).expect("write");
         let again = import(&gz_path, &ImportOptions::default()).expect("gz import");
         assert_eq!(again.map.classes(), map.classes());
+    }
+
+    /// A way whose middle nodes the extract lacks becomes two roads, not one drawn across the
+    /// gap, and a way with under two known nodes is dropped rather than refused.
+    #[test]
+    fn ways_are_cut_where_their_nodes_are_missing() {
+        let xml = r#"<osm version="0.6">
+  <node id="1" lat="42.500" lon="1.500"/>
+  <node id="2" lat="42.500" lon="1.501"/>
+  <node id="4" lat="42.510" lon="1.510"/>
+  <node id="5" lat="42.510" lon="1.511"/>
+  <way id="10"><nd ref="1"/><nd ref="2"/><nd ref="3"/><nd ref="4"/><nd ref="5"/><tag k="highway" v="residential"/></way>
+  <way id="11"><nd ref="5"/><nd ref="6"/><tag k="highway" v="residential"/></way>
+</osm>"#;
+        let (roads, counts) =
+            read_roads_from(Path::new("cut.osm"), xml.as_bytes(), false, None).expect("reads");
+        assert_eq!(counts.ways, 2);
+        let points: Vec<usize> = roads.iter().map(|r| r.points.len()).collect();
+        assert_eq!(points, vec![2, 2]);
+        assert_eq!(roads[0].points[1], (1.501, 42.5));
+        assert_eq!(roads[1].points[0], (1.51, 42.51));
+        // With a box, nodes outside it are not kept at all.
+        let keep = LonLatBox {
+            west: 1.49,
+            south: 42.49,
+            east: 1.505,
+            north: 42.505,
+        };
+        let (roads, _) = read_roads_from(Path::new("cut.osm"), xml.as_bytes(), false, Some(keep))
+            .expect("reads");
+        assert_eq!(roads.len(), 1);
     }
 }

@@ -61,19 +61,44 @@ fn to_f32(data: tiff::decoder::DecodingResult, path: &Path) -> Result<Vec<f32>, 
 
 /// Reads every band of a (strip or tiled, chunky or planar) GeoTIFF.
 pub fn read_geotiff(path: &Path) -> Result<Raster, GeoError> {
-    use tiff::tags::Tag;
-    let file = std::fs::File::open(path).map_err(|source| GeoError::Read {
+    let file = crate::io::open_input(path).map_err(|source| GeoError::Read {
         path: path.to_path_buf(),
         source,
     })?;
-    let mut dec = tiff::decoder::Decoder::new(std::io::BufReader::new(file))
-        .map_err(|e| tiff_error(path, e))?;
+    read_geotiff_from(path, std::io::BufReader::new(file))
+}
+
+/// Reads every band of a GeoTIFF from `input`; `path` names it in errors. The declared size
+/// and bands are checked against the budget before the bands are allocated.
+pub fn read_geotiff_from(
+    path: &Path,
+    input: impl std::io::Read + std::io::Seek,
+) -> Result<Raster, GeoError> {
+    use tiff::tags::Tag;
+    let budget = crate::limits::current();
+    let mut limits = tiff::decoder::Limits::default();
+    limits.decoding_buffer_size = usize::try_from(budget.max_image_bytes).unwrap_or(usize::MAX);
+    let mut dec = tiff::decoder::Decoder::new(input)
+        .map_err(|e| tiff_error(path, e))?
+        .with_limits(limits);
     let (w, h) = dec.dimensions().map_err(|e| tiff_error(path, e))?;
-    let (w, h) = (w as usize, h as usize);
     let samples = dec
         .find_tag_unsigned::<u16>(Tag::SamplesPerPixel)
         .map_err(|e| tiff_error(path, e))?
-        .unwrap_or(1) as usize;
+        .unwrap_or(1);
+    if samples == 0 {
+        return Err(GeoError::format(path, "SamplesPerPixel is 0"));
+    }
+    // Every band is held as f32.
+    budget
+        .image_bytes(u64::from(w), u64::from(h), 4 * u64::from(samples))
+        .map_err(|e| {
+            GeoError::format(
+                path,
+                format!("the GeoTIFF declares {samples} band(s) of {w}×{h}: {e}"),
+            )
+        })?;
+    let (w, h, samples) = (w as usize, h as usize, usize::from(samples));
     let planar = dec
         .find_tag_unsigned::<u16>(Tag::PlanarConfiguration)
         .map_err(|e| tiff_error(path, e))?
@@ -110,7 +135,13 @@ pub fn read_geotiff(path: &Path) -> Result<Raster, GeoError> {
             "no georeference (ModelPixelScale and ModelTiepoint tags)",
         ));
     };
-    if scale.len() < 2 || tie.len() < 6 || scale[0] <= 0.0 || scale[1] <= 0.0 {
+    let positive = |v: f64| v.is_finite() && v > 0.0;
+    if scale.len() < 2
+        || tie.len() < 6
+        || !positive(scale[0])
+        || !positive(scale[1])
+        || !tie.iter().take(6).all(|v| v.is_finite())
+    {
         return Err(GeoError::format(path, "malformed georeference tags"));
     }
     // GeoKeys: header of 4, then (key, location, count, value) quadruples.
@@ -130,6 +161,12 @@ pub fn read_geotiff(path: &Path) -> Result<Raster, GeoError> {
     let (mut x0, mut y0) = (tie[3] - tie[0] * dx, tie[4] + tie[1] * dy);
     if pixel_is_point {
         (x0, y0) = (x0 - dx / 2.0, y0 + dy / 2.0);
+    }
+    if !(x0.is_finite() && y0.is_finite()) {
+        return Err(GeoError::format(
+            path,
+            "the georeference puts the raster at infinity",
+        ));
     }
 
     let mut bands = vec![vec![0f32; w * h]; samples];
@@ -177,7 +214,10 @@ pub fn read_geotiff(path: &Path) -> Result<Raster, GeoError> {
                         .get((r * row_len + c) * per_pixel + s)
                         .copied()
                         .unwrap_or(f32::NAN);
-                    bands[band0 + s][y * w + x] = v;
+                    // A malformed file may name more planes than it declares bands.
+                    if let Some(band) = bands.get_mut(band0 + s) {
+                        band[y * w + x] = v;
+                    }
                 }
             }
         }

@@ -51,10 +51,17 @@ pub fn classify_pixel(rgb: [u8; 3], tolerance: f64) -> Option<RoadClass> {
 /// Reads a colour mask in any format the `image` crate was built with (PNG, JPEG, BMP, TIFF,
 /// GIF, WebP, PNM, TGA, QOI).
 pub fn read_mask(path: &Path, tolerance: f64) -> Result<LoadedMap, MapError> {
-    let bytes = std::fs::read(path).map_err(|source| MapError::Read {
+    let bytes = crate::io::read_input(path).map_err(|source| MapError::Read {
         path: path.to_path_buf(),
         source,
     })?;
+    decode_mask(&bytes, path, tolerance)
+}
+
+/// Decodes a colour mask from the bytes of an image file; `path` only names it in errors. The
+/// image's declared size is checked against the budget before it is decoded.
+pub fn decode_mask(bytes: &[u8], path: &Path, tolerance: f64) -> Result<LoadedMap, MapError> {
+    use image::ImageDecoder as _;
     if bytes.is_empty() {
         return Err(MapError::Empty {
             path: path.to_path_buf(),
@@ -64,10 +71,27 @@ pub fn read_mask(path: &Path, tolerance: f64) -> Result<LoadedMap, MapError> {
         path: path.to_path_buf(),
         source,
     };
-    let image = ImageReader::new(Cursor::new(&bytes))
+    let budget = crate::limits::current();
+    let mut reader = ImageReader::new(Cursor::new(bytes))
         .with_guessed_format()
-        .map_err(|e| image_err(image::ImageError::IoError(e)))?
-        .decode()
+        .map_err(|e| image_err(image::ImageError::IoError(e)))?;
+    // The decoder's own allocation cap, as a second guard behind the size check below.
+    let mut limits = image::Limits::default();
+    limits.max_alloc = Some(budget.max_image_bytes);
+    reader.limits(limits);
+    let decoder = reader.into_decoder().map_err(image_err)?;
+    let (width, height) = decoder.dimensions();
+    budget
+        .image_bytes(
+            u64::from(width),
+            u64::from(height),
+            decoder.total_bytes() / (u64::from(width) * u64::from(height)).max(1),
+        )
+        .map_err(|e| MapError::Invalid {
+            path: path.to_path_buf(),
+            message: format!("the image declares {e}"),
+        })?;
+    let image = image::DynamicImage::from_decoder(decoder)
         .map_err(image_err)?
         .into_rgb8();
     let (width, height) = image.dimensions();

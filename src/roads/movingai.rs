@@ -14,19 +14,21 @@ use super::map::{MapError, RoadMap};
 use crate::grid::{Cell, Grid};
 
 fn read_text(path: &Path) -> Result<String, MapError> {
-    let bytes = std::fs::read(path).map_err(|source| MapError::Read {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    if bytes.is_empty() {
+    read_text_up_to(path, u64::MAX)
+}
+
+fn read_text_up_to(path: &Path, max_bytes: u64) -> Result<String, MapError> {
+    let text =
+        crate::io::read_input_text_up_to(path, max_bytes).map_err(|source| MapError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+    if text.is_empty() {
         return Err(MapError::Empty {
             path: path.to_path_buf(),
         });
     }
-    String::from_utf8(bytes).map_err(|e| MapError::Invalid {
-        path: path.to_path_buf(),
-        message: format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to()),
-    })
+    Ok(text)
 }
 
 /// Reads a Moving AI `.map` file.
@@ -82,7 +84,14 @@ pub fn parse_map(text: &str, path: &Path) -> Result<RoadMap, MapError> {
             message: "missing header: a .map starts with type, height, width and map lines".into(),
         });
     };
-    let mut cells = Vec::with_capacity(width as usize * height as usize);
+    // The header is checked against the budget before anything is allocated for it.
+    let count = crate::limits::current()
+        .grid_cells(u64::from(width), u64::from(height))
+        .map_err(|e| MapError::Invalid {
+            path: path.to_path_buf(),
+            message: format!("the header declares {e}"),
+        })?;
+    let mut cells = Vec::with_capacity(count);
     let mut rows = 0u32;
     for (number, line) in lines {
         if rows == height {
@@ -137,15 +146,53 @@ pub struct ScenProblem {
 
 /// Reads a Moving AI `.scen` file.
 pub fn read_scen(path: &Path) -> Result<Vec<ScenProblem>, MapError> {
-    parse_scen(&read_text(path)?, path)
+    parse_scen(&read_text_up_to(path, MAX_SCEN_BYTES)?, path)
 }
+
+/// The largest `.scen` read: each line becomes a problem several times its size (the
+/// benchmark's largest files are a few megabytes).
+const MAX_SCEN_BYTES: u64 = 64 << 20;
 
 /// Parses the text of a `.scen` file; `path` only names it in errors.
 pub fn parse_scen(text: &str, path: &Path) -> Result<Vec<ScenProblem>, MapError> {
     let mut problems = Vec::new();
-    for (i, line) in text.lines().enumerate() {
+    let mut lines = text.lines().enumerate();
+    // The format's one version: later ones may mean other fields, so they are not guessed at.
+    match lines.next() {
+        Some((_, first)) => {
+            let words: Vec<&str> = first.split_whitespace().collect();
+            match words[..] {
+                ["version", "1" | "1.0"] => {}
+                ["version", other] => {
+                    return Err(MapError::Parse {
+                        path: path.to_path_buf(),
+                        line: 1,
+                        message: format!(
+                            "scenario version {other:?}: only version 1 files are read"
+                        ),
+                    });
+                }
+                _ => {
+                    return Err(MapError::Parse {
+                        path: path.to_path_buf(),
+                        line: 1,
+                        message: format!(
+                            "expected the header \"version 1\", found {:?}",
+                            first.chars().take(60).collect::<String>()
+                        ),
+                    });
+                }
+            }
+        }
+        None => {
+            return Err(MapError::Empty {
+                path: path.to_path_buf(),
+            });
+        }
+    }
+    for (i, line) in lines {
         let number = i + 1;
-        if line.trim().is_empty() || (i == 0 && line.trim_start().starts_with("version")) {
+        if line.trim().is_empty() {
             continue;
         }
         let err = |message: String| MapError::Parse {

@@ -21,6 +21,10 @@ use crate::terrain::Heightfield;
 
 /// Side of the default scene, cells.
 pub const DEFAULT_SIZE: u32 = 1024;
+/// The smallest and largest generated scenes, cells a side (a larger one takes minutes and
+/// gigabytes to make; real areas come from files).
+pub const MIN_SIZE: u32 = 64;
+pub const MAX_SIZE: u32 = 4096;
 /// Cell size of the default scene: 10 m, a 10 km square.
 pub const DEFAULT_CELL_SIZE_M: f64 = 10.0;
 
@@ -163,9 +167,10 @@ fn route(coarse: &Heightfield, a: Cell, b: Cell, slope_weight: f64) -> Vec<Cell>
     path
 }
 
-/// The default scene of `size` × `size` cells (use [`DEFAULT_SIZE`]).
+/// The default scene of `size` × `size` cells (use [`DEFAULT_SIZE`]), `size` taken into
+/// [`MIN_SIZE`]–[`MAX_SIZE`].
 pub fn generate(size: u32, seed: u64) -> GeneratedScene {
-    let size = size.max(64);
+    let size = size.clamp(MIN_SIZE, MAX_SIZE);
     let terrain = terrain(size, DEFAULT_CELL_SIZE_M, seed);
     // Route on a 4× coarser grid: the roads need the valleys' shape, not every cell.
     const COARSE: u32 = 4;

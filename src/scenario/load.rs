@@ -65,18 +65,47 @@ impl Scenario {
 
     /// Reads a scenario file.
     pub fn load(path: &Path) -> Result<Self, ScenarioError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Read {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        /// A scenario is a page of settings; a bigger file is not one (and TOML's parsed form
+        /// is many times its text).
+        const MAX_SCENARIO_BYTES: u64 = 16 << 20;
+        let text =
+            crate::io::read_input_text_up_to(path, MAX_SCENARIO_BYTES).map_err(|source| {
+                ScenarioError::Read {
+                    path: path.to_path_buf(),
+                    source,
+                }
+            })?;
         Self::from_toml(&text, path)
     }
 
     /// Parses and validates scenario text; `path` names it in errors and anchors relative paths.
     pub fn from_toml(text: &str, path: &Path) -> Result<Self, ScenarioError> {
-        let file: ScenarioFile = toml::from_str(text).map_err(|e| ScenarioError::Parse {
-            path: path.to_path_buf(),
-            message: e.to_string().trim_end().to_string(),
+        let file: ScenarioFile = toml::from_str(text).map_err(|e| {
+            let message = e.message().trim_end().to_string();
+            // The parser's span is the table for an unknown key inside `[map]` (its tag makes
+            // it buffer the table): put the error at the key itself.
+            let unknown = message
+                .strip_prefix("unknown field `")
+                .and_then(|rest| rest.split_once('`'))
+                .and_then(|(key, _)| super::locate::locate_key(text, key));
+            let span = e.span().and_then(|r| {
+                let before = text.get(..r.start)?;
+                Some((
+                    before.matches('\n').count() + 1,
+                    before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1,
+                ))
+            });
+            let at = unknown.or(span);
+            // The line itself, as the parser's own report shows it, so the key is in view.
+            let shown = at
+                .and_then(|(line, _)| text.lines().nth(line - 1))
+                .map(|l| format!("\n    {}", l.trim().chars().take(120).collect::<String>()))
+                .unwrap_or_default();
+            ScenarioError::Parse {
+                path: path.to_path_buf(),
+                at,
+                message: format!("{message}{shown}"),
+            }
         })?;
         Self::from_file(file, path).map_err(|e| match e {
             ScenarioError::Invalid {
@@ -102,7 +131,7 @@ impl Scenario {
 
 fn resolve(file: ScenarioFile, path: &Path) -> Result<Scenario, ScenarioError> {
     let errors = Errors { path };
-    check_weather_and_run(&file, &errors)?;
+    super::validate::check(&file).map_err(|(field, message)| errors.invalid(&field, message))?;
     let MapInputs {
         map,
         terrain: map_terrain,
@@ -285,46 +314,6 @@ fn check_forecast(
     Ok(())
 }
 
-fn check_weather_and_run(file: &ScenarioFile, errors: &Errors<'_>) -> Result<(), ScenarioError> {
-    if file.weather.is_empty() {
-        return Err(errors.invalid("weather", "at least one entry is needed".into()));
-    }
-    for (i, w) in file.weather.iter().enumerate() {
-        if !(0.0..=360.0).contains(&w.wind_from_deg) {
-            return Err(errors.invalid(
-                &format!("weather[{i}].wind_from_deg"),
-                format!("{} is outside 0–360 degrees", w.wind_from_deg),
-            ));
-        }
-        if !(w.wind_speed_mps.is_finite() && w.wind_speed_mps >= 0.0) {
-            return Err(errors.invalid(
-                &format!("weather[{i}].wind_speed_mps"),
-                "must be 0 or more".into(),
-            ));
-        }
-    }
-    if crate::fire::fuel_models::by_number(file.fire.fuel_model).is_none() {
-        return Err(errors.invalid(
-            "fire.fuel_model",
-            format!(
-                "{}: not a fuel model (1–13, or Scott & Burgan's 101–109, 121–124, 141–149, 161–165, 181–189, 201–204)",
-                file.fire.fuel_model
-            ),
-        ));
-    }
-    let d = file.smoke.optical_density_per_particle_per_m;
-    if !(d.is_finite() && d >= 0.0) {
-        return Err(errors.invalid(
-            "smoke.optical_density_per_particle_per_m",
-            format!("{d}: must be 0 or more"),
-        ));
-    }
-    if !(file.run.step_s > 0.0 && file.run.duration_s > 0.0) {
-        return Err(errors.invalid("run", "step_s and duration_s must be positive".into()));
-    }
-    Ok(())
-}
-
 /// The map the file names, with the terrain, fuel and endpoints that come with it.
 fn map_inputs(file: &ScenarioFile, errors: &Errors<'_>) -> Result<MapInputs, ScenarioError> {
     match &file.map {
@@ -339,9 +328,8 @@ fn map_inputs(file: &ScenarioFile, errors: &Errors<'_>) -> Result<MapInputs, Sce
                 .map;
             map.set_cell_size_m(*cell_size_m);
             let (w, h) = (map.width(), map.height());
-            let georef = Georef::read_sidecar(&full)
-                .map_err(|source| errors.geo("map.path", source))?
-                .filter(|g| g.width == w && g.height == h);
+            let georef = Georef::read_sidecar(&full, w, h)
+                .map_err(|source| errors.geo("map.path", source))?;
             Ok(MapInputs {
                 fuel: Grid::new(w, h, file.fire.fuel_model),
                 terrain: Heightfield::flat(w, h, *cell_size_m),

@@ -34,3 +34,37 @@ pub(super) fn locate(text: &str, field: &str) -> Option<(usize, usize)> {
     let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
     Some((line, column))
 }
+
+/// Line and column (1-based) of the first key named `key` anywhere in TOML text, for the
+/// parser's "unknown field" errors, which inside an internally tagged table (`[map]`) point at
+/// the table instead of the key.
+pub(super) fn locate_key(text: &str, key: &str) -> Option<(usize, usize)> {
+    use toml_edit::{Item, Table};
+    fn find(table: &Table, key: &str) -> Option<std::ops::Range<usize>> {
+        for (name, item) in table.iter() {
+            if name == key {
+                return table.key(name).and_then(|k| k.span());
+            }
+            let found = match item {
+                Item::Table(t) => find(t, key),
+                Item::ArrayOfTables(a) => a.iter().find_map(|t| find(t, key)),
+                Item::Value(toml_edit::Value::InlineTable(t)) => t
+                    .iter()
+                    .find(|(n, _)| *n == key)
+                    .and_then(|(n, _)| t.key(n))
+                    .and_then(|k| k.span()),
+                _ => None,
+            };
+            if found.is_some() {
+                return found;
+            }
+        }
+        None
+    }
+    let doc = toml_edit::ImDocument::parse(text).ok()?;
+    let offset = find(doc.as_table(), key)?.start;
+    let before = text.get(..offset)?;
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    Some((line, column))
+}

@@ -11,6 +11,8 @@ pub mod file;
 pub mod generate;
 mod load;
 mod locate;
+mod validate;
+pub use validate::MAX_WIND_MPS;
 
 use std::path::PathBuf;
 
@@ -33,9 +35,13 @@ pub enum ScenarioError {
         path: PathBuf,
         source: std::io::Error,
     },
-    /// The TOML parser's message names the line, column and field.
-    #[error("{}: {message}", path.display())]
-    Parse { path: PathBuf, message: String },
+    /// The TOML parser's message; `at` is the line and column (1-based) it points at.
+    #[error("{}{}: {message}", path.display(), at.map(|(l, c)| format!(":{l}:{c}")).unwrap_or_default())]
+    Parse {
+        path: PathBuf,
+        at: Option<(usize, usize)>,
+        message: String,
+    },
     /// A value that parsed but makes no sense; `at` is its line and column (1-based) when the
     /// field is written in the file (a generated default has no place).
     #[error("{}{}: {field}: {message}", path.display(), at.map(|(l, c)| format!(":{l}:{c}")).unwrap_or_default())]

@@ -166,7 +166,8 @@ fn imported_road_maps_open_in_gdal_with_their_crs() {
     ]));
     assert!(Path::new(v["world_file"].as_str().expect("world file")).exists());
     assert!(Path::new(v["aux_xml"].as_str().expect("aux.xml")).exists());
-    let georef = emberpath::geo::Georef::read_sidecar(&png)
+    let (w, h) = image::image_dimensions(&png).expect("png size");
+    let georef = emberpath::geo::Georef::read_sidecar(&png, w, h)
         .expect("readable")
         .expect("a sidecar");
     assert_eq!(georef.zone.epsg(), 32631);

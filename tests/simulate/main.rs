@@ -208,7 +208,7 @@ fn scenario_errors_name_the_file_line_column_and_field() {
     );
     assert_fails(
         &["simulate", "--scenario", unknown.to_str().expect("utf8")],
-        &["unknown.toml", "line 20", "column 1", "thickness"],
+        &["unknown.toml:20:1", "thickness"],
     );
     let not_number = scenario_file(
         "nan.toml",
@@ -216,7 +216,7 @@ fn scenario_errors_name_the_file_line_column_and_field() {
     );
     assert_fails(
         &["simulate", "--scenario", not_number.to_str().expect("utf8")],
-        &["nan.toml", "line 17", "wind_from_deg"],
+        &["nan.toml:17:17", "wind_from_deg"],
     );
     let out_of_range = scenario_file(
         "range.toml",
@@ -281,13 +281,7 @@ fn scenario_errors_name_the_file_line_column_and_field() {
     );
     assert_fails(
         &["simulate", "--scenario", planner.to_str().expect("utf8")],
-        &[
-            "planner.toml",
-            "line 26",
-            "fastest",
-            "optimal",
-            "time-aware",
-        ],
+        &["planner.toml:26:", "fastest", "optimal", "time-aware"],
     );
     assert_fails(
         &["simulate", "--wind-from-deg", "361"],

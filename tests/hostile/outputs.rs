@@ -1,0 +1,178 @@
+//! Outputs: only regular files are replaced (keeping their mode), a write error names the path
+//! and the OS's reason and leaves nothing behind, and `import-osm` writes only maps that
+//! `plan` reads.
+
+use std::path::Path;
+use std::process::Command;
+use std::time::Duration;
+
+use super::common::scratch;
+use super::{listing, refused, run_in};
+
+const PLAN: [&str; 7] = [
+    "plan",
+    "--map",
+    "assets/demo_roads.png",
+    "--start",
+    "20,236",
+    "--goal",
+    "236,20",
+];
+
+fn plan_to(dir: &Path, out: &str) -> Vec<String> {
+    let manifest = env!("CARGO_MANIFEST_DIR");
+    let mut args: Vec<String> = PLAN.iter().map(|s| s.to_string()).collect();
+    args[2] = format!("{manifest}/{}", args[2]);
+    args.extend(["--out".into(), dir.join(out).display().to_string()]);
+    args
+}
+
+#[test]
+fn outputs_replace_only_regular_files() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = scratch("hostile-outputs");
+    std::fs::create_dir(dir.join("folder")).expect("mkdir");
+    std::os::unix::fs::symlink("/dev/null", dir.join("null.png")).expect("symlink");
+    let fifo_made = Command::new("mkfifo")
+        .arg(dir.join("pipe.png"))
+        .status()
+        .is_ok_and(|s| s.success());
+    let mut targets = vec![("folder", "directory"), ("null.png", "character device")];
+    if fifo_made {
+        targets.push(("pipe.png", "FIFO"));
+    }
+    for (name, kind) in targets {
+        let args = plan_to(&dir, name);
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        refused(&dir, &args, &[], &[name, kind]);
+    }
+    assert!(
+        std::fs::symlink_metadata(dir.join("null.png"))
+            .expect("still there")
+            .file_type()
+            .is_symlink()
+    );
+    // A regular file is replaced and keeps its mode.
+    let out = dir.join("route.png");
+    std::fs::write(&out, "old").expect("write");
+    std::fs::set_permissions(&out, std::fs::Permissions::from_mode(0o600)).expect("chmod");
+    let args = plan_to(&dir, "route.png");
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let run = run_in(&dir, &args, &[], Duration::from_secs(120));
+    assert_eq!(run.code, Some(0), "{}", run.stderr);
+    let meta = std::fs::metadata(&out).expect("route.png");
+    assert_eq!(meta.permissions().mode() & 0o777, 0o600);
+    assert!(meta.len() > 100, "the route image was written");
+    assert!(!listing(&dir).iter().any(|n| n.contains(".partial")));
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+/// A full disk: a 1 MiB tmpfs (mounting needs root, or the test says it was skipped).
+#[test]
+fn a_full_disk_names_the_path_and_leaves_nothing() {
+    let dir = scratch("hostile-full");
+    let mnt = dir.join("small");
+    std::fs::create_dir(&mnt).expect("mkdir");
+    let mounted = Command::new("mount")
+        .args(["-t", "tmpfs", "-o", "size=1m", "tmpfs"])
+        .arg(&mnt)
+        .stderr(std::process::Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success());
+    if !mounted {
+        println!("skipped: cannot mount a small tmpfs here (not root)");
+        return;
+    }
+    // Fill it, so that not even a small output fits.
+    {
+        use std::io::Write as _;
+        let mut filler = std::fs::File::create(mnt.join("filler")).expect("filler");
+        while filler.write_all(&[0u8; 4096]).is_ok() {}
+        let _ = filler.sync_all();
+    }
+    let rrd = mnt.join("run.rrd");
+    let run = refused(
+        &mnt,
+        &["simulate", "--rrd", &rrd.display().to_string()],
+        &[],
+        &["run.rrd", "No space left on device"],
+    );
+    assert!(
+        !run.stderr.contains("shut down prematurely"),
+        "{}",
+        run.stderr
+    );
+    let args = plan_to(&mnt, "route.png");
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    refused(&mnt, &args, &[], &["route.png", "No space left on device"]);
+    let _ = Command::new("umount").arg(&mnt).status();
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+/// Whatever `import-osm` writes, `plan` reads: both apply the same budget of cells.
+#[test]
+fn import_osm_writes_only_maps_that_plan_reads() {
+    let osm = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/osm/monaco.osm.gz");
+    if !osm.exists() {
+        assert!(
+            std::env::var("EMBERPATH_REQUIRE_DATA").as_deref() != Ok("1"),
+            "{} is missing and EMBERPATH_REQUIRE_DATA=1",
+            osm.display()
+        );
+        println!("skipped: {} not found", osm.display());
+        return;
+    }
+    let dir = scratch("hostile-import");
+    let limit = [("EMBERPATH_MAX_CELLS", "300000")];
+    let (mut written, mut refused_sizes) = (0, 0);
+    for cell in ["1", "2", "3", "5", "10"] {
+        let out = dir.join(format!("m{cell}.png"));
+        let args = [
+            "import-osm",
+            &osm.display().to_string(),
+            "--cell-size-m",
+            cell,
+            "--out",
+            &out.display().to_string(),
+        ]
+        .map(String::from);
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let import = run_in(&dir, &args, &limit, Duration::from_secs(120));
+        if import.code == Some(0) {
+            written += 1;
+            let plan = run_in(
+                &dir,
+                &[
+                    "plan",
+                    "--map",
+                    &out.display().to_string(),
+                    "--start",
+                    "0,0",
+                    "--goal",
+                    "1,1",
+                    "--snap",
+                ],
+                &limit,
+                Duration::from_secs(120),
+            );
+            assert!(
+                !plan.stderr.contains("limit") && !plan.stderr.contains("Memory"),
+                "plan cannot read what import-osm wrote at {cell} m: {}",
+                plan.stderr
+            );
+        } else {
+            refused_sizes += 1;
+            assert!(
+                import.stderr.contains("over the limit"),
+                "{}",
+                import.stderr
+            );
+            assert!(!out.exists());
+        }
+    }
+    assert!(
+        written > 0 && refused_sizes > 0,
+        "{written} written, {refused_sizes} refused"
+    );
+    let _ = std::fs::remove_dir_all(dir);
+}
