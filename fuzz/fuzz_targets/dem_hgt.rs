@@ -1,0 +1,3 @@
+#![no_main]
+// The reader behind `emberpath::fuzzing::dem_hgt`, under the fuzzing budget.
+libfuzzer_sys::fuzz_target!(|data: &[u8]| emberpath::fuzzing::dem_hgt(data));

@@ -1,0 +1,3 @@
+#![no_main]
+// The reader behind `emberpath::fuzzing::osm_xml`, under the fuzzing budget.
+libfuzzer_sys::fuzz_target!(|data: &[u8]| emberpath::fuzzing::osm_xml(data));
