@@ -24,6 +24,7 @@ pub const FUZZ_LIMITS: Limits = Limits {
     max_particles: 10_000,
     max_snapshots: 100,
     max_steps: 10_000,
+    max_world_bytes: 64 << 20,
 };
 
 fn budget() {

@@ -18,6 +18,7 @@
 //! | live smoke particles | 200 000 | `EMBERPATH_MAX_PARTICLES` |
 //! | fire perimeter snapshots (GeoJSON) | 10 000 | `EMBERPATH_MAX_SNAPSHOTS` |
 //! | simulation steps (duration ÷ step) | 10 000 000 | `EMBERPATH_MAX_STEPS` |
+//! | a World's memory (cells × bytes per cell of its fire model) | 2 GiB | `EMBERPATH_MAX_WORLD_BYTES` |
 
 use std::io::Read;
 use std::sync::RwLock;
@@ -34,6 +35,7 @@ pub struct Limits {
     pub max_particles: u64,
     pub max_snapshots: u64,
     pub max_steps: u64,
+    pub max_world_bytes: u64,
 }
 
 impl Limits {
@@ -47,10 +49,11 @@ impl Limits {
         max_particles: 200_000,
         max_snapshots: 10_000,
         max_steps: 10_000_000,
+        max_world_bytes: 2 << 30,
     };
 
     /// The variable each limit is read from, and the field it sets.
-    const VARIABLES: [(&'static str, FieldOf); 9] = [
+    const VARIABLES: [(&'static str, FieldOf); 10] = [
         ("EMBERPATH_MAX_CELLS", |l| &mut l.max_cells),
         ("EMBERPATH_MAX_IMAGE_BYTES", |l| &mut l.max_image_bytes),
         ("EMBERPATH_MAX_FILE_BYTES", |l| &mut l.max_file_bytes),
@@ -64,6 +67,7 @@ impl Limits {
         ("EMBERPATH_MAX_PARTICLES", |l| &mut l.max_particles),
         ("EMBERPATH_MAX_SNAPSHOTS", |l| &mut l.max_snapshots),
         ("EMBERPATH_MAX_STEPS", |l| &mut l.max_steps),
+        ("EMBERPATH_MAX_WORLD_BYTES", |l| &mut l.max_world_bytes),
     ];
 
     /// The defaults, with each `EMBERPATH_MAX_*` variable that is set in its place; a variable
@@ -157,6 +161,17 @@ impl Limits {
             self.max_snapshots,
             "snapshots",
             "EMBERPATH_MAX_SNAPSHOTS",
+        )
+    }
+
+    /// Checks the memory a World would take.
+    pub fn world_bytes(&self, bytes: u64) -> Result<(), LimitExceeded> {
+        exceeds(
+            "the simulation",
+            bytes,
+            self.max_world_bytes,
+            "bytes",
+            "EMBERPATH_MAX_WORLD_BYTES",
         )
     }
 

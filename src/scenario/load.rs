@@ -265,6 +265,7 @@ fn resolve(file: ScenarioFile, path: &Path) -> Result<Scenario, ScenarioError> {
     }
     let goal = exits[0];
     check_forecast(&file, &map, &errors)?;
+    check_world_size(&file, &map, &errors)?;
     Ok(Scenario {
         name: if file.name.is_empty() {
             path.display().to_string()
@@ -282,6 +283,38 @@ fn resolve(file: ScenarioFile, path: &Path) -> Result<Scenario, ScenarioError> {
         goal,
         exits,
         file,
+    })
+}
+
+/// What a running World holds per cell, bytes, by fire model (peak resident memory of a
+/// 10000×10000 run divided by its cells, measured 2026-12-17: paper 9.9, rothermel 48.8;
+/// rounded up): the arrival times, spread rates and their queue dominate Rothermel's.
+fn world_bytes_per_cell(model: super::file::FireModelKind) -> u64 {
+    match model {
+        super::file::FireModelKind::Paper => 12,
+        super::file::FireModelKind::Rothermel => 56,
+    }
+}
+
+/// A map the budget's cells allow can still need more memory to simulate than the budget's
+/// World bytes: refused here, before the World is built, with what it would take.
+fn check_world_size(
+    file: &ScenarioFile,
+    map: &RoadMap,
+    errors: &Errors<'_>,
+) -> Result<(), ScenarioError> {
+    let cells = u64::from(map.width()) * u64::from(map.height());
+    let bytes = cells.saturating_mul(world_bytes_per_cell(file.fire.model));
+    crate::limits::current().world_bytes(bytes).map_err(|e| {
+        errors.invalid(
+            "map",
+            format!(
+                "a {} run on the {}×{} map: {e}; use a larger cell size or a smaller area",
+                file.fire.model.name(),
+                map.width(),
+                map.height()
+            ),
+        )
     })
 }
 

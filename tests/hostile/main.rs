@@ -223,6 +223,16 @@ fn declared_sizes_over_the_budget_are_refused_before_allocation() {
         );
         std::fs::remove_file(dir.join(&scenario)).expect("rm");
     }
+    // A map within the cells' budget can still be too big to simulate: the World's memory is
+    // estimated per fire model before it is built (a tiny budget here stands in for 100 M cells).
+    files::scenario_on_mask(&dir, "world.toml", "roads", "[fire]\nmodel = \"rothermel\"");
+    refused(
+        &dir,
+        &["simulate", "--scenario", "world.toml"],
+        &[("EMBERPATH_MAX_WORLD_BYTES", "1000")],
+        &["world.toml", "rothermel run on the 8×8 map", "3584 bytes"],
+    );
+    std::fs::remove_file(dir.join("world.toml")).expect("rm");
     for tif in ["huge.tif", "square.tif"] {
         refused(&dir, &["detect-fire", tif], &[], &[tif, "over the limit"]);
     }
