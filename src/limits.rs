@@ -18,7 +18,7 @@
 //! | live smoke particles | 200 000 | `EMBERPATH_MAX_PARTICLES` |
 //! | fire perimeter snapshots (GeoJSON) | 10 000 | `EMBERPATH_MAX_SNAPSHOTS` |
 //! | simulation steps (duration ÷ step) | 10 000 000 | `EMBERPATH_MAX_STEPS` |
-//! | a World's memory (cells × bytes per cell of its fire model) | 2 GiB | `EMBERPATH_MAX_WORLD_BYTES` |
+//! | a World's memory (cells × bytes per cell of its fire model, plus its ensemble; `compare` holds one per thread) | 2 GiB | `EMBERPATH_MAX_WORLD_BYTES` |
 
 use std::io::Read;
 use std::sync::RwLock;

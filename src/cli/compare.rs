@@ -94,6 +94,16 @@ pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
         Some(p) => Scenario::load(p)?,
         None => Scenario::default_scene().context("building the embedded default scene")?,
     };
+    // Each thread holds a World of its own: all of them together stay within the budget.
+    let all = base.world_bytes().saturating_mul(args.jobs as u64);
+    emberpath::limits::current()
+        .world_bytes(all)
+        .with_context(|| {
+            format!(
+                "--jobs {}: one World per thread on {} (use fewer threads, or raise the limit)",
+                args.jobs, base.name
+            )
+        })?;
     let planners = if args.planners.is_empty() {
         PlannerKind::ALL.to_vec()
     } else {

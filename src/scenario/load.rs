@@ -286,16 +286,6 @@ fn resolve(file: ScenarioFile, path: &Path) -> Result<Scenario, ScenarioError> {
     })
 }
 
-/// What a running World holds per cell, bytes, by fire model (peak resident memory of a
-/// 10000×10000 run divided by its cells, measured 2026-12-17: paper 9.9, rothermel 48.8;
-/// rounded up): the arrival times, spread rates and their queue dominate Rothermel's.
-fn world_bytes_per_cell(model: super::file::FireModelKind) -> u64 {
-    match model {
-        super::file::FireModelKind::Paper => 12,
-        super::file::FireModelKind::Rothermel => 56,
-    }
-}
-
 /// A map the budget's cells allow can still need more memory to simulate than the budget's
 /// World bytes: refused here, before the World is built, with what it would take.
 fn check_world_size(
@@ -303,8 +293,7 @@ fn check_world_size(
     map: &RoadMap,
     errors: &Errors<'_>,
 ) -> Result<(), ScenarioError> {
-    let cells = u64::from(map.width()) * u64::from(map.height());
-    let bytes = cells.saturating_mul(world_bytes_per_cell(file.fire.model));
+    let bytes = super::validate::world_bytes(file, map);
     crate::limits::current().world_bytes(bytes).map_err(|e| {
         errors.invalid(
             "map",

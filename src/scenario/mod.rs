@@ -62,6 +62,12 @@ pub enum ScenarioError {
 }
 
 impl Scenario {
+    /// About how much memory one World of this scenario takes, bytes (checked against the
+    /// budget's World bytes when the scenario is loaded; `compare` runs several at once).
+    pub fn world_bytes(&self) -> u64 {
+        validate::world_bytes(&self.file, &self.map)
+    }
+
     /// People in the scenario, in all.
     pub fn people_count(&self) -> u32 {
         self.people.iter().map(|(_, n)| *n).sum()

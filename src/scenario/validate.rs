@@ -2,7 +2,7 @@
 //! stated range, times ordered. Each refusal names the field (`weather[2].time_s`), which
 //! [`super::locate`] turns into a line and column.
 
-use super::file::{MapSource, ScenarioFile};
+use super::file::{FireModelKind, MapSource, ScenarioFile};
 use super::generate;
 
 /// A refused field and why.
@@ -265,6 +265,26 @@ fn check_smoke(file: &ScenarioFile) -> Result<(), Refusal> {
         " per m",
     )?;
     Ok(())
+}
+
+/// What a running World holds per cell, bytes, by fire model (peak resident memory of a
+/// 10000×10000 run divided by its cells, measured 2026-12-17: paper 9.9, rothermel 48.8;
+/// rounded up): the arrival times, spread rates and their queue dominate Rothermel's.
+fn world_bytes_per_cell(model: FireModelKind) -> u64 {
+    match model {
+        FireModelKind::Paper => 12,
+        FireModelKind::Rothermel => 56,
+    }
+}
+
+/// The memory a World of this file on `map` takes, bytes: the estimate per cell, and the
+/// forecast ensemble a robust planner would hold (any run of `compare` may use one).
+pub(super) fn world_bytes(file: &ScenarioFile, map: &crate::roads::RoadMap) -> u64 {
+    let cells = u64::from(map.width()) * u64::from(map.height());
+    let ensemble = file.forecast.bytes_for(cells as usize);
+    cells
+        .saturating_mul(world_bytes_per_cell(file.fire.model))
+        .saturating_add(ensemble)
 }
 
 #[cfg(test)]

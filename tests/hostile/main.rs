@@ -224,13 +224,14 @@ fn declared_sizes_over_the_budget_are_refused_before_allocation() {
         std::fs::remove_file(dir.join(&scenario)).expect("rm");
     }
     // A map within the cells' budget can still be too big to simulate: the World's memory is
-    // estimated per fire model before it is built (a tiny budget here stands in for 100 M cells).
+    // estimated per fire model (and its forecast ensemble) before it is built (a tiny budget here
+    // stands in for 100 M cells): 64 cells × (56 + 32 members × 2) bytes.
     files::scenario_on_mask(&dir, "world.toml", "roads", "[fire]\nmodel = \"rothermel\"");
     refused(
         &dir,
         &["simulate", "--scenario", "world.toml"],
         &[("EMBERPATH_MAX_WORLD_BYTES", "1000")],
-        &["world.toml", "rothermel run on the 8×8 map", "3584 bytes"],
+        &["world.toml", "rothermel run on the 8×8 map", "7680 bytes"],
     );
     std::fs::remove_file(dir.join("world.toml")).expect("rm");
     for tif in ["huge.tif", "square.tif"] {
@@ -425,6 +426,17 @@ fn nonsense_values_are_refused_at_their_field() {
         ],
         &[],
         &["--midflame-wind-mph"],
+    );
+    // Each compare thread holds a World: 256 of the default scene's are over the budget.
+    refused(
+        &dir,
+        &["compare", "--runs", "1", "--jobs", "256"],
+        &[],
+        &[
+            "--jobs 256",
+            "one World per thread",
+            "EMBERPATH_MAX_WORLD_BYTES",
+        ],
     );
     refused(
         &dir,
