@@ -43,6 +43,18 @@ def osm_snippet():
     return (nodes + "\n" + ways + "\n</osm>\n").encode()
 
 
+def varint(buf, i):
+    """A protobuf varint at buf[i:]: its value and the index after it."""
+    n, shift = 0, 0
+    while True:
+        b = buf[i]
+        i += 1
+        n |= (b & 0x7F) << shift
+        shift += 7
+        if b < 0x80:
+            return n, i
+
+
 def pbf_head(data, blobs):
     """The first `blobs` blobs of a PBF file (its header block and some data): a valid,
     smaller file, since a PBF is a sequence of length-prefixed blobs."""
@@ -56,28 +68,11 @@ def pbf_head(data, blobs):
         i, datasize = 0, 0
         while i < len(header):
             tag = header[i]
-            i += 1
+            n, i = varint(header, i + 1)
             if tag & 7 == 2:
-                n, shift = 0, 0
-                while True:
-                    b = header[i]
-                    i += 1
-                    n |= (b & 0x7F) << shift
-                    shift += 7
-                    if b < 0x80:
-                        break
                 i += n
-            else:
-                n, shift = 0, 0
-                while True:
-                    b = header[i]
-                    i += 1
-                    n |= (b & 0x7F) << shift
-                    shift += 7
-                    if b < 0x80:
-                        break
-                if tag >> 3 == 3:
-                    datasize = n
+            elif tag >> 3 == 3:
+                datasize = n
         at += 4 + size + datasize
     return data[:at]
 

@@ -208,32 +208,26 @@ pub fn read_roads_from(
                 source,
             })?
             .starts_with(&[0x1f, 0x8b]);
-        if gz {
-            let decoder = crate::limits::LimitedReader::new(
+        if !gz && name.ends_with(".gz") {
+            return Err(GeoError::format(path, "not a gzip file (no gzip header)"));
+        }
+        let stream: Box<dyn std::io::Read + Send + '_> = if gz {
+            Box::new(crate::limits::LimitedReader::new(
                 flate2::read::MultiGzDecoder::new(reader),
                 budget.max_decompressed_bytes,
                 "the decompressed stream",
-            );
-            let tokens = TokenLimit::new(decoder, budget.max_xml_token_bytes);
-            read_xml(
-                path,
-                BufReader::with_capacity(1 << 16, tokens),
-                include_paths,
-                &mut collector,
-                true,
-            )?;
-        } else if name.ends_with(".gz") {
-            return Err(GeoError::format(path, "not a gzip file (no gzip header)"));
+            ))
         } else {
-            let tokens = TokenLimit::new(reader, budget.max_xml_token_bytes);
-            read_xml(
-                path,
-                BufReader::with_capacity(1 << 16, tokens),
-                include_paths,
-                &mut collector,
-                false,
-            )?;
-        }
+            Box::new(reader)
+        };
+        let tokens = TokenLimit::new(stream, budget.max_xml_token_bytes);
+        read_xml(
+            path,
+            BufReader::with_capacity(1 << 16, tokens),
+            include_paths,
+            &mut collector,
+            gz,
+        )?;
     }
     collector.check_nodes(path)?;
     if collector.counts.ways == 0 {
