@@ -137,6 +137,28 @@ pub fn output_target(path: &Path) -> std::io::Result<(PathBuf, Option<Permission
     Ok((std::fs::canonicalize(path)?, Some(target.permissions())))
 }
 
+/// Whether an output could be written at `path`: the same refusals as [`output_target`], and
+/// the folder it goes in must exist. Commands ask before their work, so that a long run is
+/// not thrown away at the end for a mistyped path.
+pub fn check_output(path: &Path) -> std::io::Result<()> {
+    output_target(path)?;
+    let folder = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    match std::fs::metadata(folder) {
+        Ok(m) if m.is_dir() => Ok(()),
+        Ok(_) => Err(std::io::Error::new(
+            std::io::ErrorKind::NotADirectory,
+            format!("{} is not a folder", folder.display()),
+        )),
+        Err(e) => Err(std::io::Error::new(
+            e.kind(),
+            format!("its folder {} cannot be used ({e})", folder.display()),
+        )),
+    }
+}
+
 /// The temporary name a file is written under before it is renamed into place.
 pub fn temporary_path(path: &Path) -> PathBuf {
     let name = path

@@ -79,10 +79,20 @@ fn parse_shard(text: &str) -> Result<(u32, u32), String> {
 
 /// The most threads `--jobs` may ask for.
 const MAX_JOBS: usize = 256;
+/// The most runs one comparison may ask for: every run's record is kept until the table is
+/// made, and at a tenth of a second or more per run this is already days of work.
+const MAX_RUNS: u32 = 1_000_000;
 
 pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
+    super::check_outputs([("--out", args.out.as_deref())])?;
     if args.runs == 0 {
         bail!("--runs 0: at least one run is needed");
+    }
+    if args.runs > MAX_RUNS {
+        bail!(
+            "--runs {}: at most {MAX_RUNS} runs (their records are all kept for the table)",
+            args.runs
+        );
     }
     if !(1..=MAX_JOBS).contains(&args.jobs) {
         bail!(

@@ -17,6 +17,7 @@ pub struct DemoMapArgs {
 }
 
 pub fn run(args: DemoMapArgs) -> anyhow::Result<ExitCode> {
+    super::check_outputs([("--out", Some(args.out.as_path()))])?;
     let map = demo::demo_map();
     mask::write_map_png(&map, &args.out)
         .with_context(|| format!("writing the demo map to {}", args.out.display()))?;

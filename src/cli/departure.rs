@@ -45,6 +45,10 @@ pub struct DepartureArgs {
 const NODATA: f32 = -9999.0;
 
 pub fn run(args: DepartureArgs) -> anyhow::Result<ExitCode> {
+    super::check_outputs([
+        ("--out", Some(args.out.as_path())),
+        ("--geotiff", args.geotiff.as_deref()),
+    ])?;
     if !(args.quantile > 0.0 && args.quantile < 1.0) {
         bail!(
             "--quantile {}: must be strictly between 0 and 1 (0.1: safe in 90 % of the members)",

@@ -32,6 +32,7 @@ pub struct DetectFireArgs {
 }
 
 pub fn run(args: DetectFireArgs) -> anyhow::Result<ExitCode> {
+    super::check_outputs([("--out", args.out.as_deref())])?;
     let baseline = if args.before_baseline_04 {
         Baseline::NoOffset
     } else {

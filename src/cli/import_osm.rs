@@ -38,6 +38,7 @@ pub struct ImportOsmArgs {
 }
 
 pub fn run(args: ImportOsmArgs) -> anyhow::Result<ExitCode> {
+    super::check_outputs([("--out", Some(args.out.as_path()))])?;
     let bbox = args
         .bbox
         .as_deref()

@@ -122,6 +122,20 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     }
 }
 
+/// Refuses, before any work, outputs that could not be written: each `(flag, path)` named.
+pub fn check_outputs<'a>(
+    outputs: impl IntoIterator<Item = (&'a str, Option<&'a std::path::Path>)>,
+) -> anyhow::Result<()> {
+    for (flag, path) in outputs {
+        if let Some(path) = path {
+            emberpath::io::check_output(path).map_err(|e| {
+                anyhow::anyhow!("{flag} {}: cannot write there: {e}", path.display())
+            })?;
+        }
+    }
+    Ok(())
+}
+
 /// Parses `X,Y` into a cell, for clap.
 pub fn parse_cell(text: &str) -> Result<Cell, String> {
     let bad = || format!("expected X,Y (two non-negative integers, column then row), got {text:?}");

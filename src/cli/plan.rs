@@ -72,6 +72,10 @@ pub struct PlanArgs {
 }
 
 pub fn run(args: PlanArgs) -> anyhow::Result<ExitCode> {
+    super::check_outputs([
+        ("--out", args.out.as_deref()),
+        ("--geojson", args.geojson.as_deref()),
+    ])?;
     let kind: PlannerKind = args.planner.parse().map_err(anyhow::Error::msg)?;
     let loaded = RoadMap::load(&args.map)
         .with_context(|| format!("loading the road map {}", args.map.display()))?;

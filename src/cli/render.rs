@@ -76,6 +76,7 @@ fn parse_size(text: &str) -> Result<(u32, u32), String> {
 }
 
 pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
+    super::check_outputs([("--out", Some(args.out.as_path()))])?;
     let ext = args
         .out
         .extension()

@@ -84,6 +84,14 @@ fn parse_wait(text: &str) -> Result<f64, String> {
 }
 
 pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
+    super::check_outputs([
+        ("--rrd", args.rrd.as_deref()),
+        ("--out", args.out.as_deref()),
+        ("--route-geojson", args.route_geojson.as_deref()),
+        ("--fire-geojson", args.fire_geojson.as_deref()),
+        ("--burn-time-tif", args.burn_time_tif.as_deref()),
+        ("--smoke-max-tif", args.smoke_max_tif.as_deref()),
+    ])?;
     if let Some(d) = args.wind_from_deg
         && !(0.0..=360.0).contains(&d)
     {

@@ -94,7 +94,11 @@ impl LonLatBox {
             && (-90.0..=90.0).contains(&self.north);
         if !ok {
             return Err(GeoError::Invalid {
-                message: format!("bounding box {self:?} is outside ±180° / ±90°"),
+                message: format!(
+                    "bounding box west {} south {} east {} north {}: each longitude must be a \
+                     number from -180 to 180°, each latitude from -90 to 90°",
+                    self.west, self.south, self.east, self.north
+                ),
             });
         }
         if !(self.west < self.east && self.south < self.north) {

@@ -108,9 +108,12 @@ pub fn draw_roads(
     if inside == 0 {
         return Err(GeoError::Invalid {
             message: format!(
-                "no road of {} lies in the bounding box {:?}",
+                "no road of {} lies in the bounding box {},{},{},{} (west,south,east,north)",
                 path.display(),
-                area
+                area.west,
+                area.south,
+                area.east,
+                area.north
             ),
         });
     }

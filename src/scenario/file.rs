@@ -19,37 +19,111 @@ fn default_size() -> u32 {
 }
 
 /// Where the road map comes from.
+///
+/// Read through [`MapTable`] rather than as a tagged enum: a tagged enum buffers its table, so
+/// the parser would put a wrong type (`size = 1024.5`) at `[map]` instead of at the field.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields, tag = "kind", rename_all = "kebab-case")]
+#[serde(try_from = "MapTable")]
 pub enum MapSource {
     /// The generated mountain scene (with terrain, fuels, towns and ignitions of its own).
-    Generated {
-        #[serde(default = "default_size")]
-        size: u32,
-        #[serde(default)]
-        seed: u64,
-    },
+    Generated { size: u32, seed: u64 },
     /// A colour mask (green good, white bad, black background) or a Moving AI `.map`; the path is
     /// relative to the scenario file.
-    File {
-        path: PathBuf,
-        #[serde(default = "default_cell_size")]
-        cell_size_m: f64,
-    },
+    File { path: PathBuf, cell_size_m: f64 },
     /// An OpenStreetMap extract (`.osm`, `.osm.gz`, `.osm.pbf`), drawn into a georeferenced
     /// grid (see `geo::osm` for the road classes); relative to the scenario file.
     Osm {
         path: PathBuf,
-        #[serde(default = "default_osm_cell_size")]
         cell_size_m: f64,
         /// `[west, south, east, north]`, degrees.
         bbox: Option<[f64; 4]>,
-        #[serde(default)]
         include_paths: bool,
     },
 }
 fn default_osm_cell_size() -> f64 {
     10.0
+}
+
+/// Which kind of `[map]` a table describes.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(rename_all = "kebab-case")]
+enum MapKind {
+    Generated,
+    File,
+    Osm,
+}
+
+/// `[map]` as written: every key any kind takes, each at its own span; [`MapSource`] is made
+/// from it, refusing the keys its kind does not take.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MapTable {
+    kind: MapKind,
+    size: Option<u32>,
+    seed: Option<u64>,
+    path: Option<PathBuf>,
+    cell_size_m: Option<f64>,
+    bbox: Option<[f64; 4]>,
+    include_paths: Option<bool>,
+}
+
+impl TryFrom<MapTable> for MapSource {
+    type Error = String;
+
+    fn try_from(t: MapTable) -> Result<Self, String> {
+        // Worded as the parser's own "unknown field" errors so that the loader puts them at
+        // the key.
+        let refuse = |key: &str, present: bool, kind: &str, takes: &str| {
+            if present {
+                Err(format!(
+                    "unknown field `{key}`: a map of kind \"{kind}\" takes {takes}"
+                ))
+            } else {
+                Ok(())
+            }
+        };
+        let path = |p: Option<PathBuf>| p.ok_or_else(|| "missing field `path`".to_string());
+        match t.kind {
+            MapKind::Generated => {
+                const TAKES: &str = "`size` and `seed`";
+                refuse("path", t.path.is_some(), "generated", TAKES)?;
+                refuse("cell_size_m", t.cell_size_m.is_some(), "generated", TAKES)?;
+                refuse("bbox", t.bbox.is_some(), "generated", TAKES)?;
+                refuse(
+                    "include_paths",
+                    t.include_paths.is_some(),
+                    "generated",
+                    TAKES,
+                )?;
+                Ok(MapSource::Generated {
+                    size: t.size.unwrap_or_else(default_size),
+                    seed: t.seed.unwrap_or_default(),
+                })
+            }
+            MapKind::File => {
+                const TAKES: &str = "`path` and `cell_size_m`";
+                refuse("size", t.size.is_some(), "file", TAKES)?;
+                refuse("seed", t.seed.is_some(), "file", TAKES)?;
+                refuse("bbox", t.bbox.is_some(), "file", TAKES)?;
+                refuse("include_paths", t.include_paths.is_some(), "file", TAKES)?;
+                Ok(MapSource::File {
+                    path: path(t.path)?,
+                    cell_size_m: t.cell_size_m.unwrap_or_else(default_cell_size),
+                })
+            }
+            MapKind::Osm => {
+                const TAKES: &str = "`path`, `cell_size_m`, `bbox` and `include_paths`";
+                refuse("size", t.size.is_some(), "osm", TAKES)?;
+                refuse("seed", t.seed.is_some(), "osm", TAKES)?;
+                Ok(MapSource::Osm {
+                    path: path(t.path)?,
+                    cell_size_m: t.cell_size_m.unwrap_or_else(default_osm_cell_size),
+                    bbox: t.bbox,
+                    include_paths: t.include_paths.unwrap_or_default(),
+                })
+            }
+        }
+    }
 }
 
 /// Real terrain for a georeferenced map (an OSM import, or a mask with a `.geo.json` beside it).

@@ -409,6 +409,21 @@ fn nonsense_values_are_refused_at_their_field() {
             format!("{base}pth = \"x.png\"\n{ends}"),
             vec!["unknown.toml:4:1", "unknown field `pth`"],
         ),
+        (
+            "type.toml",
+            format!("{base}cell_size_m = \"ten\"\n{ends}"),
+            vec!["type.toml:4:15", "expected f64"],
+        ),
+        (
+            "size.toml",
+            "[map]\nkind = \"generated\"\nseed = 3\nsize = 1024.5\n".to_string(),
+            vec!["size.toml:4:8", "expected u32"],
+        ),
+        (
+            "other.toml",
+            format!("{base}seed = 3\n{ends}"),
+            vec!["other.toml:4:1", "unknown field `seed`", "kind \"file\""],
+        ),
     ] {
         write(&dir, name, &text);
         refused(&dir, &["simulate", "--scenario", name], &[], &words);
@@ -426,6 +441,12 @@ fn nonsense_values_are_refused_at_their_field() {
         ],
         &[],
         &["--midflame-wind-mph"],
+    );
+    refused(
+        &dir,
+        &["compare", "--runs", "4000000000"],
+        &[],
+        &["--runs 4000000000", "at most 1000000"],
     );
     // Each compare thread holds a World: 256 of the default scene's are over the budget.
     refused(

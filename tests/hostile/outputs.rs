@@ -67,6 +67,73 @@ fn outputs_replace_only_regular_files() {
     let _ = std::fs::remove_dir_all(dir);
 }
 
+/// Every output flag is checked before the work: a million compare runs are refused at once
+/// for an --out that could not be written (the watchdog would see them run).
+#[test]
+fn outputs_are_checked_before_any_work() {
+    let dir = scratch("hostile-outputs-first");
+    std::fs::create_dir(dir.join("folder")).expect("mkdir");
+    let manifest = env!("CARGO_MANIFEST_DIR");
+    let map = format!("{manifest}/assets/demo_roads.png");
+    let cases: [(&[&str], &str, &str); 7] = [
+        (
+            &[
+                "compare",
+                "--runs",
+                "1000000",
+                "--out",
+                "nowhere/shard.json",
+            ],
+            "--out nowhere/shard.json",
+            "nowhere",
+        ),
+        (
+            &["simulate", "--rrd", "folder"],
+            "--rrd folder",
+            "directory",
+        ),
+        (
+            &["simulate", "--out", "run.json", "--smoke-max-tif", "folder"],
+            "--smoke-max-tif folder",
+            "directory",
+        ),
+        (
+            &["departure", "--out", "d.png", "--geotiff", "/dev/null"],
+            "--geotiff /dev/null",
+            "character device",
+        ),
+        (
+            &["render", "--out", "nowhere/r.png"],
+            "--out nowhere/r.png",
+            "nowhere",
+        ),
+        (
+            &[
+                "plan",
+                "--map",
+                &map,
+                "--start",
+                "20,236",
+                "--goal",
+                "236,20",
+                "--geojson",
+                "folder",
+            ],
+            "--geojson folder",
+            "directory",
+        ),
+        (
+            &["demo-map", "--out", "folder"],
+            "--out folder",
+            "directory",
+        ),
+    ];
+    for (args, flag, why) in cases {
+        refused(&dir, args, &[], &[flag, "cannot write there", why]);
+    }
+    let _ = std::fs::remove_dir_all(dir);
+}
+
 /// A full disk: a 1 MiB tmpfs (mounting needs root, or the test says it was skipped).
 #[test]
 fn a_full_disk_names_the_path_and_leaves_nothing() {
