@@ -90,10 +90,24 @@ impl Dem {
                     ),
                 ));
             }
-            let mut data = Vec::with_capacity(usize::try_from(file.size()).unwrap_or(0));
+            let declared = file.size();
+            let mut data = Vec::with_capacity(usize::try_from(declared).unwrap_or(0));
             crate::limits::LimitedReader::new(file, limit, format!("entry {}", entry.1))
                 .read_to_end(&mut data)
-                .map_err(|e| GeoError::format(path, format!("cannot unpack {}: {e}", entry.1)))?;
+                .map_err(|e| {
+                    let lied = crate::limits::LimitExceeded::in_io(&e)
+                        .is_some_and(|l| l.limit == MAX_HGT_BYTES);
+                    let message = if lied {
+                        format!(
+                            "entry {} unpacks to more than the {} bytes it declares, past the \
+                             largest SRTM tile ({MAX_HGT_BYTES} bytes)",
+                            entry.1, declared
+                        )
+                    } else {
+                        format!("cannot unpack {}: {e}", entry.1)
+                    };
+                    GeoError::format(path, message)
+                })?;
             let inner = Path::new(&entry.1);
             parse_hgt(path, inner, &data)
         } else if name.ends_with(".hgt") {

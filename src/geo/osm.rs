@@ -58,6 +58,10 @@ pub struct Imported {
     pub counts: ReadCounts,
 }
 
+/// The largest stretch of distances one UTM zone may give an imported grid (2 %: about 11°
+/// from the central meridian at the equator, 16° at 45°).
+pub const MAX_SCALE_ERROR: f64 = 0.02;
+
 /// Projects and draws the roads of an OSM file.
 pub fn import(path: &Path, options: &ImportOptions) -> Result<Imported, GeoError> {
     if !(options.cell_size_m.is_finite() && options.cell_size_m > 0.0) {
@@ -121,6 +125,34 @@ pub fn draw_roads(
         (area.west + area.east) / 2.0,
         (area.south + area.north) / 2.0,
     );
+    // One UTM zone is the grid: refuse areas it cannot hold without distorting distances.
+    if area.south < -80.0 || area.north > 84.0 {
+        return Err(GeoError::Invalid {
+            message: format!(
+                "{}: roads from latitude {} to {}: the grid's projection (UTM) covers 80°S to \
+                 84°N only; give a --bbox inside it",
+                path.display(),
+                area.south,
+                area.north
+            ),
+        });
+    }
+    let stretch = zone.worst_scale_error(area.west, area.south, area.east, area.north);
+    if stretch > MAX_SCALE_ERROR {
+        return Err(GeoError::Invalid {
+            message: format!(
+                "{}: roads from longitude {} to {} are too wide for one UTM zone (zone {}): \
+                 distances at the edge would be {:.1} % too long (at most {} %); give a \
+                 smaller --bbox",
+                path.display(),
+                area.west,
+                area.east,
+                zone.number,
+                stretch * 100.0,
+                MAX_SCALE_ERROR * 100.0
+            ),
+        });
+    }
     // The box's outline in UTM (its edges bow a little, so sample along them).
     let (mut e0, mut e1, mut n0, mut n1) = (
         f64::INFINITY,

@@ -102,6 +102,9 @@ struct Collector {
     max_nodes: u64,
     /// Set when the budget of nodes was reached (PBF's reader cannot be stopped mid-way).
     too_many_nodes: bool,
+    /// The first node whose coordinates no place on Earth has (id, lon, lat), and how many.
+    first_impossible: Option<(i64, f64, f64)>,
+    impossible: usize,
 }
 
 impl Collector {
@@ -115,8 +118,13 @@ impl Collector {
 
     fn node(&mut self, id: i64, lon: f64, lat: f64) {
         self.counts.nodes += 1;
-        if !(lon.is_finite() && lat.is_finite()) || self.keep.is_some_and(|b| !b.contains(lon, lat))
-        {
+        // NaN fails both ranges.
+        if !((-180.0..=180.0).contains(&lon) && (-90.0..=90.0).contains(&lat)) {
+            self.impossible += 1;
+            self.first_impossible.get_or_insert((id, lon, lat));
+            return;
+        }
+        if self.keep.is_some_and(|b| !b.contains(lon, lat)) {
             return;
         }
         if self.nodes.len() as u64 >= self.max_nodes {
@@ -133,6 +141,16 @@ impl Collector {
                 format!(
                     "more than {} nodes to keep, over the limit (raise it with EMBERPATH_MAX_OSM_NODES, or give a smaller --bbox)",
                     self.max_nodes
+                ),
+            ));
+        }
+        if let Some((id, lon, lat)) = self.first_impossible {
+            return Err(GeoError::format(
+                path,
+                format!(
+                    "{} node(s) lie off the Earth, the first node {id} at lon {lon}, lat {lat} \
+                     (longitude must be within ±180°, latitude within ±90°): the file is damaged",
+                    self.impossible
                 ),
             ));
         }

@@ -74,6 +74,23 @@ impl Zone {
         base + u32::from(self.number)
     }
 
+    /// How much the projection stretches distances at the point farthest from the central
+    /// meridian in a lon/lat box, as a fraction (0.01 = 1 %): k/k0 − 1 ≈ (Δλ·cos φ)²/2
+    /// (Snyder 1987, eq. 8-14, first term), at the box's latitude nearest the equator.
+    pub fn worst_scale_error(self, west: f64, south: f64, east: f64, north: f64) -> f64 {
+        let centre = self.central_meridian_rad();
+        let dlon = (west.to_radians() - centre)
+            .abs()
+            .max((east.to_radians() - centre).abs());
+        let nearest_equator = if south <= 0.0 && north >= 0.0 {
+            0.0
+        } else {
+            south.abs().min(north.abs())
+        };
+        let x = dlon * nearest_equator.to_radians().cos();
+        x * x / 2.0
+    }
+
     fn central_meridian_rad(self) -> f64 {
         (f64::from(self.number) * 6.0 - 183.0).to_radians()
     }
@@ -164,6 +181,19 @@ pub fn inverse(zone: Zone, easting_m: f64, northing_m: f64) -> (f64, f64) {
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn scale_error_grows_away_from_the_central_meridian_and_the_equator() {
+        let z = Zone::containing(3.0, 45.0);
+        assert!(z.worst_scale_error(2.5, 44.0, 3.5, 45.0) < 1e-4);
+        // 10° off at 45°: (0.1745·0.707)²/2 = 0.76 %, ignoring the far (polar) edge.
+        let e = z.worst_scale_error(-7.0, 45.0, 3.0, 60.0);
+        assert!((e - 0.00762).abs() < 1e-4, "{e}");
+        // A box across the equator is measured at the equator.
+        let e = z.worst_scale_error(-7.0, -5.0, 3.0, 60.0);
+        assert!((e - 0.01523).abs() < 1e-4, "{e}");
+    }
+
     use super::*;
 
     #[test]

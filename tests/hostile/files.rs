@@ -103,6 +103,21 @@ pub fn zip_with_hgt(path: &Path, bytes: usize) {
     zip.finish().expect("finish zip");
 }
 
+/// Like [`zip_with_hgt`], but the zip's headers declare `declared` bytes for the entry.
+pub fn zip_with_lying_hgt(path: &Path, bytes: usize, declared: u32) {
+    zip_with_hgt(path, bytes);
+    let mut zip = std::fs::read(path).expect("read zip");
+    assert_eq!(&zip[..4], b"PK\x03\x04", "a local header first");
+    // The uncompressed size: at 22 in the local header, at 24 in the central directory's.
+    zip[22..26].copy_from_slice(&declared.to_le_bytes());
+    let central = zip
+        .windows(4)
+        .rposition(|w| w == b"PK\x01\x02")
+        .expect("central directory");
+    zip[central + 24..central + 28].copy_from_slice(&declared.to_le_bytes());
+    std::fs::write(path, zip).expect("write zip");
+}
+
 /// A gzipped OSM document holding one node with an attribute of `bytes` bytes.
 pub fn osm_gz_with_attribute(path: &Path, bytes: usize) {
     let file = std::fs::File::create(path).expect("create gz");

@@ -295,6 +295,17 @@ fn compressed_inputs_stop_at_the_limit() {
         &[],
         &["N42E001.hgt.zip", "larger than any SRTM tile"],
     );
+    // One that declares a tile's size but unpacks to more stops at that size.
+    files::zip_with_lying_hgt(&dir.join("N42E001.hgt.zip"), 40 << 20, 3601 * 3601 * 2);
+    refused(
+        &dir,
+        &["simulate", "--scenario", "zip.toml"],
+        &[],
+        &[
+            "N42E001.hgt.zip",
+            "more than the 25934402 bytes it declares",
+        ],
+    );
     // A garbage PBF is named as such, without Rust's debug text.
     write(
         &dir,
@@ -429,6 +440,41 @@ fn nonsense_values_are_refused_at_their_field() {
         refused(&dir, &["simulate", "--scenario", name], &[], &words);
         std::fs::remove_file(dir.join(name)).expect("rm");
     }
+    // OSM coordinates: a node off the Earth, and an extract no single UTM zone can hold.
+    let way = "<way id='9'><nd ref='3'/><nd ref='4'/><tag k='highway' v='primary'/></way></osm>";
+    write(
+        &dir,
+        "off.osm",
+        &format!(
+            "<osm version='0.6'><node id='3' lat='1e308' lon='1'/><node id='4' lat='42.5' lon='1.5'/>{way}"
+        ),
+    );
+    refused(
+        &dir,
+        &["import-osm", "off.osm", "--out", "o.png"],
+        &[],
+        &["off.osm", "off the Earth", "node 3"],
+    );
+    write(
+        &dir,
+        "wide.osm",
+        &format!(
+            "<osm version='0.6'><node id='3' lat='-60' lon='-170'/><node id='4' lat='60' lon='170'/>{way}"
+        ),
+    );
+    refused(
+        &dir,
+        &[
+            "import-osm",
+            "wide.osm",
+            "--cell-size-m",
+            "100000",
+            "--out",
+            "o.png",
+        ],
+        &[],
+        &["wide.osm", "too wide for one UTM zone"],
+    );
     // Command-line numbers.
     refused(
         &dir,
