@@ -134,6 +134,59 @@ fn outputs_are_checked_before_any_work() {
     let _ = std::fs::remove_dir_all(dir);
 }
 
+/// SIGTERM or SIGHUP during a command with outputs but no recording to finish: exit 130, the
+/// message, and nothing written.
+#[test]
+fn a_signal_during_any_command_leaves_nothing() {
+    let dir = scratch("hostile-signals");
+    // A run of 10⁷ s in 1 s steps with an evacuee too slow to arrive and a fire that starts
+    // after it: far longer than the test
+    // waits.
+    std::fs::write(
+        dir.join("long.toml"),
+        "[map]\nkind = \"generated\"\nsize = 128\n[smoke]\nenabled = false\n\
+         [[fire.sources]]\nx = 1\ny = 1\nstart_s = 1e9\n\
+         [evacuee]\nspeed_good_mps = 0.001\nspeed_bad_mps = 0.001\n\
+         [run]\nstep_s = 1.0\nduration_s = 1e7\n",
+    )
+    .expect("write");
+    let cases: [(&[&str], &str); 3] = [
+        (&["compare", "--runs", "1000000", "--out", "c.json"], "TERM"),
+        (
+            &["simulate", "--scenario", "long.toml", "--out", "s.json"],
+            "HUP",
+        ),
+        (
+            &["simulate", "--scenario", "long.toml", "--out", "s.json"],
+            "TERM",
+        ),
+    ];
+    for (args, signal) in cases {
+        let before = listing(&dir);
+        let child = Command::new(env!("CARGO_BIN_EXE_emberpath"))
+            .args(args)
+            .current_dir(&dir)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .expect("spawn");
+        std::thread::sleep(Duration::from_millis(1500));
+        let sent = Command::new("kill")
+            .args([format!("-{signal}"), child.id().to_string()])
+            .status()
+            .expect("kill");
+        assert!(sent.success());
+        let out = child.wait_with_output().expect("wait");
+        let err = String::from_utf8_lossy(&out.stderr);
+        let what = format!("SIG{signal} to emberpath {}", args.join(" "));
+        assert_eq!(out.status.code(), Some(130), "{what}: {err}");
+        assert!(err.contains("interrupted"), "{what}: {err}");
+        assert!(!err.contains("panicked"), "{what}: {err}");
+        assert_eq!(listing(&dir), before, "{what}: files left behind");
+    }
+    let _ = std::fs::remove_dir_all(dir);
+}
+
 /// A full disk: a 1 MiB tmpfs (mounting needs root, or the test says it was skipped).
 #[test]
 fn a_full_disk_names_the_path_and_leaves_nothing() {
