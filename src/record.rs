@@ -116,7 +116,12 @@ pub struct Recorder {
     cell_size_m: f32,
     /// The start of the forecast whose risk image was logged last.
     last_forecast_t0_s: Option<f64>,
+    /// When a file recording's writer was last found alive (see [`Recorder::check_writer`]).
+    writer_checked: std::time::Instant,
 }
+
+/// How often, in wall time, a file recording's writer is checked during a run.
+const WRITER_CHECK_EVERY: std::time::Duration = std::time::Duration::from_secs(1);
 
 const APP_ID: &str = "emberpath";
 
@@ -191,6 +196,7 @@ impl Recorder {
             last_forecast_t0_s: None,
             logged_events: 0,
             cell_size_m: world.scenario().map.cell_size_m() as f32,
+            writer_checked: std::time::Instant::now(),
         };
         recorder.log_static(world)?;
         recorder.log_step(world)?;
@@ -293,6 +299,7 @@ impl Recorder {
 
     /// Logs the state after a step (or the initial state).
     pub fn log_step(&mut self, world: &World) -> Result<(), RecordError> {
+        self.check_writer()?;
         self.rec.set_time_sequence("step", world.steps() as i64);
         self.rec.set_duration_secs("sim_time", world.time_s());
         let s = world.scenario();
@@ -473,6 +480,22 @@ impl Recorder {
         }
         self.logged_events = world.events().len();
         Ok(())
+    }
+
+    /// A file writer that died (a full disk) is found within a second of wall time, so the run
+    /// stops then rather than simulating to its end for nothing; flushing is what tells.
+    fn check_writer(&mut self) -> Result<(), RecordError> {
+        let Some((pending, path)) = &self.file else {
+            return Ok(());
+        };
+        if self.writer_checked.elapsed() < WRITER_CHECK_EVERY {
+            return Ok(());
+        }
+        self.writer_checked = std::time::Instant::now();
+        self.rec.flush_blocking().map_err(|e| RecordError::Finish {
+            source: diagnose(pending.temporary(), &e.to_string()),
+            path: path.clone(),
+        })
     }
 
     /// Flushes and closes the recording; a file recording gets its final name only now.

@@ -123,7 +123,8 @@ fn an_unwritable_recording_path_fails_before_the_run() {
     let err = stderr(&out);
     assert!(!out.status.success());
     assert!(
-        err.contains("cannot write the recording /nonexistent-dir/run.rrd"),
+        err.contains("--rrd /nonexistent-dir/run.rrd: cannot write there")
+            && err.contains("/nonexistent-dir cannot be used"),
         "{err}"
     );
     assert!(!err.contains("panicked"));

@@ -134,22 +134,19 @@ fn outputs_are_checked_before_any_work() {
     let _ = std::fs::remove_dir_all(dir);
 }
 
+/// A run of 10⁷ s in 1 s steps, the evacuee too slow to arrive and the fire starting after it:
+/// far longer than any test waits.
+const LONG_RUN: &str = "[map]\nkind = \"generated\"\nsize = 128\n[smoke]\nenabled = false\n\
+     [[fire.sources]]\nx = 1\ny = 1\nstart_s = 1e9\n\
+     [evacuee]\nspeed_good_mps = 0.001\nspeed_bad_mps = 0.001\n\
+     [run]\nstep_s = 1.0\nduration_s = 1e7\n";
+
 /// SIGTERM or SIGHUP during a command with outputs but no recording to finish: exit 130, the
 /// message, and nothing written.
 #[test]
 fn a_signal_during_any_command_leaves_nothing() {
     let dir = scratch("hostile-signals");
-    // A run of 10⁷ s in 1 s steps with an evacuee too slow to arrive and a fire that starts
-    // after it: far longer than the test
-    // waits.
-    std::fs::write(
-        dir.join("long.toml"),
-        "[map]\nkind = \"generated\"\nsize = 128\n[smoke]\nenabled = false\n\
-         [[fire.sources]]\nx = 1\ny = 1\nstart_s = 1e9\n\
-         [evacuee]\nspeed_good_mps = 0.001\nspeed_bad_mps = 0.001\n\
-         [run]\nstep_s = 1.0\nduration_s = 1e7\n",
-    )
-    .expect("write");
+    std::fs::write(dir.join("long.toml"), LONG_RUN).expect("write");
     let cases: [(&[&str], &str); 3] = [
         (&["compare", "--runs", "1000000", "--out", "c.json"], "TERM"),
         (
@@ -225,6 +222,23 @@ fn a_full_disk_names_the_path_and_leaves_nothing() {
     let args = plan_to(&mnt, "route.png");
     let args: Vec<&str> = args.iter().map(String::as_str).collect();
     refused(&mnt, &args, &[], &["route.png", "No space left on device"]);
+    // With room for the start of a recording only, a run of 10⁷ steps stops when its writer
+    // dies, not at its end (the watchdog would see).
+    std::fs::write(mnt.join("filler"), vec![0u8; 800 << 10]).expect("refill");
+    let long = dir.join("long.toml");
+    std::fs::write(&long, LONG_RUN).expect("write");
+    refused(
+        &mnt,
+        &[
+            "simulate",
+            "--scenario",
+            &long.display().to_string(),
+            "--rrd",
+            &rrd.display().to_string(),
+        ],
+        &[],
+        &["run.rrd", "No space left on device"],
+    );
     let _ = Command::new("umount").arg(&mnt).status();
     let _ = std::fs::remove_dir_all(dir);
 }
