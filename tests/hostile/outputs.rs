@@ -1,6 +1,6 @@
 //! Outputs: only regular files are replaced (keeping their mode), a write error names the path
-//! and the OS's reason and leaves nothing behind, and `import-osm` writes only maps that
-//! `plan` reads.
+//! and the OS's reason and leaves nothing behind, signals and a full disk stop a run cleanly,
+//! `import-osm` writes only maps that `plan` reads, and real extracts stop at the node budget.
 
 use std::path::Path;
 use std::process::Command;
@@ -308,5 +308,32 @@ fn import_osm_writes_only_maps_that_plan_reads() {
         written > 0 && refused_sizes > 0,
         "{written} written, {refused_sizes} refused"
     );
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+/// The node budget stops real extracts, XML and PBF alike, with the limit named.
+#[test]
+fn the_node_budget_stops_real_extracts() {
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/osm");
+    let files = ["andorra.osm.pbf", "andorra.osm.gz", "monaco.osm.gz"];
+    if files.iter().any(|f| !data.join(f).exists()) {
+        assert!(
+            std::env::var("EMBERPATH_REQUIRE_DATA").as_deref() != Ok("1"),
+            "{} lacks the OSM extracts and EMBERPATH_REQUIRE_DATA=1",
+            data.display()
+        );
+        println!("skipped: OSM extracts not found in {}", data.display());
+        return;
+    }
+    let dir = scratch("hostile-nodes");
+    for f in files {
+        let path = data.join(f).display().to_string();
+        refused(
+            &dir,
+            &["import-osm", &path, "--out", "m.png"],
+            &[("EMBERPATH_MAX_OSM_NODES", "5000")],
+            &[f, "more than 5000 nodes", "EMBERPATH_MAX_OSM_NODES"],
+        );
+    }
     let _ = std::fs::remove_dir_all(dir);
 }
