@@ -486,10 +486,12 @@ impl Renderer {
             return;
         };
         pass.set_bind_group(0, &scene.bind_group, &[]);
-        pass.set_pipeline(&self.terrain_pipeline);
-        pass.set_vertex_buffer(0, scene.vertices.slice(..));
-        pass.set_index_buffer(scene.indices.slice(..), wgpu::IndexFormat::Uint32);
-        pass.draw_indexed(0..scene.index_count, 0, 0..1);
+        if scene.index_count > 0 {
+            pass.set_pipeline(&self.terrain_pipeline);
+            pass.set_vertex_buffer(0, scene.vertices.slice(..));
+            pass.set_index_buffer(scene.indices.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..scene.index_count, 0, 0..1);
+        }
         if self.flat.count > 0 {
             pass.set_pipeline(&self.flat_pipeline);
             pass.set_vertex_buffer(0, self.flat.buffer.slice(..));

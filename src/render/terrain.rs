@@ -28,6 +28,11 @@ pub fn terrain_mesh(terrain: &Heightfield) -> (Vec<TerrainVertex>, Vec<u32>) {
         if v.last() != Some(&(n - 1)) {
             v.push(n - 1);
         }
+        // A map one cell wide or high still gets a (flat) quad: an empty index buffer cannot
+        // be drawn.
+        if v.len() == 1 {
+            v.push(v[0]);
+        }
         v
     };
     let (xs, ys) = (axis(w), axis(h));
@@ -149,6 +154,16 @@ mod tests {
         assert_eq!(first.position, [1.0, 15.0, 1.0]);
         assert_eq!(first.normal, [0.0, 1.0, 0.0], "flat ground faces up");
         assert_eq!(vertices[19].uv, [0.9, 0.875]);
+    }
+
+    #[test]
+    fn a_map_one_cell_wide_or_high_still_has_triangles() {
+        for (w, h) in [(1, 1), (1, 5), (7, 1)] {
+            let terrain = Heightfield::new(Grid::new(w, h, 0.0f32), 2.0);
+            let (vertices, indices) = terrain_mesh(&terrain);
+            assert!(!indices.is_empty(), "{w}×{h}");
+            assert!(indices.iter().all(|&i| (i as usize) < vertices.len()));
+        }
     }
 
     #[test]

@@ -262,6 +262,41 @@ fn the_render_command_writes_the_view_as_a_png() {
         out.to_str().expect("path"),
     ]);
     assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("WIDTHxHEIGHT"));
+    // Maps one cell wide or high render too (their terrain is one flat quad; it panicked).
+    for (name, w, h) in [("dot", 1, 1), ("line", 9, 1)] {
+        let mask = dir.join(format!("{name}.png"));
+        image::RgbImage::from_pixel(w, h, image::Rgb([0, 255, 0]))
+            .save(&mask)
+            .expect("mask");
+        let scenario = dir.join(format!("{name}.toml"));
+        std::fs::write(
+            &scenario,
+            format!(
+                "[map]\nkind = \"file\"\npath = \"{name}.png\"\n\
+                 [evacuee]\nstart = [0, 0]\ngoal = [{}, 0]\n",
+                w - 1
+            ),
+        )
+        .expect("scenario");
+        let o = run(&[
+            "render",
+            "--scenario",
+            scenario.to_str().expect("path"),
+            "--size",
+            "64x48",
+            "--out",
+            out.to_str().expect("path"),
+        ]);
+        assert!(
+            o.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert_eq!(
+            image::open(&out).expect("png").to_rgb8().dimensions(),
+            (64, 48)
+        );
+    }
 }
 
 /// A robust run's forecast colours the roads by risk (grey safe to red, equal green and blue),
