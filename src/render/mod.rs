@@ -104,6 +104,10 @@ struct SceneGpu {
     indices: wgpu::Buffer,
     index_count: u32,
     cell_texture: wgpu::Texture,
+    /// Cells a side of one texel of `cell_texture` (1 unless the map passes the GPU's
+    /// largest texture), and the texture's size.
+    cells_per_texel: u32,
+    texture_size: (u32, u32),
     bind_group: wgpu::BindGroup,
     /// What the cell texture was last built from: (steps, palette, layers.fire, layers.risk,
     /// layers.departure).
@@ -122,8 +126,12 @@ pub struct Renderer {
     flat: GrowingBuffer<FlatVertex>,
     smoke: GrowingBuffer<Billboard>,
     markers: GrowingBuffer<Billboard>,
+    /// The device's largest 2D texture side.
+    max_texture_side: u32,
     /// CPU copies reused from frame to frame (no allocation per frame once they have grown).
     cell_rgba: Vec<u8>,
+    /// `cell_rgba` reduced to the texture's size, for maps larger than it.
+    cell_rgba_reduced: Vec<u8>,
     flat_cpu: Vec<FlatVertex>,
     smoke_cpu: Vec<Billboard>,
     markers_cpu: Vec<Billboard>,
@@ -277,7 +285,9 @@ impl Renderer {
             flat: GrowingBuffer::new(device, "flat geometry"),
             smoke: GrowingBuffer::new(device, "smoke billboards"),
             markers: GrowingBuffer::new(device, "marker billboards"),
+            max_texture_side: device.limits().max_texture_dimension_2d,
             cell_rgba: Vec::new(),
+            cell_rgba_reduced: Vec::new(),
             flat_cpu: Vec::new(),
             smoke_cpu: Vec::new(),
             markers_cpu: Vec::new(),
@@ -317,7 +327,18 @@ impl Renderer {
         );
         if scene.cells_key != Some(key) {
             terrain::fill_cell_colours(&mut self.cell_rgba, world, frame.palette, &frame.layers);
-            let (w, h) = (scenario.map.width(), scenario.map.height());
+            let (w, h) = scene.texture_size;
+            let texels = if scene.cells_per_texel > 1 {
+                terrain::reduce_cell_colours(
+                    &self.cell_rgba,
+                    world,
+                    scene.cells_per_texel,
+                    &mut self.cell_rgba_reduced,
+                );
+                &self.cell_rgba_reduced
+            } else {
+                &self.cell_rgba
+            };
             queue.write_texture(
                 wgpu::TexelCopyTextureInfo {
                     texture: &scene.cell_texture,
@@ -325,7 +346,7 @@ impl Renderer {
                     origin: wgpu::Origin3d::ZERO,
                     aspect: wgpu::TextureAspect::All,
                 },
-                &self.cell_rgba,
+                texels,
                 wgpu::TexelCopyBufferLayout {
                     offset: 0,
                     bytes_per_row: Some(4 * w),
@@ -435,11 +456,14 @@ impl Renderer {
             contents: bytemuck::cast_slice::<u32, u8>(&indices),
             usage: wgpu::BufferUsages::INDEX,
         });
+        // A map larger than the GPU's largest texture is shown at a coarser texel.
+        let k = terrain::cells_per_texel(w, h, self.max_texture_side);
+        let texture_size = (w.div_ceil(k), h.div_ceil(k));
         let cell_texture = device.create_texture(&wgpu::TextureDescriptor {
             label: Some("cell colours"),
             size: wgpu::Extent3d {
-                width: w,
-                height: h,
+                width: texture_size.0,
+                height: texture_size.1,
                 depth_or_array_layers: 1,
             },
             mip_level_count: 1,
@@ -474,6 +498,8 @@ impl Renderer {
             indices: index_buffer,
             index_count: indices.len() as u32,
             cell_texture,
+            cells_per_texel: k,
+            texture_size,
             bind_group,
             cells_key: None,
         }

@@ -138,6 +138,49 @@ pub fn fill_cell_colours(out: &mut Vec<u8>, world: &World, palette: Palette, lay
     }
 }
 
+/// Cells a side of one texel when a map is larger than the GPU's largest texture (`max_side`
+/// texels a side): 1 when it fits.
+pub fn cells_per_texel(width: u32, height: u32, max_side: u32) -> u32 {
+    width.max(height).div_ceil(max_side.max(1)).max(1)
+}
+
+/// The cell colours `full` (from [`fill_cell_colours`]) reduced to one texel per `k`×`k`
+/// block, each taking the colour of its most telling cell (burning, burned, good road, bad
+/// road, ground): a plain subsample would lose the roads, which are one cell wide.
+pub fn reduce_cell_colours(full: &[u8], world: &World, k: u32, out: &mut Vec<u8>) {
+    let classes = world.scenario().map.classes();
+    let (w, h) = (classes.width(), classes.height());
+    let rank = |cell: Cell, i: usize| -> u8 {
+        match world.fire_state(cell) {
+            FireState::Burning => 4,
+            FireState::Burned => 3,
+            FireState::Unburned => match classes.as_slice()[i] {
+                RoadClass::Good => 2,
+                RoadClass::Bad => 1,
+                _ => 0,
+            },
+        }
+    };
+    out.clear();
+    out.reserve(w.div_ceil(k) as usize * h.div_ceil(k) as usize * 4);
+    for ty in 0..h.div_ceil(k) {
+        for tx in 0..w.div_ceil(k) {
+            let mut best: Option<(u8, usize)> = None;
+            for y in ty * k..((ty + 1) * k).min(h) {
+                for x in tx * k..((tx + 1) * k).min(w) {
+                    let i = y as usize * w as usize + x as usize;
+                    let r = rank(Cell::new(x, y), i);
+                    if best.is_none_or(|(b, _)| r > b) {
+                        best = Some((r, i));
+                    }
+                }
+            }
+            let i = best.map_or(0, |(_, i)| i);
+            out.extend_from_slice(&full[i * 4..i * 4 + 4]);
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -154,6 +197,42 @@ mod tests {
         assert_eq!(first.position, [1.0, 15.0, 1.0]);
         assert_eq!(first.normal, [0.0, 1.0, 0.0], "flat ground faces up");
         assert_eq!(vertices[19].uv, [0.9, 0.875]);
+    }
+
+    #[test]
+    fn a_map_past_the_largest_texture_keeps_its_roads_in_the_reduced_texels() {
+        assert_eq!(cells_per_texel(8192, 100, 8192), 1);
+        assert_eq!(cells_per_texel(8193, 100, 8192), 2);
+        assert_eq!(cells_per_texel(100, 20000, 8192), 3);
+        let scenario = crate::scenario::Scenario::default_scene().expect("default scene");
+        let world = World::new(scenario).expect("world");
+        let mut full = Vec::new();
+        fill_cell_colours(&mut full, &world, Palette::Paper, &Layers::default());
+        let classes = world.scenario().map.classes();
+        let (w, h) = (classes.width(), classes.height());
+        let k = 5;
+        let mut reduced = Vec::new();
+        reduce_cell_colours(&full, &world, k, &mut reduced);
+        let tw = w.div_ceil(k);
+        assert_eq!(reduced.len(), (tw * h.div_ceil(k) * 4) as usize);
+        let mut road_blocks = 0;
+        for ty in 0..h.div_ceil(k) {
+            for tx in 0..tw {
+                let block = (ty * k..((ty + 1) * k).min(h))
+                    .flat_map(|y| (tx * k..((tx + 1) * k).min(w)).map(move |x| Cell::new(x, y)));
+                let (mut good, mut unburned) = (false, true);
+                for c in block {
+                    good |= classes.get(c) == Some(&RoadClass::Good);
+                    unburned &= world.fire_state(c) == FireState::Unburned;
+                }
+                let i = ((ty * tw + tx) * 4) as usize;
+                if good && unburned {
+                    road_blocks += 1;
+                    assert_eq!(reduced[i..i + 3], style::PAPER_GOOD_RGB, "block {tx},{ty}");
+                }
+            }
+        }
+        assert!(road_blocks > 100, "{road_blocks} blocks with a good road");
     }
 
     #[test]

@@ -262,8 +262,9 @@ fn the_render_command_writes_the_view_as_a_png() {
         out.to_str().expect("path"),
     ]);
     assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("WIDTHxHEIGHT"));
-    // Maps one cell wide or high render too (their terrain is one flat quad; it panicked).
-    for (name, w, h) in [("dot", 1, 1), ("line", 9, 1)] {
+    // Maps one cell wide or high render too (their terrain is one flat quad; it panicked), and
+    // so does one wider than lavapipe's largest texture (16384: the cell colours are reduced).
+    for (name, w, h) in [("dot", 1, 1), ("line", 9, 1), ("wide", 20_000, 3)] {
         let mask = dir.join(format!("{name}.png"));
         image::RgbImage::from_pixel(w, h, image::Rgb([0, 255, 0]))
             .save(&mask)
