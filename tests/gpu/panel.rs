@@ -307,8 +307,10 @@ fn the_panel_answers_while_a_slow_step_is_in_progress() {
         return;
     }
     let scenario = small_world().scenario().clone();
+    // Long enough that the frames below (software rendering, maybe on a loaded machine: 3 s
+    // was once too short) all come before the step lands.
     let options = AppOptions {
-        extra_step_delay: Duration::from_secs(3),
+        extra_step_delay: Duration::from_secs(15),
         ..AppOptions::default()
     };
     let mut harness = app_harness(scenario, options, egui::vec2(760.0, 1500.0));
