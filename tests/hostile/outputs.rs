@@ -243,19 +243,29 @@ fn a_full_disk_names_the_path_and_leaves_nothing() {
     let _ = std::fs::remove_dir_all(dir);
 }
 
-/// Whatever `import-osm` writes, `plan` reads: both apply the same budget of cells.
-#[test]
-fn import_osm_writes_only_maps_that_plan_reads() {
-    let osm = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/osm/monaco.osm.gz");
-    if !osm.exists() {
+/// The paths of OSM extracts in ../shared/data/osm, or `None` (and a skip line) when one is
+/// missing; with EMBERPATH_REQUIRE_DATA=1 a missing one fails the test.
+fn osm_extracts<const N: usize>(names: [&str; N]) -> Option<[std::path::PathBuf; N]> {
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/osm");
+    let paths = names.map(|n| data.join(n));
+    if let Some(missing) = paths.iter().find(|p| !p.exists()) {
         assert!(
             std::env::var("EMBERPATH_REQUIRE_DATA").as_deref() != Ok("1"),
             "{} is missing and EMBERPATH_REQUIRE_DATA=1",
-            osm.display()
+            missing.display()
         );
-        println!("skipped: {} not found", osm.display());
-        return;
+        println!("skipped: {} not found", missing.display());
+        return None;
     }
+    Some(paths)
+}
+
+/// Whatever `import-osm` writes, `plan` reads: both apply the same budget of cells.
+#[test]
+fn import_osm_writes_only_maps_that_plan_reads() {
+    let Some([osm]) = osm_extracts(["monaco.osm.gz"]) else {
+        return;
+    };
     let dir = scratch("hostile-import");
     let limit = [("EMBERPATH_MAX_CELLS", "300000")];
     let (mut written, mut refused_sizes) = (0, 0);
@@ -314,20 +324,13 @@ fn import_osm_writes_only_maps_that_plan_reads() {
 /// The node budget stops real extracts, XML and PBF alike, with the limit named.
 #[test]
 fn the_node_budget_stops_real_extracts() {
-    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/osm");
     let files = ["andorra.osm.pbf", "andorra.osm.gz", "monaco.osm.gz"];
-    if files.iter().any(|f| !data.join(f).exists()) {
-        assert!(
-            std::env::var("EMBERPATH_REQUIRE_DATA").as_deref() != Ok("1"),
-            "{} lacks the OSM extracts and EMBERPATH_REQUIRE_DATA=1",
-            data.display()
-        );
-        println!("skipped: OSM extracts not found in {}", data.display());
+    let Some(paths) = osm_extracts(files) else {
         return;
-    }
+    };
     let dir = scratch("hostile-nodes");
-    for f in files {
-        let path = data.join(f).display().to_string();
+    for (f, path) in files.into_iter().zip(paths) {
+        let path = path.display().to_string();
         refused(
             &dir,
             &["import-osm", &path, "--out", "m.png"],
