@@ -68,6 +68,24 @@ pub fn read_input(path: &Path) -> std::io::Result<Vec<u8>> {
 /// Reads a whole input file of at most `max_bytes` (and the budget's file limit): formats whose
 /// parsed form is many times their text (TOML, JSON) take a smaller cap than the budget's.
 pub fn read_input_up_to(path: &Path, max_bytes: u64) -> std::io::Result<Vec<u8>> {
+    let (mut file, len) = open_input_within(path, max_bytes)?;
+    let mut bytes = Vec::with_capacity(usize::try_from(len).unwrap_or(0));
+    file.read_to_end(&mut bytes)?;
+    let mut budget = limits::current();
+    budget.max_file_bytes = budget.max_file_bytes.min(max_bytes);
+    budget
+        .file_bytes(bytes.len() as u64)
+        .map_err(limits::LimitExceeded::into_io)?;
+    Ok(bytes)
+}
+
+/// An input file of at most `max_bytes` (and the budget's file limit), for reading as a
+/// stream, and its size. It reads one byte past the limit, so that a file grown while it is
+/// read (or one claiming a size of 0, as /proc's do) shows as too long to its reader.
+pub fn open_input_within(
+    path: &Path,
+    max_bytes: u64,
+) -> std::io::Result<(std::io::Take<File>, u64)> {
     let file = open_input(path)?;
     let mut budget = limits::current();
     budget.max_file_bytes = budget.max_file_bytes.min(max_bytes);
@@ -75,14 +93,7 @@ pub fn read_input_up_to(path: &Path, max_bytes: u64) -> std::io::Result<Vec<u8>>
     budget
         .file_bytes(len)
         .map_err(limits::LimitExceeded::into_io)?;
-    let mut bytes = Vec::with_capacity(usize::try_from(len).unwrap_or(0));
-    // A file may grow while it is read (or claim a size of 0, as /proc's do): stop at the limit.
-    file.take(budget.max_file_bytes.saturating_add(1))
-        .read_to_end(&mut bytes)?;
-    budget
-        .file_bytes(bytes.len() as u64)
-        .map_err(limits::LimitExceeded::into_io)?;
-    Ok(bytes)
+    Ok((file.take(budget.max_file_bytes.saturating_add(1)), len))
 }
 
 /// Reads a whole input file as UTF-8 text.

@@ -170,14 +170,7 @@ pub fn run_merge(args: MergeArgs) -> anyhow::Result<ExitCode> {
     for p in &args.parts {
         // Parsed from the file as it is read, so the text is never held whole: a shard at the
         // file limit (1 GiB, about 4.7 M records) then needs about a third of that in memory.
-        let file = emberpath::io::open_input(p)
-            .and_then(|f| {
-                let budget = emberpath::limits::current();
-                budget
-                    .file_bytes(f.metadata()?.len())
-                    .map_err(emberpath::limits::LimitExceeded::into_io)?;
-                Ok(std::io::Read::take(f, budget.max_file_bytes))
-            })
+        let (file, _) = emberpath::io::open_input_within(p, u64::MAX)
             .with_context(|| format!("reading {}", p.display()))?;
         let shard: Shard =
             serde_json::from_reader(std::io::BufReader::new(file)).with_context(|| {
