@@ -38,8 +38,14 @@ fn median_max(mut times_ms: Vec<f64>) -> (f64, f64) {
     (times_ms[times_ms.len() / 2], times_ms[times_ms.len() - 1])
 }
 
-/// Frames of `world` at `size`, ms each, the first two (mesh and texture) left out.
-fn frame_times(gpu: &Gpu, world: &World, size: (u32, u32), frames: usize) -> Option<Vec<f64>> {
+/// Frames of `world` at `size`, ms each, the first two (mesh and texture) left out, and the
+/// stride of the terrain mesh they drew.
+fn frame_times(
+    gpu: &Gpu,
+    world: &World,
+    size: (u32, u32),
+    frames: usize,
+) -> Option<(Vec<f64>, u32)> {
     let target = Target::new(&gpu.device, size.0, size.1, COLOR_FORMAT).ok()?;
     let mut renderer = Renderer::new(&gpu.device, COLOR_FORMAT);
     let camera = OrbitCamera::overview(&world.scenario().terrain);
@@ -61,7 +67,7 @@ fn frame_times(gpu: &Gpu, world: &World, size: (u32, u32), frames: usize) -> Opt
             times_ms.push(t.elapsed().as_secs_f64() * 1e3);
         }
     }
-    Some(times_ms)
+    Some((times_ms, renderer.terrain_stride().unwrap_or(0)))
 }
 
 /// The frame time of a robust run with no forecast running, then with forecasts running back to
@@ -96,11 +102,13 @@ fn while_forecasting_on(gpu: &Gpu, pool: &rayon::ThreadPool) {
         let mut idle = Vec::new();
         let mut busy = Vec::new();
         let mut forecasts = 0;
+        let mut stride = 0;
         for _round in 0..2 {
-            let Some(t) = frame_times(gpu, &world, size, 10) else {
+            let Some((t, s)) = frame_times(gpu, &world, size, 10) else {
                 println!("{}×{}: frame failed", size.0, size.1);
                 return;
             };
+            stride = s;
             idle.extend(t);
             let stop = AtomicBool::new(false);
             let done = AtomicUsize::new(0);
@@ -116,12 +124,12 @@ fn while_forecasting_on(gpu: &Gpu, pool: &rayon::ThreadPool) {
                 t
             });
             forecasts += done.load(Ordering::Relaxed);
-            busy.extend(t.unwrap_or_default());
+            busy.extend(t.map(|(t, _)| t).unwrap_or_default());
         }
         let (im, ix) = median_max(idle);
         let (bm, bx) = median_max(busy);
         println!(
-            "{}×{} robust run: frame median {im:.1} ms (max {ix:.1}) with no forecast running, {bm:.1} ms (max {bx:.1}) while {forecasts} forecasts of {} members ran beside it",
+            "{}×{} robust run: frame median {im:.1} ms (max {ix:.1}) with no forecast running, {bm:.1} ms (max {bx:.1}) while {forecasts} forecasts of {} members ran beside it (terrain mesh every {stride} cells)",
             size.0,
             size.1,
             world.scenario().file.forecast.members
@@ -184,13 +192,14 @@ fn main() {
         times_ms.sort_by(f64::total_cmp);
         let median = times_ms[times_ms.len() / 2];
         println!(
-            "{}×{} with {} smoke particles: frame median {median:.1} ms ({:.1} fps), max {:.1} ms over {} frames",
+            "{}×{} with {} smoke particles: frame median {median:.1} ms ({:.1} fps), max {:.1} ms over {} frames (terrain mesh every {} cells)",
             size.0,
             size.1,
             renderer.smoke_count(),
             1e3 / median,
             times_ms[times_ms.len() - 1],
-            times_ms.len()
+            times_ms.len(),
+            renderer.terrain_stride().unwrap_or(0)
         );
     }
     while_forecasting(&gpu);

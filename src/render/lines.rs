@@ -4,7 +4,8 @@
 use glam::Vec3;
 
 use super::gpu_data::FlatVertex;
-use super::world_space::{VERTICAL_EXAGGERATION, ground_y, world_from_cell};
+use super::surface::Surface;
+use super::world_space::VERTICAL_EXAGGERATION;
 use crate::grid::Cell;
 use crate::terrain::Heightfield;
 use crate::weather::Wind;
@@ -36,29 +37,29 @@ pub fn push_segment(
     }
 }
 
-/// A path of cells as a ribbon `lift_m` above the ground.
+/// A path of cells as a ribbon `lift_m` above the drawn ground.
 pub fn push_ribbon(
     out: &mut Vec<FlatVertex>,
-    terrain: &Heightfield,
+    ground: &Surface<'_>,
     cells: &[Cell],
     width_m: f32,
     lift_m: f32,
     colour: [f32; 4],
 ) {
-    push_ribbon_by(out, terrain, cells, width_m, lift_m, |_| colour);
+    push_ribbon_by(out, ground, cells, width_m, lift_m, |_| colour);
 }
 
 /// A path of cells as a ribbon whose segment from `cells[k]` to `cells[k + 1]` takes
 /// `colour_of(k)`.
 pub fn push_ribbon_by(
     out: &mut Vec<FlatVertex>,
-    terrain: &Heightfield,
+    ground: &Surface<'_>,
     cells: &[Cell],
     width_m: f32,
     lift_m: f32,
     colour_of: impl Fn(usize) -> [f32; 4],
 ) {
-    let lifted = |c: Cell| world_from_cell(terrain, c) + Vec3::Y * lift_m;
+    let lifted = |c: Cell| ground.at_cell(c) + Vec3::Y * lift_m;
     for (k, pair) in cells.windows(2).enumerate() {
         let (a, b) = (lifted(pair[0]), lifted(pair[1]));
         push_segment(out, a, b, width_m / 2.0, colour_of(k));
@@ -74,8 +75,8 @@ pub struct Ring {
     pub lift_m: f32,
 }
 
-/// Segments of the ring that lie on the terrain.
-pub fn push_ring(out: &mut Vec<FlatVertex>, terrain: &Heightfield, ring: &Ring, colour: [f32; 4]) {
+/// Segments of the ring that lie on the terrain, on its drawn surface.
+pub fn push_ring(out: &mut Vec<FlatVertex>, ground: &Surface<'_>, ring: &Ring, colour: [f32; 4]) {
     const SEGMENTS: i32 = 72;
     let point = |i: i32| {
         let a = i as f32 / SEGMENTS as f32 * std::f32::consts::TAU;
@@ -83,7 +84,7 @@ pub fn push_ring(out: &mut Vec<FlatVertex>, terrain: &Heightfield, ring: &Ring, 
             ring.centre_x_m + ring.radius_m * a.cos(),
             ring.centre_z_m + ring.radius_m * a.sin(),
         );
-        ground_y(terrain, x, z).map(|y| Vec3::new(x, y + ring.lift_m, z))
+        ground.y_at(x, z).map(|y| Vec3::new(x, y + ring.lift_m, z))
     };
     for i in 0..SEGMENTS {
         if let (Some(a), Some(b)) = (point(i), point(i + 1)) {
@@ -137,7 +138,7 @@ mod tests {
         let terrain = Heightfield::flat(10, 10, 10.0);
         let mut out = Vec::new();
         let cells = [Cell::new(1, 1), Cell::new(2, 1), Cell::new(3, 2)];
-        push_ribbon(&mut out, &terrain, &cells, 4.0, 1.0, RED);
+        push_ribbon(&mut out, &Surface::new(&terrain, 1), &cells, 4.0, 1.0, RED);
         assert_eq!(out.len(), 12);
         // The first quad runs east along row 1 (z = 15 m), 2 m to each side, 1 m up.
         let zs: Vec<f32> = out[..6].iter().map(|v| v.position[2]).collect();
@@ -148,7 +149,14 @@ mod tests {
         assert!(out.iter().all(|v| v.position[1] == 1.0 && v.colour == RED));
         // A repeated cell adds nothing.
         let mut none = Vec::new();
-        push_ribbon(&mut none, &terrain, &[cells[0], cells[0]], 4.0, 1.0, RED);
+        push_ribbon(
+            &mut none,
+            &Surface::new(&terrain, 1),
+            &[cells[0], cells[0]],
+            4.0,
+            1.0,
+            RED,
+        );
         assert!(none.is_empty());
     }
 
@@ -163,10 +171,10 @@ mod tests {
             width_m: 2.0,
             lift_m: 0.5,
         };
-        push_ring(&mut inside, &terrain, &ring(100.0), RED);
+        push_ring(&mut inside, &Surface::new(&terrain, 1), &ring(100.0), RED);
         assert_eq!(inside.len(), 72 * 6);
         let mut half = Vec::new();
-        push_ring(&mut half, &terrain, &ring(0.0), RED);
+        push_ring(&mut half, &Surface::new(&terrain, 1), &ring(0.0), RED);
         assert!(!half.is_empty() && half.len() < inside.len() * 2 / 3);
 
         let mut arrow = Vec::new();

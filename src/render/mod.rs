@@ -21,6 +21,7 @@ pub mod frame;
 pub mod gpu_data;
 pub mod lines;
 pub mod offscreen;
+pub mod surface;
 pub mod terrain;
 pub mod world_space;
 
@@ -98,11 +99,20 @@ impl<T: bytemuck::Pod> GrowingBuffer<T> {
 }
 
 /// The static part of a scene: the terrain mesh and the cell texture's size.
-struct SceneGpu {
-    id: u64,
+/// One level of detail of the terrain mesh.
+struct MeshGpu {
+    stride: u32,
     vertices: wgpu::Buffer,
     indices: wgpu::Buffer,
     index_count: u32,
+}
+
+struct SceneGpu {
+    id: u64,
+    /// The terrain mesh's levels of detail, finest first ([`surface::lod_strides`]).
+    meshes: Vec<MeshGpu>,
+    /// The level the last `prepare` chose for its view.
+    lod: usize,
     cell_texture: wgpu::Texture,
     /// Cells a side of one texel of `cell_texture` (1 unless the map passes the GPU's
     /// largest texture), and the texture's size.
@@ -361,7 +371,16 @@ impl Renderer {
             scene.cells_key = Some(key);
         }
 
-        queue.write_buffer(&self.globals, 0, bytemuck::bytes_of(&globals(frame)));
+        let globals = globals(frame);
+        queue.write_buffer(&self.globals, 0, bytemuck::bytes_of(&globals));
+
+        // The mesh for this view, and the surface it draws for what lies on the ground.
+        let (w, h) = (terrain.elevations().width(), terrain.elevations().height());
+        let strides: Vec<u32> = scene.meshes.iter().map(|m| m.stride).collect();
+        let clip_from_world = glam::Mat4::from_cols_array_2d(&globals.clip_from_world);
+        scene.lod = surface::extent_px(terrain, clip_from_world, frame.size_px)
+            .map_or(0, |px| surface::choose_lod(&strides, w.max(h), px));
+        let ground = surface::Surface::new(terrain, strides.get(scene.lod).copied().unwrap_or(1));
 
         let extent_m = world_space::extent_m(terrain);
         let cell_m = terrain.cell_size_m() as f32;
@@ -376,7 +395,7 @@ impl Renderer {
             let width = (cell_m * 2.4).max(extent_m / 320.0);
             let travelled = world.travelled();
             let colour = rgba(style::TRAVELLED_RGB, 1.0);
-            lines::push_ribbon(flat, terrain, &travelled, width * 0.6, lift * 0.9, colour);
+            lines::push_ribbon(flat, &ground, &travelled, width * 0.6, lift * 0.9, colour);
             // Coloured by the forecast's risk, cell by cell, where there is one to rate it.
             let risk = world.route_ahead_risk().filter(|_| frame.layers.risk);
             let colour_of = |k: usize| match &risk {
@@ -384,7 +403,7 @@ impl Renderer {
                 None => rgba(style::ROUTE_RGB, 1.0),
             };
             let ahead = world.route_ahead();
-            lines::push_ribbon_by(flat, terrain, ahead, width, lift, colour_of);
+            lines::push_ribbon_by(flat, &ground, ahead, width, lift, colour_of);
         }
         if frame.layers.fire {
             for source in world.paper_sources() {
@@ -398,7 +417,7 @@ impl Renderer {
                     width_m: (cell_m * 1.2).max(extent_m / 600.0),
                     lift_m: lift,
                 };
-                lines::push_ring(flat, terrain, &ring, rgba(style::CIRCLE_RGB, 0.9));
+                lines::push_ring(flat, &ground, &ring, rgba(style::CIRCLE_RGB, 0.9));
             }
         }
         if frame.layers.wind {
@@ -445,17 +464,26 @@ impl Renderer {
     fn build_scene(&self, device: &wgpu::Device, frame: &Frame<'_>) -> SceneGpu {
         let terrain = &frame.world.scenario().terrain;
         let (w, h) = (terrain.elevations().width(), terrain.elevations().height());
-        let (vertices, indices) = terrain::terrain_mesh(terrain);
-        let vertex_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("terrain vertices"),
-            contents: bytemuck::cast_slice::<TerrainVertex, u8>(&vertices),
-            usage: wgpu::BufferUsages::VERTEX,
-        });
-        let index_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("terrain indices"),
-            contents: bytemuck::cast_slice::<u32, u8>(&indices),
-            usage: wgpu::BufferUsages::INDEX,
-        });
+        let meshes = surface::lod_strides(w, h)
+            .into_iter()
+            .map(|stride| {
+                let (vertices, indices) = surface::terrain_mesh(terrain, stride);
+                MeshGpu {
+                    stride,
+                    vertices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                        label: Some("terrain vertices"),
+                        contents: bytemuck::cast_slice::<TerrainVertex, u8>(&vertices),
+                        usage: wgpu::BufferUsages::VERTEX,
+                    }),
+                    indices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                        label: Some("terrain indices"),
+                        contents: bytemuck::cast_slice::<u32, u8>(&indices),
+                        usage: wgpu::BufferUsages::INDEX,
+                    }),
+                    index_count: indices.len() as u32,
+                }
+            })
+            .collect();
         // A map larger than the GPU's largest texture is shown at a coarser texel.
         let k = terrain::cells_per_texel(w, h, self.max_texture_side);
         let texture_size = (w.div_ceil(k), h.div_ceil(k));
@@ -494,9 +522,8 @@ impl Renderer {
         });
         SceneGpu {
             id: frame.scene_id,
-            vertices: vertex_buffer,
-            indices: index_buffer,
-            index_count: indices.len() as u32,
+            meshes,
+            lod: 0,
             cell_texture,
             cells_per_texel: k,
             texture_size,
@@ -512,11 +539,11 @@ impl Renderer {
             return;
         };
         pass.set_bind_group(0, &scene.bind_group, &[]);
-        if scene.index_count > 0 {
+        if let Some(mesh) = scene.meshes.get(scene.lod).filter(|m| m.index_count > 0) {
             pass.set_pipeline(&self.terrain_pipeline);
-            pass.set_vertex_buffer(0, scene.vertices.slice(..));
-            pass.set_index_buffer(scene.indices.slice(..), wgpu::IndexFormat::Uint32);
-            pass.draw_indexed(0..scene.index_count, 0, 0..1);
+            pass.set_vertex_buffer(0, mesh.vertices.slice(..));
+            pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..mesh.index_count, 0, 0..1);
         }
         if self.flat.count > 0 {
             pass.set_pipeline(&self.flat_pipeline);
@@ -533,6 +560,12 @@ impl Renderer {
             pass.set_vertex_buffer(0, self.markers.buffer.slice(..));
             pass.draw(0..6, 0..self.markers.count);
         }
+    }
+
+    /// The stride (cells between vertices) of the terrain mesh the last `prepare` chose.
+    pub fn terrain_stride(&self) -> Option<u32> {
+        let scene = self.scene.as_ref()?;
+        scene.meshes.get(scene.lod).map(|m| m.stride)
     }
 
     /// Smoke billboards uploaded by the last `prepare`.

@@ -1,70 +1,14 @@
-//! The terrain: its mesh (sampled to at most [`MAX_MESH_SIDE`] vertices a side) and the colour
-//! of every cell (road class, palette, fire), built on the CPU for the GPU to draw.
-
-use glam::Vec3;
+//! The colour of every terrain cell (road class, palette, fire, the forecast's layers), built on
+//! the CPU for the GPU to draw on the mesh of [`super::surface`].
 
 use super::frame::{Layers, Palette};
-use super::gpu_data::TerrainVertex;
-use super::world_space::{VERTICAL_EXAGGERATION, world_from_cell};
 use crate::grid::Cell;
 use crate::roads::RoadClass;
 use crate::sim::{FireState, World};
 use crate::style;
-use crate::terrain::Heightfield;
-
-/// Terrain meshes keep at most this many vertices a side (larger maps are sampled).
-pub const MAX_MESH_SIDE: u32 = 512;
 
 /// Alpha of a burning cell's colour: the shader makes such cells glow and flicker.
 pub const BURNING_ALPHA: u8 = 128;
-
-/// The terrain mesh: vertices on every `stride`-th cell (and the last row and column), two
-/// triangles a quad.
-pub fn terrain_mesh(terrain: &Heightfield) -> (Vec<TerrainVertex>, Vec<u32>) {
-    let (w, h) = (terrain.elevations().width(), terrain.elevations().height());
-    let stride = w.max(h).div_ceil(MAX_MESH_SIDE).max(1);
-    let axis = |n: u32| {
-        let mut v: Vec<u32> = (0..n).step_by(stride as usize).collect();
-        if v.last() != Some(&(n - 1)) {
-            v.push(n - 1);
-        }
-        // A map one cell wide or high still gets a (flat) quad: an empty index buffer cannot
-        // be drawn.
-        if v.len() == 1 {
-            v.push(v[0]);
-        }
-        v
-    };
-    let (xs, ys) = (axis(w), axis(h));
-    let mut vertices = Vec::with_capacity(xs.len() * ys.len());
-    for &y in &ys {
-        for &x in &xs {
-            let cell = Cell::new(x, y);
-            let p = world_from_cell(terrain, cell);
-            let (gx, gy) = terrain.gradient(cell);
-            let n = Vec3::new(
-                -gx as f32 * VERTICAL_EXAGGERATION,
-                1.0,
-                -gy as f32 * VERTICAL_EXAGGERATION,
-            )
-            .normalize_or_zero();
-            vertices.push(TerrainVertex {
-                position: p.to_array(),
-                normal: n.to_array(),
-                uv: [(x as f32 + 0.5) / w as f32, (y as f32 + 0.5) / h as f32],
-            });
-        }
-    }
-    let cols = xs.len() as u32;
-    let mut indices = Vec::with_capacity(xs.len() * ys.len() * 6);
-    for r in 0..ys.len().saturating_sub(1) as u32 {
-        for c in 0..cols.saturating_sub(1) {
-            let i = r * cols + c;
-            indices.extend([i, i + cols, i + 1, i + 1, i + cols, i + cols + 1]);
-        }
-    }
-    (vertices, indices)
-}
 
 /// The colour of every cell into `out` (RGBA, row-major); alpha [`BURNING_ALPHA`] marks a
 /// burning cell. Where the World has a forecast, unburned road cells take the colour of the
@@ -184,20 +128,6 @@ pub fn reduce_cell_colours(full: &[u8], world: &World, k: u32, out: &mut Vec<u8>
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::grid::Grid;
-
-    #[test]
-    fn the_mesh_covers_the_map_with_two_triangles_a_quad() {
-        let terrain = Heightfield::new(Grid::new(5, 4, 10.0f32), 2.0);
-        let (vertices, indices) = terrain_mesh(&terrain);
-        assert_eq!(vertices.len(), 20);
-        assert_eq!(indices.len(), 4 * 3 * 6);
-        assert!(indices.iter().all(|&i| (i as usize) < vertices.len()));
-        let first = vertices[0];
-        assert_eq!(first.position, [1.0, 15.0, 1.0]);
-        assert_eq!(first.normal, [0.0, 1.0, 0.0], "flat ground faces up");
-        assert_eq!(vertices[19].uv, [0.9, 0.875]);
-    }
 
     #[test]
     fn a_map_past_the_largest_texture_keeps_its_roads_in_the_reduced_texels() {
@@ -233,26 +163,5 @@ mod tests {
             }
         }
         assert!(road_blocks > 100, "{road_blocks} blocks with a good road");
-    }
-
-    #[test]
-    fn a_map_one_cell_wide_or_high_still_has_triangles() {
-        for (w, h) in [(1, 1), (1, 5), (7, 1)] {
-            let terrain = Heightfield::new(Grid::new(w, h, 0.0f32), 2.0);
-            let (vertices, indices) = terrain_mesh(&terrain);
-            assert!(!indices.is_empty(), "{w}×{h}");
-            assert!(indices.iter().all(|&i| (i as usize) < vertices.len()));
-        }
-    }
-
-    #[test]
-    fn large_maps_are_sampled_but_keep_their_edges() {
-        let terrain = Heightfield::flat(1500, 700, 10.0);
-        let (vertices, _) = terrain_mesh(&terrain);
-        // Stride 3: 500 + the last column, 234 rows with the last.
-        let cols = vertices.iter().filter(|v| v.position[2] == 5.0).count();
-        assert_eq!(cols, 501);
-        let last = vertices.last().expect("vertices");
-        assert_eq!((last.position[0], last.position[2]), (14_995.0, 6_995.0));
     }
 }
