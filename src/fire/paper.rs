@@ -218,6 +218,8 @@ impl PaperFire {
         // Seeds below this 53-bit threshold are on (p ≥ 1: every cell).
         let threshold = (p.clamp(0.0, 1.0) * (1u64 << 53) as f64) as u64;
         let step = self.steps;
+        const UNKNOWN: u8 = 2;
+        let mut columns: Vec<u8> = Vec::new();
         for (k, s) in self.sources.iter_mut().enumerate() {
             if s.starts_in_steps > 0 {
                 s.starts_in_steps -= 1;
@@ -241,6 +243,17 @@ impl PaperFire {
                 if xa > xb {
                     continue;
                 }
+                // Whether any seed is on in column xx of rows y−1..=y+1, drawn once per column
+                // of the row (neighbouring open cells share two of their three columns).
+                columns.clear();
+                columns.resize((xb - xa + 3) as usize, UNKNOWN);
+                let mut column = |xx: i64| {
+                    let slot = &mut columns[(xx - xa + 1) as usize];
+                    if *slot == UNKNOWN {
+                        *slot = u8::from((y - 1..=y + 1).any(|yy| on(xx, yy)));
+                    }
+                    *slot == 1
+                };
                 // The row's span a word of the burned mask at a time: only its clear bits can
                 // catch fire.
                 let (ia, ib) = ((y * w + xa) as usize, (y * w + xb) as usize);
@@ -257,7 +270,7 @@ impl PaperFire {
                         let i = word_i * 64 + open.trailing_zeros() as usize;
                         open &= open - 1;
                         let x = i as i64 - y * w;
-                        if (y - 1..=y + 1).any(|yy| (x - 1..=x + 1).any(|xx| on(xx, yy))) {
+                        if column(x) || column(x - 1) || column(x + 1) {
                             let cell = Cell::new(x as u32, y as u32);
                             self.burned.set(cell, true);
                             caught.push(Ignition {

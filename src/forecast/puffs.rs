@@ -58,11 +58,13 @@ pub struct Puffs {
     drift_m: (f64, f64),
     cohorts: Vec<Cohort>,
     frame: Vec<f32>,
-    /// Frame blocks that may hold smoke (a superset, pruned each step), with their coordinates.
-    live: Vec<(u32, u32, u32)>,
+    /// Frame blocks that may be at or over the threshold (a superset, pruned each step), with
+    /// their coordinates: only these can make a cell unusable, and thin smoke, most of a plume,
+    /// is never looked at again after it lands.
+    over: Vec<(u32, u32, u32)>,
     /// Map blocks already reported unusable: a cell is reported once.
     reported: Vec<bool>,
-    is_live: Vec<bool>,
+    is_over: Vec<bool>,
     /// Scratch: a new cohort summed per frame block.
     sums: Vec<f32>,
     sum_touched: Vec<u32>,
@@ -109,9 +111,9 @@ impl Puffs {
             drift_m: (0.0, 0.0),
             cohorts: Vec::new(),
             frame: vec![0.0; n],
-            live: Vec::new(),
+            over: Vec::new(),
             reported: vec![false; (bx * by) as usize],
-            is_live: vec![false; n],
+            is_over: vec![false; n],
             sums: vec![0.0; n],
             sum_touched: Vec::new(),
             emit: vec![0.0; (bx * by) as usize],
@@ -195,8 +197,8 @@ impl Puffs {
     pub fn mass_and_centre(&self) -> (f64, f64, f64) {
         let bs = self.block_m();
         let (mut m, mut sx, mut sy) = (0.0, 0.0, 0.0);
-        for &(f, _, _) in &self.live {
-            let v = f64::from(self.frame[f as usize]);
+        for (f, &v) in self.frame.iter().enumerate() {
+            let v = f64::from(v);
             if v == 0.0 {
                 continue;
             }
@@ -296,19 +298,15 @@ impl Puffs {
         let w = self.width as usize;
         let shift = self.shift_mod();
         let mut k = 0;
-        while k < self.live.len() {
-            let (f, fx, fy) = self.live[k];
+        while k < self.over.len() {
+            let (f, fx, fy) = self.over[k];
             let f = f as usize;
-            let v = self.frame[f];
-            if v <= 0.0 {
-                self.is_live[f] = false;
-                self.live.swap_remove(k);
+            if self.frame[f] < threshold {
+                self.is_over[f] = false;
+                self.over.swap_remove(k);
                 continue;
             }
             k += 1;
-            if v < threshold {
-                continue;
-            }
             let Some((bx, by)) = self.map_of_with(shift, i64::from(fx), i64::from(fy)) else {
                 continue;
             };
@@ -343,14 +341,16 @@ impl Puffs {
             }
             self.sums[f] += p;
         }
+        let threshold = self.threshold * (BLOCK * BLOCK) as f32;
         let mut stamp = Vec::with_capacity(self.sum_touched.len());
         for &f in &self.sum_touched {
             let p = std::mem::replace(&mut self.sums[f as usize], 0.0);
             self.frame[f as usize] += p;
-            if !self.is_live[f as usize] {
-                self.is_live[f as usize] = true;
+            // Only a stamp raises a block's count: here is where it can reach the threshold.
+            if self.frame[f as usize] >= threshold && !self.is_over[f as usize] {
+                self.is_over[f as usize] = true;
                 let fx = f % self.frame_x as u32;
-                self.live.push((f, fx, f / self.frame_x as u32));
+                self.over.push((f, fx, f / self.frame_x as u32));
             }
             stamp.push((f, p));
         }
