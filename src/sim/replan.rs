@@ -35,6 +35,27 @@ impl World {
         )
     }
 
+    /// The best route without a margin through cells only the fire has closed: smoke comes and
+    /// goes, so where it alone closes every way out the evacuee takes the way it covers and waits
+    /// at its edge (the walk does not enter a closed cell) rather than give up.
+    fn plan_through_smoke(&mut self) -> Result<Route, PlanError> {
+        let was = self.fire_blocked.get(self.evacuee);
+        self.fire_blocked.set(self.evacuee, false);
+        let route = self.planner.plan_to_any(
+            &self.scenario.map,
+            Some(&self.fire_blocked),
+            self.evacuee,
+            &self.exits,
+        );
+        self.fire_blocked.set(self.evacuee, was);
+        if route.is_ok() {
+            self.log(
+                "only smoke closes the way out: waiting for it to clear on the best route".into(),
+            );
+        }
+        route
+    }
+
     /// The time-aware route: the fastest that keeps the margin from the predicted fire.
     pub(super) fn time_aware_route(&self) -> Result<TimedRoute, PlanError> {
         let predicted = self.predicted_fire_arrival_s();
@@ -136,6 +157,10 @@ impl World {
             PlannerKind::Clairvoyant => self.plan_clairvoyant(),
             _ => self.plan_without_margin(),
         };
+        let result = match result {
+            Err(e) if self.smoke_blocks() => self.plan_through_smoke().map_err(|_| e),
+            r => r,
+        };
         self.last_replan_ms = timer.elapsed().as_secs_f64() * 1e3;
         self.blocked.set(self.evacuee, was);
         self.replans += 1;
@@ -151,14 +176,83 @@ impl World {
                         .map(|p| format!(", P(safe) {:.0} %", p * 100.0))
                         .unwrap_or_default()
                 ));
+                // The way into the next cell, if unchanged, keeps the progress made along it.
+                let same_next = self.route_ahead().get(1).is_some()
+                    && self.route_ahead().get(1) == route.cells.get(1);
+                if !same_next {
+                    self.step_progress_s = 0.0;
+                }
                 self.route = Some(route);
                 self.route_index = 0;
-                self.step_progress_s = 0.0;
             }
             Err(e) => {
                 self.route = None;
                 self.finish(Outcome::Trapped, &format!("no route left: {e}"));
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::Cell;
+    use crate::plan::PlannerKind;
+
+    /// Every road cell on the square ring `r` cells from `centre`.
+    fn ring(world: &World, centre: Cell, r: i64) -> Vec<Cell> {
+        let map = &world.scenario.map;
+        let (w, h) = (i64::from(map.width()), i64::from(map.height()));
+        let mut out = Vec::new();
+        for dy in -r..=r {
+            for dx in -r..=r {
+                let (x, y) = (i64::from(centre.x) + dx, i64::from(centre.y) + dy);
+                let on_ring = dx.abs() == r || dy.abs() == r;
+                if on_ring && x >= 0 && y >= 0 && x < w && y < h {
+                    let c = Cell::new(x as u32, y as u32);
+                    if map.class(c).is_road() {
+                        out.push(c);
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// Smoke alone across every way out leaves a route through it (the evacuee waits at its
+    /// edge); the same cells closed by fire leave none, and the run ends trapped.
+    #[test]
+    fn only_fire_traps_smoke_is_waited_out() {
+        for planner in [PlannerKind::Optimal, PlannerKind::TimeAware] {
+            let mut scenario = crate::scenario::Scenario::default_scene().expect("default scene");
+            scenario.file.planner.kind = planner;
+            let mut world = World::new(scenario).expect("first route");
+            let start = world.evacuee;
+            let wall = ring(&world, start, 4);
+            assert!(!wall.is_empty(), "roads leave the start");
+            for &c in &wall {
+                world.blocked.set(c, true);
+            }
+            world.replan("smoke all round");
+            assert_eq!(world.outcome, Outcome::Running, "{planner:?}");
+            let route = world.route.as_ref().expect("a route through the smoke");
+            assert!(
+                route.cells.iter().any(|c| wall.contains(c)),
+                "{planner:?}: the route crosses the smoke"
+            );
+            // The walk stops at the smoke's edge and goes no further while it stands.
+            for _ in 0..3 {
+                world.walk(world.scenario.file.run.step_s);
+            }
+            assert!(
+                !wall.contains(&world.evacuee),
+                "{planner:?}: entered the smoke"
+            );
+            for &c in &wall {
+                world.fire_blocked.set(c, true);
+            }
+            world.replan("fire all round");
+            assert_eq!(world.outcome, Outcome::Trapped, "{planner:?}");
         }
     }
 }

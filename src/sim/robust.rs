@@ -73,10 +73,17 @@ impl World {
         );
         let risk = ensemble.fraction_unusable_on_arrival(&arrival);
         // No exit reachable (all closed) leaves the layer empty rather than failing the forecast.
-        let departure = self
-            .latest_departure_under(&ensemble, DEPARTURE_QUANTILE)
-            .ok()
-            .map(|g| g.map(|&l| l as f32));
+        // Its quantile is one of the levels: their ticks are reused, not sorted again.
+        let departure_level = LEVELS
+            .iter()
+            .position(|&q| q == DEPARTURE_QUANTILE)
+            .map(|k| &levels[k]);
+        let departure = match departure_level {
+            Some(level) => self.latest_departure_on(&ensemble, level),
+            None => self.latest_departure_under(&ensemble, DEPARTURE_QUANTILE),
+        }
+        .ok()
+        .map(|g| g.map(|&l| l as f32));
         Ok(Outlook {
             ensemble,
             quantiles: LEVELS.to_vec(),
@@ -96,12 +103,21 @@ impl World {
         ensemble: &Ensemble,
         quantile: f64,
     ) -> Result<crate::grid::Grid<f64>, PlanError> {
-        let map = &self.scenario.map;
-        let classes = map.classes().as_slice();
-        let margin = self.scenario.file.planner.safety_margin_s;
+        let classes = self.scenario.map.classes().as_slice();
         let level = ensemble
             .quantile_ticks(&[quantile], |i| classes[i].is_road())
             .remove(0);
+        self.latest_departure_on(ensemble, &level)
+    }
+
+    /// [`World::latest_departure_under`] with the quantile's ticks per cell already taken.
+    fn latest_departure_on(
+        &self,
+        ensemble: &Ensemble,
+        level: &[u16],
+    ) -> Result<crate::grid::Grid<f64>, PlanError> {
+        let map = &self.scenario.map;
+        let margin = self.scenario.file.planner.safety_margin_s;
         latest_departure_s(
             map,
             None,
@@ -248,6 +264,10 @@ impl World {
             deterministic,
         );
         found.push(extra);
+        // The route being walked is judged by the same members, first: a new forecast switches
+        // away from it only for a route it rates safer, or as safe and faster, so the evacuee
+        // does not turn back and forth between routes that each forecast rates alike.
+        found.insert(0, self.current_route_candidate(e, margin));
         let mut best: Option<(TimedRoute, f64)> = None;
         for (route, p) in found.into_iter().flatten() {
             let better = best.as_ref().is_none_or(|(b, bp)| {
@@ -258,6 +278,30 @@ impl World {
             }
         }
         best
+    }
+}
+
+impl World {
+    /// The rest of the route being walked as a candidate with its P(safe), if it still leads to
+    /// an exit through cells open now.
+    fn current_route_candidate(&self, e: &Ensemble, margin: f64) -> Option<(TimedRoute, f64)> {
+        let ahead = self.route_ahead();
+        let ends_at_exit = ahead.last().is_some_and(|c| self.exits.contains(c));
+        if ahead.len() < 2 || !ends_at_exit || ahead[1..].iter().any(|c| self.blocked.get(*c)) {
+            return None;
+        }
+        let times_s = self.times_along(ahead);
+        let p = e.p_safe(ahead, &times_s, margin);
+        let route = TimedRoute {
+            cells: ahead.to_vec(),
+            length_m: crate::plan::path_length_cells(ahead) * self.scenario.map.cell_size_m(),
+            // Margins to the single prediction are the time-aware search's; this route was not
+            // searched against one.
+            min_margin_s: f64::INFINITY,
+            expanded: 0,
+            times_s,
+        };
+        Some((route, p))
     }
 }
 
@@ -298,7 +342,56 @@ fn feasible_levels<R: Send>(
 #[cfg(test)]
 mod tests {
     use super::feasible_levels;
+    use crate::plan::PlannerKind;
+    use crate::sim::World;
     use std::sync::atomic::{AtomicUsize, Ordering};
+
+    /// A re-plan never leaves the route being walked for one the same forecast rates less safe:
+    /// checked along varied runs of the default scene, each re-plan against the route it
+    /// replaces.
+    #[test]
+    fn a_replan_keeps_the_route_unless_another_is_rated_safer() {
+        let base = crate::scenario::Scenario::default_scene().expect("default scene");
+        let mut checked = 0;
+        for k in [19u64, 20, 25] {
+            let mut s = crate::sim::compare::varied(&base, k);
+            s.file.planner.kind = PlannerKind::Robust;
+            s.file.forecast.members = 16;
+            let mut world = World::new(s).expect("first route");
+            for _ in 0..4 {
+                for _ in 0..8 {
+                    world.step();
+                }
+                if world.is_finished() {
+                    break;
+                }
+                world.refresh_forecast();
+                let Some(current) = world.route_ahead_p_safe() else {
+                    continue;
+                };
+                let ahead = world.route_ahead().to_vec();
+                let (route, p) = world
+                    .robust_candidate()
+                    .expect("the current route at least");
+                assert!(
+                    p >= current,
+                    "run {k} at {} s: {p} < {current}",
+                    world.time_s()
+                );
+                if route.cells != ahead {
+                    let faster = route.travel_time_s()
+                        < world.times_along(&ahead).last().copied().unwrap_or(0.0) - world.time_s();
+                    assert!(
+                        p > current || faster,
+                        "run {k} at {} s: an equal, slower route",
+                        world.time_s()
+                    );
+                }
+                checked += 1;
+            }
+        }
+        assert!(checked >= 6, "{checked} re-plans checked");
+    }
 
     /// With routes at levels `first..n` only, every level that has one is found, and at most
     /// one level past the first without a route is searched.
