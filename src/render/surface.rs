@@ -3,10 +3,11 @@
 //! circles) follows the triangles that are drawn rather than the cells under them.
 //!
 //! A software rasteriser (lavapipe) spends most of a frame on the terrain's triangles: at
-//! 640×360, 512² vertices cost 180 ms a frame on two cores, 128² 35 ms. Triangles much smaller than
-//! a pixel show nothing more (the roads and the fire are in the cell texture, sampled per pixel,
-//! whatever the mesh), so each frame draws the coarsest level whose quads are at most
-//! [`MAX_PX_PER_QUAD`] pixels across on screen.
+//! 640×360 on two cores, 512² vertices cost 180 ms a frame, 128² 35 ms. Triangles of a pixel or
+//! less show nothing more, and the roads, the fire and the risk are in the cell texture, sampled
+//! per pixel whatever the mesh; so each frame draws the coarsest level whose quads are at most
+//! [`MAX_PX_PER_QUAD`] pixels across on screen. What that costs is relief finer than 8 pixels
+//! (ridges are a little rounder); zooming in brings the finer levels back.
 
 use glam::{Mat4, Vec3};
 
@@ -22,7 +23,7 @@ pub const MAX_MESH_SIDE: u32 = 512;
 pub const MIN_MESH_SIDE: u32 = 64;
 
 /// A view draws the coarsest level whose quads span at most this many pixels on screen.
-pub const MAX_PX_PER_QUAD: f32 = 5.0;
+pub const MAX_PX_PER_QUAD: f32 = 8.0;
 
 /// The vertex columns (or rows) of a mesh of `stride` over `n` cells: every `stride`-th cell
 /// and the last, and twice the only one of a map one cell across (an empty index buffer cannot
@@ -265,7 +266,16 @@ mod tests {
         // 1024 cells over 640 px: stride 8 (128 quads, 5 px each) is the coarsest allowed.
         assert_eq!(choose_lod(&strides, 1024, 640.0), 2);
         assert_eq!(choose_lod(&strides, 1024, 300.0), 3);
-        assert_eq!(choose_lod(&strides, 1024, 1920.0), 0);
+        assert_eq!(
+            choose_lod(&strides, 1024, 1920.0),
+            1,
+            "stride 4: 7.5 px quads"
+        );
+        assert_eq!(
+            choose_lod(&strides, 1024, 2100.0),
+            0,
+            "stride 4 would be 8.2 px"
+        );
         assert_eq!(
             choose_lod(&strides, 1024, 20_000.0),
             0,
