@@ -3,7 +3,9 @@
 //! re-plan) on one core; then every shipped scenario in `assets/scenarios/` run to its end, with
 //! its median and worst step against the 16.7 ms of a 60 Hz frame (the app steps on a worker
 //! thread, so a longer step never holds up a frame, but playing at 60 steps a second needs steps
-//! that fit one). `cargo bench --bench step`.
+//! that fit one); then the time slider: each of those runs kept on a timeline
+//! ([`emberpath::sim::timeline`]) and every step gone to in a shuffled order, with the
+//! timeline's memory. `cargo bench --bench step` (`EMBERPATH_BENCH_TIMELINE_ONLY=1`: that part).
 
 use std::path::Path;
 use std::time::Instant;
@@ -12,6 +14,10 @@ use emberpath::scenario::{DEFAULT_TOML, Scenario};
 use emberpath::sim::World;
 
 fn main() {
+    if std::env::var_os("EMBERPATH_BENCH_TIMELINE_ONLY").is_some() {
+        shipped_scenarios(true);
+        return;
+    }
     let text = DEFAULT_TOML.replace(
         "particles_per_burning_cell = 0.03",
         "particles_per_burning_cell = 0.4",
@@ -44,11 +50,13 @@ fn main() {
             times_ms[times_ms.len() - 1]
         );
     }
-    shipped_scenarios();
+    shipped_scenarios(false);
+    shipped_scenarios(true);
 }
 
-/// Each scenario of `assets/scenarios/` from start to end: the steps the app would take.
-fn shipped_scenarios() {
+/// Each scenario of `assets/scenarios/` from start to end: the steps the app would take (or,
+/// `scrub`, the time slider's seeks over them).
+fn shipped_scenarios(scrub: bool) {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios");
     let mut files: Vec<_> = std::fs::read_dir(&dir)
         .expect("assets/scenarios")
@@ -72,6 +80,10 @@ fn shipped_scenarios() {
         };
         let (w, h) = (scenario.map.width(), scenario.map.height());
         let mut world = World::new(scenario).expect("first route");
+        if scrub {
+            scrub_timeline(&name, world);
+            continue;
+        }
         let mut times_ms = Vec::new();
         while !world.is_finished() {
             let t = Instant::now();
@@ -87,4 +99,49 @@ fn shipped_scenarios() {
             times_ms[times_ms.len() - 1],
         );
     }
+}
+
+/// The run on a timeline with the app's budget for its size, then every step gone to once, in an order
+/// shuffled by a fixed permutation (each seek starts from the state the last one left).
+fn scrub_timeline(name: &str, mut world: World) {
+    use emberpath::sim::timeline::{Timeline, budget_for};
+    let budget = budget_for(&world);
+    let mut timeline = Timeline::new(&world, budget);
+    let mut peak_bytes = 0;
+    while !world.is_finished() {
+        world.step();
+        timeline.record(&world);
+        peak_bytes = peak_bytes.max(timeline.heap_bytes());
+    }
+    let n = timeline.last_step() + 1;
+    // A multiplier coprime with n visits every step once.
+    let mut mult = (n * 5 / 8).max(1) | 1;
+    while gcd(mult, n) != 1 {
+        mult += 2;
+    }
+    let mut times_ms: Vec<f64> = (0..n)
+        .map(|k| {
+            let step = (k * mult + 7) % n;
+            let t = Instant::now();
+            let w = timeline.world_at(step).expect("a keyframe");
+            let ms = t.elapsed().as_secs_f64() * 1e3;
+            assert_eq!(w.steps(), step.min(timeline.last_step()));
+            ms
+        })
+        .collect();
+    times_ms.sort_by(f64::total_cmp);
+    println!(
+        "{name}: timeline of {n} steps, {} keyframes every {} steps, {:.0} MB (peak {:.0} MB, budget {:.0} MB); going to a step: median {:.1} ms, max {:.1} ms (target ≤ 100 ms median)",
+        timeline.keyframes(),
+        timeline.every_steps(),
+        timeline.heap_bytes() as f64 / 1e6,
+        peak_bytes as f64 / 1e6,
+        budget as f64 / 1e6,
+        times_ms[times_ms.len() / 2],
+        times_ms[times_ms.len() - 1],
+    );
+}
+
+fn gcd(a: u64, b: u64) -> u64 {
+    if b == 0 { a } else { gcd(b, a % b) }
 }

@@ -167,6 +167,11 @@ impl<T> Grid<T> {
         }
     }
 
+    /// Bytes its cells take on the heap.
+    pub fn heap_bytes(&self) -> usize {
+        std::mem::size_of_val(self.cells.as_slice())
+    }
+
     pub fn as_slice(&self) -> &[T] {
         &self.cells
     }
@@ -216,6 +221,11 @@ pub struct BitGrid {
 }
 
 impl BitGrid {
+    /// Bytes its words take on the heap.
+    pub fn heap_bytes(&self) -> usize {
+        std::mem::size_of_val(self.words.as_slice())
+    }
+
     /// An all-clear mask.
     pub fn new(width: u32, height: u32) -> Self {
         let bits = width as usize * height as usize;

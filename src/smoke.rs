@@ -94,6 +94,14 @@ impl Smoke {
         &self.particles
     }
 
+    /// Bytes a copy holds on the heap (a timeline's memory budget).
+    pub fn heap_bytes(&self) -> usize {
+        std::mem::size_of_val(self.particles.as_slice())
+            + self.concentration.heap_bytes()
+            + std::mem::size_of_val(self.touched.as_slice())
+            + self.blocked.heap_bytes()
+    }
+
     /// Particles per cell after the last step.
     pub fn concentration(&self) -> &Grid<f32> {
         &self.concentration

@@ -52,6 +52,11 @@ pub const NATURAL_GROUND_RGB: [u8; 3] = [92, 118, 60];
 pub const PLOT_COST_RGB: [u8; 3] = [230, 40, 40];
 pub const PLOT_TIME_RGB: [u8; 3] = [80, 160, 255];
 
+/// The time slider's marks: a road closed, a re-plan, the outcome.
+pub const MARK_ROAD_CLOSED: [u8; 3] = [255, 90, 40];
+pub const MARK_REPLAN: [u8; 3] = [90, 200, 255];
+pub const MARK_OUTCOME: [u8; 3] = [255, 230, 0];
+
 /// Valley greens to rock and snow with height (`t` from 0 at the lowest to 1 at the highest).
 pub fn natural_ground(t: f32) -> [u8; 3] {
     let stops: [(f32, [f32; 3]); 4] = [

@@ -107,7 +107,11 @@ pub(super) fn export_route(world: &World, path: &Path) -> String {
             "length_m": world.route().map(|r| r.length_m),
         }),
     );
-    let text = crate::geo::geojson::feature_collection(vec![feature]).to_string();
+    let text = match serde_json::to_string(&crate::geo::geojson::feature_collection(vec![feature]))
+    {
+        Ok(t) => t,
+        Err(e) => return format!("could not write {}: {e}", path.display()),
+    };
     match crate::io::write_atomically(path, text.as_bytes()) {
         Ok(()) => format!("wrote {}", path.display()),
         Err(e) => format!("could not write {}: {e}", path.display()),

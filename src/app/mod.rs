@@ -10,8 +10,10 @@
 
 mod export;
 mod jobs;
+mod overlay;
 mod panel;
 pub mod settings;
+mod timeline_ui;
 mod viewport;
 
 use std::path::{Path, PathBuf};
@@ -133,6 +135,8 @@ pub struct EmberApp {
     /// Route cost and travel time over steps, for the plot.
     history: Vec<StepSample>,
     last_step_ms: Option<f64>,
+    /// The run's timeline as of the newest snapshot (the time slider).
+    timeline: crate::sim::worker::TimelineInfo,
     status: String,
     frames: u64,
     options: AppOptions,
@@ -212,6 +216,7 @@ impl EmberApp {
             pins: Vec::new(),
             history: Vec::new(),
             last_step_ms: None,
+            timeline: crate::sim::worker::TimelineInfo::default(),
             status: String::new(),
             frames: 0,
             has_gpu,
@@ -371,8 +376,14 @@ impl EmberApp {
             self.scene_id = id;
             self.pending_scene = None;
         }
+        if snap.world.time_s() < self.world.time_s() {
+            // Gone back on the timeline: the plot's later samples come again as it replays.
+            let now = snap.world.time_s();
+            self.history.retain(|s| s.time_s <= now);
+        }
         self.history.extend(snap.samples);
         self.last_step_ms = snap.last_step_ms;
+        self.timeline = snap.timeline;
         self.world = snap.world;
         self.shown_run = snap.run;
     }
@@ -420,6 +431,18 @@ impl EmberApp {
         }
     }
 
+    /// Goes to `step` of the run (the worker replays it from its timeline; playing pauses).
+    pub fn seek(&mut self, step: u64) {
+        self.panel.playing = false;
+        self.send(Command::Seek(step));
+        self.status = format!("step {step}");
+    }
+
+    /// The run's timeline as the time slider shows it.
+    pub fn timeline(&self) -> &crate::sim::worker::TimelineInfo {
+        &self.timeline
+    }
+
     fn set_playing(&mut self, playing: bool) {
         self.panel.playing = playing;
         let command = if playing {
@@ -453,6 +476,16 @@ impl EmberApp {
             Action::ExportRoute => {
                 let path = self.panel.out_dir().join("route.geojson");
                 self.status = export::export_route(&self.world, &path);
+            }
+            Action::ExportAnimation => {
+                let path = self.panel.out_dir().join("emberpath-run.gif");
+                let look = crate::render::animation::Look {
+                    size_px: (640, 360),
+                    palette: self.panel.palette,
+                    layers: self.panel.layers,
+                    camera: self.view.camera,
+                };
+                self.status = self.jobs.start_animation(&self.world, path, look);
             }
             Action::SaveView => {
                 let path = self.panel.out_dir().join("emberpath-view.png");
@@ -520,6 +553,15 @@ impl eframe::App for EmberApp {
             .inner;
         for action in actions {
             self.act(&ctx, action);
+        }
+        let (timeline, step, time_s) = (&self.timeline, self.world.steps(), self.world.time_s());
+        let seek = egui::Panel::bottom("timeline")
+            .show(ui, |ui| {
+                timeline_ui::timeline_ui(ui, timeline, step, time_s)
+            })
+            .inner;
+        if let Some(step) = seek {
+            self.seek(step);
         }
         let mut click = None;
         egui::CentralPanel::no_frame().show(ui, |ui| {

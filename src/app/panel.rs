@@ -35,6 +35,8 @@ pub(super) enum Action {
     Spawn,
     ExportRoute,
     SaveView,
+    /// The whole run as an animated GIF, on the job thread.
+    ExportAnimation,
 }
 
 /// The panel's own state: its fields, sliders and switches.
@@ -235,6 +237,15 @@ impl Panel {
                 .clicked()
             {
                 actions.push(Action::Spawn);
+            }
+            if ui
+                .add_enabled(idle, egui::Button::new("Export GIF"))
+                .on_hover_text(
+                    "the run from the start as an animated GIF, 640×360, as the view looks now",
+                )
+                .clicked()
+            {
+                actions.push(Action::ExportAnimation);
             }
         });
         if let Some(job) = shown.job {

@@ -119,6 +119,20 @@ impl Viewport {
             drop(renderer);
             ui.painter().add(scene_callback(rect));
         }
+        super::overlay::draw_labels(
+            &ui.painter_at(rect),
+            rect,
+            &self.camera,
+            scene.terrain,
+            &scene.world.scenario().places,
+        );
+        super::overlay::draw(
+            &ui.painter_at(rect),
+            rect,
+            &self.camera,
+            scene.terrain,
+            scene.palette,
+        );
         // The wind, in words, over the view's corner.
         let wind = scene.world.wind();
         ui.painter().text(

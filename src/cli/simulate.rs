@@ -367,7 +367,7 @@ fn export_geojson(
     let Some(georef) = &world.scenario().georef else {
         return Ok(());
     };
-    let write = |path: &PathBuf, value: serde_json::Value| -> anyhow::Result<()> {
+    let write = |path: &PathBuf, value: ::geojson::FeatureCollection| -> anyhow::Result<()> {
         let text = serde_json::to_string(&value)?;
         emberpath::io::write_atomically(path, text.as_bytes())
             .with_context(|| format!("writing {}", path.display()))

@@ -83,6 +83,10 @@ pub trait FireModel: Debug + Send + Sync {
 
     /// A copy of the model in its present state (the app's snapshots of a `World`).
     fn boxed_clone(&self) -> Box<dyn FireModel>;
+
+    /// Bytes a copy of the model holds on the heap, apart from what copies share (a timeline's
+    /// memory budget).
+    fn heap_bytes(&self) -> usize;
 }
 
 impl Clone for Box<dyn FireModel> {

@@ -422,6 +422,10 @@ impl FireModel for PaperModel {
     fn boxed_clone(&self) -> Box<dyn FireModel> {
         Box::new(self.clone())
     }
+
+    fn heap_bytes(&self) -> usize {
+        self.fire.burned.heap_bytes() + std::mem::size_of_val(self.fire.sources.as_slice())
+    }
 }
 
 #[cfg(test)]

@@ -165,6 +165,11 @@ impl FireModel for RothermelModel {
     fn boxed_clone(&self) -> Box<dyn FireModel> {
         Box::new(self.clone())
     }
+
+    fn heap_bytes(&self) -> usize {
+        // Fuel and terrain are shared (`Arc`) by every copy.
+        self.arrival_s.heap_bytes() + self.intensity_kw_per_m.heap_bytes()
+    }
 }
 
 #[cfg(test)]

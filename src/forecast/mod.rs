@@ -238,6 +238,23 @@ impl Ensemble {
     }
 }
 
+impl Outlook {
+    /// Bytes the forecast holds on the heap.
+    pub fn heap_bytes(&self) -> usize {
+        use std::mem::size_of_val;
+        let rows: usize = self
+            .ensemble
+            .rows
+            .iter()
+            .map(|r| size_of_val(r.as_slice()))
+            .sum();
+        let levels: usize = self.levels.iter().map(|r| size_of_val(r.as_slice())).sum();
+        rows + levels
+            + self.risk_on_arrival.as_ref().map_or(0, Grid::heap_bytes)
+            + self.latest_departure_s.as_ref().map_or(0, Grid::heap_bytes)
+    }
+}
+
 /// A forecast with its quantile levels for road cells, as the robust planner reads it.
 #[derive(Clone, Debug)]
 pub struct Outlook {

@@ -1,37 +1,56 @@
 //! GeoJSON (RFC 7946, WGS84 longitude/latitude) for GIS: the route as a LineString and fire
 //! perimeters over time as MultiPolygons traced along cell edges, exterior rings
-//! counter-clockwise and holes clockwise, as the RFC asks.
+//! counter-clockwise and holes clockwise, as the RFC asks. Geometries are `geo-types`, written by
+//! the `geojson` crate.
 
 use std::collections::HashMap;
 
-use serde_json::{Value, json};
+use geo_types::{Coord, LineString, MultiPolygon, Polygon};
+use serde_json::Value;
 
 use crate::geo::{Georef, utm};
 use crate::grid::{BitGrid, Cell, Grid};
 
-fn lonlat_of_point(georef: &Georef, x: f64, y: f64) -> [f64; 2] {
+fn lonlat_of_point(georef: &Georef, x: f64, y: f64) -> Coord<f64> {
     let (e, n) = georef.point_m(x, y);
     let (lon, lat) = utm::inverse(georef.zone, e, n);
     // Seven decimals: about a centimetre, plenty for 10 m cells and a smaller file.
     let round = |v: f64| (v * 1e7).round() / 1e7;
-    [round(lon), round(lat)]
+    Coord {
+        x: round(lon),
+        y: round(lat),
+    }
+}
+
+/// A Feature of `geometry` with `properties` (an object; anything else gives none).
+fn feature(geometry: geojson::Value, properties: Value) -> geojson::Feature {
+    geojson::Feature {
+        bbox: None,
+        geometry: Some(geojson::Geometry::new(geometry)),
+        id: None,
+        properties: match properties {
+            Value::Object(map) => Some(map),
+            _ => None,
+        },
+        foreign_members: None,
+    }
 }
 
 /// The route through cell centres as a Feature with a LineString and `properties`.
-pub fn route_feature(georef: &Georef, cells: &[Cell], properties: Value) -> Value {
-    let coords: Vec<[f64; 2]> = cells
+pub fn route_feature(georef: &Georef, cells: &[Cell], properties: Value) -> geojson::Feature {
+    let line: LineString<f64> = cells
         .iter()
         .map(|c| lonlat_of_point(georef, f64::from(c.x) + 0.5, f64::from(c.y) + 0.5))
         .collect();
-    json!({
-        "type": "Feature",
-        "geometry": { "type": "LineString", "coordinates": coords },
-        "properties": properties,
-    })
+    feature(geojson::Value::from(&line), properties)
 }
 
-pub fn feature_collection(features: Vec<Value>) -> Value {
-    json!({ "type": "FeatureCollection", "features": features })
+pub fn feature_collection(features: Vec<geojson::Feature>) -> geojson::FeatureCollection {
+    geojson::FeatureCollection {
+        bbox: None,
+        features,
+        foreign_members: None,
+    }
 }
 
 /// Rings around the set cells of `mask`, as corner points (x east, y south). Each ring keeps the
@@ -106,6 +125,33 @@ pub fn trace_rings(mask: &BitGrid) -> Vec<Vec<(i64, i64)>> {
     rings
 }
 
+/// The set cells of `mask` outlined by the `contour` crate instead (marching squares on the
+/// cells as 0/1 values at their centres, unsmoothed), in [`trace_rings`]' frame (x east, y
+/// south, cell corners at integers). Not used for output: kept for the benchmark that chose
+/// [`trace_rings`] (`cargo bench --bench import`, its last part; the README says why).
+pub fn contour_outline(mask: &BitGrid) -> Result<MultiPolygon<f64>, contour::Error> {
+    let (w, h) = (mask.width() as usize, mask.height() as usize);
+    let mut values = vec![0.0; w * h];
+    for (i, v) in values.iter_mut().enumerate() {
+        if mask.get_index(i) {
+            *v = 1.0;
+        }
+    }
+    let builder = contour::ContourBuilder::new(w, h, false)
+        .x_origin(0.5)
+        .y_origin(0.5);
+    let mut found = builder.contours(&values, &[0.5])?;
+    Ok(found
+        .pop()
+        .map(|c| c.into_inner().0)
+        .unwrap_or(MultiPolygon(Vec::new())))
+}
+
+/// The area inside `rings` as [`trace_rings`] gives them (outlines minus holes), in cells.
+pub fn rings_area_cells(rings: &[Vec<(i64, i64)>]) -> f64 {
+    rings.iter().map(|r| -signed_area2(r) as f64 / 2.0).sum()
+}
+
 /// Twice the signed area of a ring in the y-down frame (negative: an outline, per
 /// [`trace_rings`], positive: a hole).
 fn signed_area2(ring: &[(i64, i64)]) -> i64 {
@@ -133,7 +179,11 @@ fn inside(ring: &[(i64, i64)], p: (f64, f64)) -> bool {
 
 /// The area burned by each of `times_s` (cells whose burn time is at or before it) as
 /// Features with MultiPolygon geometry and `time_s` and `burned_cells` properties.
-pub fn fire_perimeters(georef: &Georef, burn_time_s: &Grid<f64>, times_s: &[f64]) -> Vec<Value> {
+pub fn fire_perimeters(
+    georef: &Georef,
+    burn_time_s: &Grid<f64>,
+    times_s: &[f64],
+) -> Vec<geojson::Feature> {
     let (w, h) = (burn_time_s.width(), burn_time_s.height());
     times_s
         .iter()
@@ -172,27 +222,27 @@ pub fn fire_perimeters(georef: &Georef, burn_time_s: &Grid<f64>, times_s: &[f64]
                     p.push(hole);
                 }
             }
-            let coords: Vec<Vec<Vec<[f64; 2]>>> = polygons
-                .iter()
-                .map(|rings| {
-                    rings
-                        .iter()
-                        .map(|ring| {
-                            let mut pts: Vec<[f64; 2]> = ring
-                                .iter()
-                                .map(|&(x, y)| lonlat_of_point(georef, x as f64, y as f64))
-                                .collect();
-                            pts.push(pts[0]);
-                            pts
-                        })
-                        .collect()
-                })
-                .collect();
-            json!({
-                "type": "Feature",
-                "geometry": { "type": "MultiPolygon", "coordinates": coords },
-                "properties": { "time_s": t, "burned_cells": mask.count_ones() },
-            })
+            let to_ring = |ring: &Vec<(i64, i64)>| -> LineString<f64> {
+                // `LineString` closes itself: the first point is repeated at the end.
+                let mut line: LineString<f64> = ring
+                    .iter()
+                    .map(|&(x, y)| lonlat_of_point(georef, x as f64, y as f64))
+                    .collect();
+                line.close();
+                line
+            };
+            let shape = MultiPolygon(
+                polygons
+                    .iter()
+                    .map(|rings| {
+                        Polygon::new(to_ring(&rings[0]), rings[1..].iter().map(to_ring).collect())
+                    })
+                    .collect(),
+            );
+            feature(
+                geojson::Value::from(&shape),
+                serde_json::json!({ "time_s": t, "burned_cells": mask.count_ones() }),
+            )
         })
         .collect()
 }
@@ -247,7 +297,10 @@ mod tests {
                 }
             }
         }
-        let features = fire_perimeters(&georef, &burn, &[0.0, 60.0]);
+        let features: Vec<Value> = fire_perimeters(&georef, &burn, &[0.0, 60.0])
+            .into_iter()
+            .map(|f| serde_json::to_value(f).expect("json"))
+            .collect();
         let polys = features[1]["geometry"]["coordinates"]
             .as_array()
             .expect("list");

@@ -28,7 +28,10 @@ use crate::grid::{Cell, Grid};
 use crate::roads::demo::draw_line_4;
 use crate::roads::{RoadClass, RoadMap};
 
-pub use super::osm_read::{OsmRoad, ReadCounts, classify, read_roads, read_roads_from};
+pub use super::osm_read::{
+    OsmContents, OsmPlace, OsmRoad, ReadCounts, classify, read_osm, read_osm_from, read_roads,
+    read_roads_from,
+};
 
 /// What to take from the file.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -56,6 +59,8 @@ pub struct Imported {
     pub map: RoadMap,
     pub georef: Georef,
     pub counts: ReadCounts,
+    /// Named places on the grid: `place=*` nodes and one label per named main road.
+    pub places: Vec<crate::roads::Place>,
 }
 
 /// The largest stretch of distances one UTM zone may give an imported grid (2 %: about 11°
@@ -69,8 +74,55 @@ pub fn import(path: &Path, options: &ImportOptions) -> Result<Imported, GeoError
             message: format!("cell size {} m must be positive", options.cell_size_m),
         });
     }
-    let (roads, counts) = read_roads(path, options.include_paths, options.bbox)?;
-    draw_roads(path, &roads, counts, options)
+    let read = read_osm(path, options.include_paths, options.bbox)?;
+    let mut imported = draw_roads(path, &read.roads, read.counts, options)?;
+    imported.places = place_labels(&read.roads, &read.places, &imported.georef);
+    Ok(imported)
+}
+
+/// The labels of a grid: each place on it at its cell, and each main road's name once, at
+/// the middle point of its longest stretch on the grid.
+pub fn place_labels(
+    roads: &[OsmRoad],
+    places: &[OsmPlace],
+    georef: &Georef,
+) -> Vec<crate::roads::Place> {
+    use crate::roads::{Place, PlaceKind};
+    let mut out: Vec<Place> = places
+        .iter()
+        .filter_map(|p| {
+            Some(Place {
+                name: p.name.clone(),
+                kind: p.kind,
+                cell: georef.cell_at_lonlat(p.lon, p.lat)?,
+            })
+        })
+        .collect();
+    // Per road name: the longest stretch (most points on the grid) and its middle cell.
+    let mut best: std::collections::BTreeMap<&str, (usize, crate::grid::Cell)> =
+        std::collections::BTreeMap::new();
+    for road in roads {
+        let Some(name) = road.name.as_deref() else {
+            continue;
+        };
+        let cells: Vec<crate::grid::Cell> = road
+            .points
+            .iter()
+            .filter_map(|&(lon, lat)| georef.cell_at_lonlat(lon, lat))
+            .collect();
+        if let Some(&mid) = cells.get(cells.len() / 2)
+            && best.get(name).is_none_or(|(n, _)| cells.len() > *n)
+        {
+            best.insert(name, (cells.len(), mid));
+        }
+    }
+    out.extend(best.into_iter().map(|(name, (_, cell))| Place {
+        name: name.to_string(),
+        kind: PlaceKind::Road,
+        cell,
+    }));
+    out.truncate(crate::roads::place::MAX_PLACES);
+    out
 }
 
 /// Projects and draws roads already read from `path` (which names them in errors).
@@ -204,6 +256,7 @@ pub fn draw_roads(
         map: RoadMap::new(grid, cs),
         georef,
         counts,
+        places: Vec::new(),
     })
 }
 
@@ -334,6 +387,48 @@ mod tests {
 
     /// A way whose middle nodes the extract lacks becomes two roads, not one drawn across the
     /// gap, and a way with under two known nodes is dropped rather than refused.
+    #[test]
+    fn places_and_main_road_names_become_labels() {
+        let xml = r#"<?xml version="1.0"?>
+<osm version="0.6">
+  <node id="1" lat="42.500" lon="1.500"><tag k="place" v="town"/><tag k="name" v=" Vella "/></node>
+  <node id="2" lat="42.501" lon="1.510"/>
+  <node id="3" lat="42.502" lon="1.520"/>
+  <node id="4" lat="42.503" lon="1.530"><tag k="place" v="locality"/><tag k="name" v="Nowhere"/></node>
+  <node id="5" lat="42.504" lon="1.505"><tag k="place" v="hamlet"/></node>
+  <way id="10"><nd ref="1"/><nd ref="2"/><nd ref="3"/><tag k="highway" v="primary"/><tag k="name" v="CG-2"/></way>
+  <way id="11"><nd ref="3"/><nd ref="4"/><tag k="highway" v="residential"/><tag k="name" v="Carrer"/></way>
+</osm>"#;
+        let read =
+            read_osm_from(Path::new("places.osm"), xml.as_bytes(), false, None).expect("reads");
+        assert_eq!(read.places.len(), 1, "{:?}", read.places);
+        assert_eq!(read.places[0].name, "Vella");
+        assert_eq!(read.places[0].kind, crate::roads::PlaceKind::Town);
+        let imported = draw_roads(
+            Path::new("places.osm"),
+            &read.roads,
+            read.counts,
+            &ImportOptions::default(),
+        )
+        .expect("draws");
+        let labels = place_labels(&read.roads, &read.places, &imported.georef);
+        let names: Vec<&str> = labels.iter().map(|p| p.name.as_str()).collect();
+        assert_eq!(
+            names,
+            ["Vella", "CG-2"],
+            "a residential street is not labelled"
+        );
+        // The road's label is at its middle node (id 2).
+        assert_eq!(
+            Some(labels[1].cell),
+            imported.georef.cell_at_lonlat(1.510, 42.501)
+        );
+        assert_eq!(
+            Some(labels[0].cell),
+            imported.georef.cell_at_lonlat(1.500, 42.500)
+        );
+    }
+
     #[test]
     fn ways_are_cut_where_their_nodes_are_missing() {
         let xml = r#"<osm version="0.6">

@@ -9,6 +9,7 @@ use std::path::Path;
 
 use crate::geo::{GeoError, LonLatBox};
 use crate::roads::RoadClass;
+use crate::roads::place::{MAX_PLACES, PlaceKind, clean_name};
 
 /// A road from the file: its class, its drawn width and its points (longitude, latitude).
 #[derive(Clone, Debug, PartialEq)]
@@ -16,6 +17,46 @@ pub struct OsmRoad {
     pub class: RoadClass,
     pub width_m: f64,
     pub points: Vec<(f64, f64)>,
+    /// The `name` of a main road (motorway, trunk, primary, secondary), for its label.
+    pub name: Option<String>,
+}
+
+/// A named place from the file (a `place=city|town|village|hamlet` node), at its longitude
+/// and latitude.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OsmPlace {
+    pub name: String,
+    pub kind: PlaceKind,
+    pub lon: f64,
+    pub lat: f64,
+}
+
+/// The label of a node's tags: its cleaned `name` and kind, if it is a place worth one.
+fn place_of<'a>(tags: impl IntoIterator<Item = (&'a str, &'a str)>) -> Option<(String, PlaceKind)> {
+    let (mut name, mut kind) = (None, None);
+    for (k, v) in tags {
+        match k {
+            "name" => name = clean_name(v),
+            "place" => kind = PlaceKind::from_osm_place(v),
+            _ => {}
+        }
+    }
+    Some((name?, kind?))
+}
+
+/// The name of a way's tags worth a road label: a main road's `name`.
+fn main_road_name<'a>(tags: impl IntoIterator<Item = (&'a str, &'a str)>) -> Option<String> {
+    let (mut name, mut main) = (None, false);
+    for (k, v) in tags {
+        match k {
+            "name" => name = clean_name(v),
+            "highway" => {
+                main = matches!(v, "motorway" | "trunk" | "primary" | "secondary");
+            }
+            _ => {}
+        }
+    }
+    name.filter(|_| main)
 }
 
 /// What was read, for the user's information.
@@ -95,7 +136,9 @@ pub fn classify<'a>(
 #[derive(Default)]
 struct Collector {
     nodes: HashMap<i64, (f64, f64)>,
-    ways: Vec<(RoadClass, f64, Vec<i64>)>,
+    ways: Vec<(RoadClass, f64, Vec<i64>, Option<String>)>,
+    /// Named places, at most [`MAX_PLACES`] (the rest are dropped: they are labels only).
+    places: Vec<OsmPlace>,
     counts: ReadCounts,
     /// Only nodes in this box are kept (the rest would be clipped when drawing anyway).
     keep: Option<LonLatBox>,
@@ -134,6 +177,20 @@ impl Collector {
         self.nodes.insert(id, (lon, lat));
     }
 
+    /// A node's tags: a place worth a label is kept when the node itself was (in the box).
+    fn node_tags(&mut self, id: i64, tags: Option<(String, PlaceKind)>) {
+        if let (Some((name, kind)), Some(&(lon, lat))) = (tags, self.nodes.get(&id))
+            && self.places.len() < MAX_PLACES
+        {
+            self.places.push(OsmPlace {
+                name,
+                kind,
+                lon,
+                lat,
+            });
+        }
+    }
+
     fn check_nodes(&self, path: &Path) -> Result<(), GeoError> {
         if self.too_many_nodes {
             return Err(GeoError::format(
@@ -160,10 +217,10 @@ impl Collector {
     /// The roads, each way cut where it references a node the extract lacks (extracts cut by
     /// a bounding box keep ways whole but not their nodes outside): every run of two or more
     /// known nodes is a road of its own, so no line is drawn across the gap.
-    fn finish(self) -> (Vec<OsmRoad>, ReadCounts) {
+    fn finish(self) -> (Vec<OsmRoad>, Vec<OsmPlace>, ReadCounts) {
         let mut counts = self.counts;
         let mut roads = Vec::new();
-        for (class, width_m, refs) in self.ways {
+        for (class, width_m, refs, name) in self.ways {
             let mut run: Vec<(f64, f64)> = Vec::new();
             for r in refs
                 .iter()
@@ -178,6 +235,7 @@ impl Collector {
                                 class,
                                 width_m,
                                 points: std::mem::take(&mut run),
+                                name: name.clone(),
                             });
                         }
                         run.clear();
@@ -186,7 +244,7 @@ impl Collector {
             }
         }
         counts.roads = roads.len();
-        (roads, counts)
+        (roads, self.places, counts)
     }
 }
 
@@ -197,21 +255,48 @@ pub fn read_roads(
     include_paths: bool,
     keep: Option<LonLatBox>,
 ) -> Result<(Vec<OsmRoad>, ReadCounts), GeoError> {
+    read_osm(path, include_paths, keep).map(|r| (r.roads, r.counts))
+}
+
+/// What an OSM file gives: its roads, its named places and what was read.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OsmContents {
+    pub roads: Vec<OsmRoad>,
+    pub places: Vec<OsmPlace>,
+    pub counts: ReadCounts,
+}
+
+/// Reads the roads and named places of an OSM file (as [`read_roads`]).
+pub fn read_osm(
+    path: &Path,
+    include_paths: bool,
+    keep: Option<LonLatBox>,
+) -> Result<OsmContents, GeoError> {
     let file = crate::io::open_input(path).map_err(|source| GeoError::Read {
         path: path.to_path_buf(),
         source,
     })?;
-    read_roads_from(path, file, include_paths, keep)
+    read_osm_from(path, file, include_paths, keep)
 }
 
-/// Reads the roads of an OSM document from `input`: PBF when `path` ends in `.pbf`, else XML,
-/// gzipped or not (told by its first bytes); `path` names it in errors.
+/// Reads the roads of an OSM document from `input` (as [`read_osm_from`], without places).
 pub fn read_roads_from(
     path: &Path,
     input: impl std::io::Read + Send,
     include_paths: bool,
     keep: Option<LonLatBox>,
 ) -> Result<(Vec<OsmRoad>, ReadCounts), GeoError> {
+    read_osm_from(path, input, include_paths, keep).map(|r| (r.roads, r.counts))
+}
+
+/// Reads the roads and places of an OSM document from `input`: PBF when `path` ends in `.pbf`,
+/// else XML, gzipped or not (told by its first bytes); `path` names it in errors.
+pub fn read_osm_from(
+    path: &Path,
+    input: impl std::io::Read + Send,
+    include_paths: bool,
+    keep: Option<LonLatBox>,
+) -> Result<OsmContents, GeoError> {
     let name = path.to_string_lossy().to_lowercase();
     let mut collector = Collector::new(keep);
     let budget = crate::limits::current();
@@ -257,7 +342,7 @@ pub fn read_roads_from(
             ),
         ));
     }
-    let (roads, counts) = collector.finish();
+    let (roads, places, counts) = collector.finish();
     if roads.is_empty() {
         return Err(GeoError::format(
             path,
@@ -267,7 +352,11 @@ pub fn read_roads_from(
             ),
         ));
     }
-    Ok((roads, counts))
+    Ok(OsmContents {
+        roads,
+        places,
+        counts,
+    })
 }
 
 /// Fails a read once more than `limit` bytes pass without a `<`: that bounds every tag (and
@@ -331,6 +420,8 @@ fn read_xml(
     let mut buf = Vec::new();
     // The way being read: its node references and tags.
     let mut way: Option<OpenWay> = None;
+    // The node being read (one with child tags): its id and tags.
+    let mut node: Option<(i64, Vec<(String, String)>)> = None;
     let mut saw_osm = false;
     loop {
         let event = reader.read_event_into(&mut buf).map_err(|e| {
@@ -352,46 +443,67 @@ fn read_xml(
                 format!("{what} at byte {}: {e}", reader.buffer_position()),
             )
         })?;
+        let is_start = matches!(event, Event::Start(_));
         match event {
-            Event::Start(e) | Event::Empty(e) => match e.name().as_ref() {
-                b"osm" => saw_osm = true,
-                b"node" => {
-                    let parse = |k: &[u8]| attr(&e, k).and_then(|v| v.parse::<f64>().ok());
-                    if let (Some(id), Some(lat), Some(lon)) = (
-                        attr(&e, b"id").and_then(|v| v.parse::<i64>().ok()),
-                        parse(b"lat"),
-                        parse(b"lon"),
-                    ) {
-                        out.node(id, lon, lat);
-                        if out.too_many_nodes {
-                            // Over the budget: the rest of the file is not read.
-                            break;
+            Event::Start(e) | Event::Empty(e) => {
+                match e.name().as_ref() {
+                    b"osm" => saw_osm = true,
+                    b"node" => {
+                        let parse = |k: &[u8]| attr(&e, k).and_then(|v| v.parse::<f64>().ok());
+                        if let (Some(id), Some(lat), Some(lon)) = (
+                            attr(&e, b"id").and_then(|v| v.parse::<i64>().ok()),
+                            parse(b"lat"),
+                            parse(b"lon"),
+                        ) {
+                            out.node(id, lon, lat);
+                            if out.too_many_nodes {
+                                // Over the budget: the rest of the file is not read.
+                                break;
+                            }
+                            if is_start {
+                                node = Some((id, Vec::new()));
+                            }
                         }
                     }
-                }
-                b"way" => way = Some((Vec::new(), Vec::new())),
-                b"nd" => {
-                    if let (Some((refs, _)), Some(r)) =
-                        (way.as_mut(), attr(&e, b"ref").and_then(|v| v.parse().ok()))
-                    {
-                        refs.push(r);
+                    b"way" => way = Some((Vec::new(), Vec::new())),
+                    b"nd" => {
+                        if let (Some((refs, _)), Some(r)) =
+                            (way.as_mut(), attr(&e, b"ref").and_then(|v| v.parse().ok()))
+                        {
+                            refs.push(r);
+                        }
                     }
-                }
-                b"tag" => {
-                    if let (Some((_, tags)), Some(k), Some(v)) =
-                        (way.as_mut(), attr(&e, b"k"), attr(&e, b"v"))
-                    {
-                        tags.push((k, v));
+                    b"tag" => {
+                        let in_way = way.is_some();
+                        let tags = match (way.as_mut(), node.as_mut()) {
+                            (Some((_, tags)), _) | (None, Some((_, tags))) => Some(tags),
+                            (None, None) => None,
+                        };
+                        // A node's tags matter only for a label: a few are kept.
+                        if let (Some(tags), Some(k), Some(v)) =
+                            (tags, attr(&e, b"k"), attr(&e, b"v"))
+                            && (in_way || tags.len() < 64)
+                        {
+                            tags.push((k, v));
+                        }
                     }
+                    _ => {}
                 }
-                _ => {}
-            },
+            }
+            Event::End(e) if e.name().as_ref() == b"node" => {
+                if let Some((id, tags)) = node.take() {
+                    out.node_tags(
+                        id,
+                        place_of(tags.iter().map(|(k, v)| (k.as_str(), v.as_str()))),
+                    );
+                }
+            }
             Event::End(e) if e.name().as_ref() == b"way" => {
                 if let Some((refs, tags)) = way.take() {
                     out.counts.ways += 1;
-                    let tags = tags.iter().map(|(k, v)| (k.as_str(), v.as_str()));
-                    if let Some((class, width)) = classify(tags, include_paths) {
-                        out.ways.push((class, width, refs));
+                    let tags = || tags.iter().map(|(k, v)| (k.as_str(), v.as_str()));
+                    if let Some((class, width)) = classify(tags(), include_paths) {
+                        out.ways.push((class, width, refs, main_road_name(tags())));
                     }
                 }
             }
@@ -424,12 +536,19 @@ fn read_pbf(
             continue;
         };
         block.for_each_element(|element| match element {
-            Element::Node(n) => out.node(n.id(), n.lon(), n.lat()),
-            Element::DenseNode(n) => out.node(n.id(), n.lon(), n.lat()),
+            Element::Node(n) => {
+                out.node(n.id(), n.lon(), n.lat());
+                out.node_tags(n.id(), place_of(n.tags()));
+            }
+            Element::DenseNode(n) => {
+                out.node(n.id(), n.lon(), n.lat());
+                out.node_tags(n.id(), place_of(n.tags()));
+            }
             Element::Way(w) => {
                 out.counts.ways += 1;
                 if let Some((class, width)) = classify(w.tags(), include_paths) {
-                    out.ways.push((class, width, w.refs().collect()));
+                    out.ways
+                        .push((class, width, w.refs().collect(), main_road_name(w.tags())));
                 }
             }
             Element::Relation(_) => {}

@@ -181,6 +181,61 @@ pub fn inverse(zone: Zone, easting_m: f64, northing_m: f64) -> (f64, f64) {
 
 #[cfg(test)]
 mod tests {
+    use super::*;
+
+    /// Our Krüger series against proj4rs (a port of PROJ) on points across the zone and both
+    /// hemispheres, out to 6° from the central meridian (a zone is 6° wide) and 84°N / 80°S:
+    /// within 1 mm both ways.
+    #[test]
+    fn the_series_agrees_with_proj4rs_to_a_millimetre() {
+        use proj4rs::Proj;
+        use proj4rs::adaptors::transform_vertex_2d;
+        let geographic = Proj::from_proj_string("+proj=latlong +ellps=WGS84").expect("latlong");
+        let mut checked = 0;
+        for number in [1u8, 17, 31, 60] {
+            for north in [true, false] {
+                let zone = Zone { number, north };
+                let proj = format!(
+                    "+proj=utm +zone={number} +ellps=WGS84{}",
+                    if north { "" } else { " +south" }
+                );
+                let utm = Proj::from_proj_string(&proj).expect("utm");
+                let central = f64::from(number) * 6.0 - 183.0;
+                for dlon in [-6.0, -3.0, -0.5, 0.0, 1.7, 4.0, 6.0] {
+                    for lat in [0.0f64, 5.0, 23.5, 42.5, 60.0, 80.0, 84.0] {
+                        let lat = if north { lat } else { -lat.min(80.0) };
+                        let lon = central + dlon;
+                        let (e, n) = forward(zone, lon, lat);
+                        let (pe, pn) = transform_vertex_2d(
+                            &geographic,
+                            &utm,
+                            (lon.to_radians(), lat.to_radians()),
+                        )
+                        .expect("proj4rs forward");
+                        // proj4rs gives the southern false northing on +south.
+                        assert!(
+                            (e - pe).abs() < 1e-3 && (n - pn).abs() < 1e-3,
+                            "zone {number}{}, lon {lon}, lat {lat}: ours {e:.4}, {n:.4}; proj4rs {pe:.4}, {pn:.4}",
+                            if north { "N" } else { "S" }
+                        );
+                        let (lo, la) = inverse(zone, e, n);
+                        let (plo, pla) = transform_vertex_2d(&utm, &geographic, (pe, pn))
+                            .expect("proj4rs inverse");
+                        // 1 mm of ground is about 9e-9 degrees of latitude.
+                        // Longitudes compared round the antimeridian (zone 1 reaches −183°).
+                        let dlon = (lo - plo.to_degrees() + 540.0).rem_euclid(360.0) - 180.0;
+                        assert!(
+                            dlon.abs() * lat.to_radians().cos() < 1e-8
+                                && (la - pla.to_degrees()).abs() < 1e-8,
+                            "inverse at lon {lon}, lat {lat}"
+                        );
+                        checked += 1;
+                    }
+                }
+            }
+        }
+        assert_eq!(checked, 4 * 2 * 7 * 7);
+    }
 
     #[test]
     fn scale_error_grows_away_from_the_central_meridian_and_the_equator() {
@@ -193,8 +248,6 @@ mod tests {
         let e = z.worst_scale_error(-7.0, -5.0, 3.0, 60.0);
         assert!((e - 0.01523).abs() < 1e-4, "{e}");
     }
-
-    use super::*;
 
     #[test]
     fn the_wkt_names_the_zone_its_meridian_and_hemisphere() {

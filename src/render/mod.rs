@@ -12,11 +12,14 @@
 //! mesh and the cell colours), [`lines`] (ribbons, rings, the wind arrow), [`billboards`]
 //! (smoke, markers); [`gpu_data`] holds the structs they fill, laid out as the shader reads
 //! them; [`world_space`] maps grid cells into the render frame and back (picking); [`frame`]
-//! says what one frame shows.
+//! says what one frame shows. Rendered frames become a captioned animation through
+//! [`caption`] and [`animation`] (CPU image work only).
 
+pub mod animation;
 pub mod billboards;
 pub mod blit;
 pub mod camera;
+pub mod caption;
 pub mod frame;
 pub mod gpu_data;
 pub mod lines;

@@ -8,12 +8,14 @@ mod graph;
 mod map;
 pub mod mask;
 pub mod movingai;
+pub mod place;
 
 use std::path::Path;
 
 pub use class::RoadClass;
 pub use graph::{NO_NODE, RoadGraph, RoadNode};
 pub use map::{LoadedMap, MapError, RoadMap};
+pub use place::{Place, PlaceKind};
 
 impl RoadMap {
     /// Loads a map by its extension: `.map` is a Moving AI grid, anything else an image mask.

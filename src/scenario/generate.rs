@@ -313,3 +313,38 @@ pub fn generate(size: u32, seed: u64) -> GeneratedScene {
         goal,
     }
 }
+
+/// A made-up name for the generated scene's `k`-th town: two syllables drawn from the scene's
+/// seed and the town's number (the same scene always names its towns alike), distinct for the
+/// first 12 × 11 towns of a seed.
+pub fn town_name(seed: u64, k: usize) -> String {
+    const FIRST: [&str; 12] = [
+        "Ash", "Bram", "Cal", "Dun", "Elm", "Fen", "Glen", "Hart", "Kil", "Lark", "Mor", "Pine",
+    ];
+    const SECOND: [&str; 11] = [
+        "ford", "wick", "ridge", "dale", "moor", "ton", "crest", "vale", "brook", "stead", "field",
+    ];
+    let shift = (seed % 132) as usize;
+    let i = (k + shift) % (FIRST.len() * SECOND.len());
+    // Walk the pairs so that neighbouring numbers differ in both syllables.
+    let (a, b) = (i % FIRST.len(), (i / FIRST.len() + i) % SECOND.len());
+    format!("{}{}", FIRST[a], SECOND[b])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::town_name;
+
+    #[test]
+    fn town_names_are_distinct_and_stable() {
+        let names: std::collections::BTreeSet<String> = (0..132).map(|k| town_name(1, k)).collect();
+        assert_eq!(names.len(), 132);
+        assert_eq!(town_name(7, 3), town_name(7, 3));
+        let scene = crate::scenario::Scenario::default_scene().expect("default scene");
+        assert!(scene.places.len() >= 2, "the default scene names its towns");
+        assert!(
+            scene.places.iter().any(|p| p.cell == scene.start),
+            "the start is a town"
+        );
+    }
+}

@@ -23,6 +23,8 @@ struct MapInputs {
     sources: Vec<FireSource>,
     start: Option<Cell>,
     goal: Option<Cell>,
+    /// Names for the view's labels.
+    places: Vec<crate::roads::Place>,
 }
 
 /// Errors of one scenario file.
@@ -140,6 +142,7 @@ fn resolve(file: ScenarioFile, path: &Path) -> Result<Scenario, ScenarioError> {
         sources: scene_sources,
         start: scene_start,
         goal: scene_goal,
+        places,
     } = map_inputs(&file, &errors)?;
     let terrain = terrain(&file, map_terrain, georef.as_ref(), &errors)?;
     let scene_sources = match &file.fire.detection {
@@ -282,6 +285,7 @@ fn resolve(file: ScenarioFile, path: &Path) -> Result<Scenario, ScenarioError> {
         people,
         goal,
         exits,
+        places,
         file,
     })
 }
@@ -360,6 +364,7 @@ fn map_inputs(file: &ScenarioFile, errors: &Errors<'_>) -> Result<MapInputs, Sce
                 sources: Vec::new(),
                 start: None,
                 goal: None,
+                places: Vec::new(),
             })
         }
         MapSource::Osm {
@@ -405,6 +410,7 @@ fn map_inputs(file: &ScenarioFile, errors: &Errors<'_>) -> Result<MapInputs, Sce
                 sources: Vec::new(),
                 start: None,
                 goal: None,
+                places: imported.places,
             })
         }
     }
@@ -431,6 +437,16 @@ fn generated(size: u32, seed: u64) -> MapInputs {
         sources,
         start: Some(scene.start),
         goal: Some(scene.goal),
+        places: scene
+            .towns
+            .iter()
+            .enumerate()
+            .map(|(k, &cell)| crate::roads::Place {
+                name: generate::town_name(seed, k),
+                kind: crate::roads::PlaceKind::Town,
+                cell,
+            })
+            .collect(),
     }
 }
 

@@ -108,4 +108,6 @@ pub struct Scenario {
     pub goal: Cell,
     /// Every exit, the goal first; never empty.
     pub exits: Vec<Cell>,
+    /// Named places for the view's labels (an OSM extract's, a generated scene's towns).
+    pub places: Vec<crate::roads::Place>,
 }

@@ -17,6 +17,7 @@ mod environment;
 pub mod fire_state;
 mod replan;
 pub mod robust;
+pub mod timeline;
 pub mod truth;
 pub mod worker;
 
@@ -61,7 +62,21 @@ impl Outcome {
 pub struct Event {
     pub step: u64,
     pub time_s: f64,
+    pub kind: EventKind,
     pub text: String,
+}
+
+/// What an event is about: the ones a timeline marks, and the rest.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum EventKind {
+    /// Fire or smoke closed the route ahead.
+    RoadClosed,
+    /// A new route was planned.
+    Replan,
+    /// The run ended.
+    Outcome,
+    Other,
 }
 
 /// How far ahead the paper model's circles are projected for the time-aware planner, steps.
@@ -309,17 +324,58 @@ impl World {
         self.outcome != Outcome::Running
     }
 
+    /// Bytes a copy of the World holds on the heap of its own (what copies share, the scenario,
+    /// the forecast, the truth and the landmarks, is not counted: see
+    /// [`World::shared_forecast`]).
+    pub fn heap_bytes(&self) -> usize {
+        use std::mem::size_of_val;
+        let route = self
+            .route
+            .as_ref()
+            .map_or(0, |r| size_of_val(r.cells.as_slice()));
+        let events: usize = self
+            .events
+            .iter()
+            .map(|e| std::mem::size_of::<Event>() + e.text.len())
+            .sum();
+        self.burn_time_s.heap_bytes()
+            + self.fire_blocked.heap_bytes()
+            + self.blocked.heap_bytes()
+            + self.fire.heap_bytes()
+            + self.smoke.as_ref().map_or(0, Smoke::heap_bytes)
+            + route
+            + size_of_val(self.visited.as_slice())
+            + self
+                .first_route
+                .as_ref()
+                .map_or(0, |c| size_of_val(c.as_slice()))
+            + events
+    }
+
+    /// The forecast this World routes on, shared with its copies.
+    pub fn shared_forecast(&self) -> Option<&Arc<crate::forecast::Outlook>> {
+        self.outlook.as_ref()
+    }
+
     fn log(&mut self, text: String) {
+        self.log_kind(EventKind::Other, text);
+    }
+
+    fn log_kind(&mut self, kind: EventKind, text: String) {
         self.events.push(Event {
             step: self.step,
             time_s: self.time_s,
+            kind,
             text,
         });
     }
 
     fn finish(&mut self, outcome: Outcome, why: &str) {
         self.outcome = outcome;
-        self.log(format!("outcome: {} ({why})", outcome.name()));
+        self.log_kind(
+            EventKind::Outcome,
+            format!("outcome: {} ({why})", outcome.name()),
+        );
     }
 
     /// Time the evacuee needs for the rest of its route at the scenario's speeds, seconds.
@@ -413,7 +469,10 @@ impl World {
                 self.refresh_forecast();
                 self.replan("new forecast");
             } else if ahead_blocked {
-                self.log("route blocked by fire or smoke".into());
+                self.log_kind(
+                    EventKind::RoadClosed,
+                    "route blocked by fire or smoke".into(),
+                );
                 self.replan("route blocked");
             } else {
                 self.p_safe = self.route_ahead_p_safe();
@@ -425,7 +484,10 @@ impl World {
         } else {
             match (ahead_blocked, self.scenario.file.planner.replan) {
                 (true, _) => {
-                    self.log("route blocked by fire or smoke".into());
+                    self.log_kind(
+                        EventKind::RoadClosed,
+                        "route blocked by fire or smoke".into(),
+                    );
                     self.replan("route blocked");
                 }
                 (false, ReplanPolicy::EveryStep) => self.replan("every step"),

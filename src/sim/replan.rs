@@ -166,16 +166,19 @@ impl World {
         self.replans += 1;
         match result {
             Ok(route) => {
-                self.log(format!(
-                    "re-planned ({why}): cost {:.1}, {:.0} m, {:.2} ms{}",
-                    route.cost,
-                    route.length_m,
-                    self.last_replan_ms,
-                    self.p_safe
-                        .filter(|_| self.planner.kind() == PlannerKind::Robust)
-                        .map(|p| format!(", P(safe) {:.0} %", p * 100.0))
-                        .unwrap_or_default()
-                ));
+                self.log_kind(
+                    super::EventKind::Replan,
+                    format!(
+                        "re-planned ({why}): cost {:.1}, {:.0} m, {:.2} ms{}",
+                        route.cost,
+                        route.length_m,
+                        self.last_replan_ms,
+                        self.p_safe
+                            .filter(|_| self.planner.kind() == PlannerKind::Robust)
+                            .map(|p| format!(", P(safe) {:.0} %", p * 100.0))
+                            .unwrap_or_default()
+                    ),
+                );
                 // The way into the next cell, if unchanged, keeps the progress made along it.
                 let same_next = self.route_ahead().get(1).is_some()
                     && self.route_ahead().get(1) == route.cells.get(1);

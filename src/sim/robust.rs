@@ -7,8 +7,11 @@
 //! cell at least the safety margin before that level says it becomes unusable; the time-aware
 //! route on the single deterministic prediction is one more candidate. Each candidate's
 //! P(safe) is counted exactly over the members along its own timings; the highest wins, then
-//! the shorter travel time. With no candidate at any level it falls back to the time-aware
-//! route, then to the best route without a margin, as the time-aware planner does.
+//! the shorter travel time. When no candidate reaches `forecast.replan_below_p_safe`, each
+//! member's own fastest safe route is a candidate too (members that disagree on which way the
+//! fire goes close every way at every quantile, while one of their routes may hold in most).
+//! With no candidate at all it falls back to the time-aware route, then to the best route
+//! without a margin, as the time-aware planner does.
 
 use std::sync::Arc;
 
@@ -268,17 +271,66 @@ impl World {
         // away from it only for a route it rates safer, or as safe and faster, so the evacuee
         // does not turn back and forth between routes that each forecast rates alike.
         found.insert(0, self.current_route_candidate(e, margin));
-        let mut best: Option<(TimedRoute, f64)> = None;
-        for (route, p) in found.into_iter().flatten() {
-            let better = best.as_ref().is_none_or(|(b, bp)| {
-                p > *bp || (p == *bp && route.travel_time_s() < b.travel_time_s())
-            });
-            if better {
-                best = Some((route, p));
-            }
+        let best = best_of(found.into_iter().flatten());
+        // Quantiles taken cell by cell close every way some members close: where the members
+        // disagree on which way the fire goes, no level may leave a good route. Below the
+        // re-plan floor, each member's own fastest safe route (a scenario of the fire taken
+        // whole) is a candidate too, judged by all members.
+        let floor = self.scenario.file.forecast.replan_below_p_safe;
+        if best.as_ref().is_some_and(|(_, p)| *p >= floor) {
+            return best;
         }
-        best
+        let scenario_routes = self.member_routes(e, margin);
+        best_of(best.into_iter().chain(scenario_routes))
     }
+
+    /// Each member's fastest route keeping the margin to that member's own unusable times,
+    /// with its P(safe) over all the members (routes found by several members once).
+    pub fn member_routes(&self, e: &Ensemble, margin: f64) -> Vec<(TimedRoute, f64)> {
+        use rayon::prelude::*;
+        let map = &self.scenario.map;
+        let speeds = self.scenario.file.evacuee.speeds();
+        let mut routes: Vec<TimedRoute> = (0..e.members())
+            .into_par_iter()
+            .filter_map(|k| {
+                let ticks = e.member_ticks(k);
+                fastest_route_where(
+                    map,
+                    Some(&self.blocked),
+                    speeds,
+                    self.time_landmarks.as_deref(),
+                    self.evacuee,
+                    self.time_s,
+                    &self.exits,
+                    |i, t| t + margin <= e.tick_time_s(ticks[i]),
+                )
+                .ok()
+            })
+            .collect();
+        routes.sort_by(|a, b| a.cells.cmp(&b.cells));
+        routes.dedup_by(|a, b| a.cells == b.cells);
+        routes
+            .into_par_iter()
+            .map(|r| {
+                let p = e.p_safe(&r.cells, &r.times_s, margin);
+                (r, p)
+            })
+            .collect()
+    }
+}
+
+/// The candidate with the highest P(safe), then the shortest travel time; the first of equals.
+fn best_of(candidates: impl IntoIterator<Item = (TimedRoute, f64)>) -> Option<(TimedRoute, f64)> {
+    let mut best: Option<(TimedRoute, f64)> = None;
+    for (route, p) in candidates {
+        let better = best.as_ref().is_none_or(|(b, bp)| {
+            p > *bp || (p == *bp && route.travel_time_s() < b.travel_time_s())
+        });
+        if better {
+            best = Some((route, p));
+        }
+    }
+    best
 }
 
 impl World {
@@ -391,6 +443,51 @@ mod tests {
             }
         }
         assert!(checked >= 6, "{checked} re-plans checked");
+    }
+
+    /// Where no candidate reaches the re-plan floor, the route taken is rated at least as safe
+    /// as every member's own fastest safe route: checked at each forecast of varied runs of the
+    /// corridor scene (where members disagree on which way the fires go).
+    #[test]
+    fn below_the_floor_no_member_route_is_rated_safer() {
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios/corridor.toml");
+        let base = crate::scenario::Scenario::load(&path).expect("corridor scene");
+        let mut below = 0;
+        for k in [4u64, 22] {
+            let mut s = crate::sim::compare::varied(&base, k);
+            s.file.planner.kind = PlannerKind::Robust;
+            s.file.forecast.members = 16;
+            let floor = s.file.forecast.replan_below_p_safe;
+            let mut world = World::new(s).expect("first route");
+            for _ in 0..3 {
+                for _ in 0..10 {
+                    world.step();
+                }
+                if world.is_finished() {
+                    break;
+                }
+                world.refresh_forecast();
+                let Some((_, p)) = world.robust_candidate() else {
+                    continue;
+                };
+                if p >= floor {
+                    continue;
+                }
+                below += 1;
+                let o = world.outlook.clone().expect("a forecast");
+                let margin = world.scenario.file.planner.safety_margin_s;
+                for (route, q) in world.member_routes(&o.ensemble, margin) {
+                    assert!(
+                        p >= q,
+                        "run {k} at {} s: taken {p}, a member's route {q} ({} cells)",
+                        world.time_s(),
+                        route.cells.len()
+                    );
+                }
+            }
+        }
+        assert!(below >= 1, "no forecast below the floor was checked");
     }
 
     /// With routes at levels `first..n` only, every level that has one is found, and at most

@@ -12,6 +12,7 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use super::World;
+use super::timeline::{Mark, Timeline, budget_for};
 use crate::grid::Cell;
 use crate::scenario::Scenario;
 use crate::weather::Wind;
@@ -30,6 +31,9 @@ pub enum Command {
     SetGoal(Cell),
     /// Route to any of these from now on (never empty; the first is the goal).
     SetExits(Vec<Cell>),
+    /// Go back (or forward, up to the furthest step reached) to this step: the run's state
+    /// there, replayed from the timeline; playing pauses.
+    Seek(u64),
     /// Start over from t = 0 on `scenario` (with a what-if wind from the start, if given).
     Restart {
         scenario: Arc<Scenario>,
@@ -57,6 +61,24 @@ pub struct Snapshot {
     pub samples: Vec<StepSample>,
     /// Set when a restart failed (the run before it goes on).
     pub error: Option<String>,
+    /// What the time slider shows.
+    pub timeline: TimelineInfo,
+}
+
+/// The run's timeline as the time slider shows it.
+#[derive(Clone, Debug, Default)]
+pub struct TimelineInfo {
+    /// The steps one can go to.
+    pub first_step: u64,
+    pub last_step: u64,
+    /// Steps between keyframes (the most a seek steps on, plus one).
+    pub every_steps: u64,
+    /// The keyframes' memory, bytes.
+    pub heap_bytes: usize,
+    /// Road closures, re-plans and the outcome.
+    pub marks: Vec<Mark>,
+    /// Wall time of the last seek, ms.
+    pub last_seek_ms: Option<f64>,
 }
 
 /// Settings for tests and benchmarks of what the viewer does while a step is slow.
@@ -95,6 +117,8 @@ impl Worker {
         let slot = Arc::new(Mutex::new(None));
         let pending = Arc::new(AtomicUsize::new(0));
         let state = Loop {
+            timeline: Timeline::new(&world, budget_for(&world)),
+            last_seek_ms: None,
             world,
             run: 0,
             commands: rx,
@@ -183,6 +207,8 @@ impl Drop for Worker {
 /// The worker's side.
 struct Loop {
     world: World,
+    timeline: Timeline,
+    last_seek_ms: Option<f64>,
     run: u64,
     commands: Receiver<Command>,
     slot: Arc<Mutex<Option<Snapshot>>>,
@@ -241,14 +267,33 @@ impl Loop {
             }
             Command::Pause => self.playing = None,
             Command::Step => self.step(),
-            Command::SetWind(wind) => self.world.set_wind(wind),
-            Command::SetGoal(goal) => self.world.set_goal(goal),
-            Command::SetExits(exits) => self.world.set_exits(exits),
+            Command::SetWind(wind) => {
+                self.world.set_wind(wind);
+                self.timeline.rebase(&self.world);
+            }
+            Command::SetGoal(goal) => {
+                self.world.set_goal(goal);
+                self.timeline.rebase(&self.world);
+            }
+            Command::SetExits(exits) => {
+                self.world.set_exits(exits);
+                self.timeline.rebase(&self.world);
+            }
+            Command::Seek(step) => {
+                let timer = Instant::now();
+                if let Some(world) = self.timeline.world_at(step) {
+                    self.world = world;
+                }
+                self.playing = None;
+                self.last_seek_ms = Some(timer.elapsed().as_secs_f64() * 1e3);
+            }
             Command::Restart { scenario, wind } => match World::new(scenario) {
                 Ok(mut world) => {
                     if let Some(w) = wind {
                         world.set_wind(w);
                     }
+                    self.timeline = Timeline::new(&world, budget_for(&world));
+                    self.last_seek_ms = None;
                     self.world = world;
                     self.run += 1;
                     self.last_step_ms = None;
@@ -266,6 +311,7 @@ impl Loop {
         }
         let timer = Instant::now();
         self.world.step();
+        self.timeline.record(&self.world);
         if !self.options.extra_step_delay.is_zero() {
             std::thread::sleep(self.options.extra_step_delay);
         }
@@ -295,6 +341,14 @@ impl Loop {
             last_step_ms: self.last_step_ms,
             samples,
             error,
+            timeline: TimelineInfo {
+                first_step: self.timeline.first_step(),
+                last_step: self.timeline.last_step(),
+                every_steps: self.timeline.every_steps(),
+                heap_bytes: self.timeline.heap_bytes(),
+                marks: self.timeline.marks().to_vec(),
+                last_seek_ms: self.last_seek_ms,
+            },
         });
     }
 }
@@ -372,6 +426,35 @@ mod tests {
         own.set_wind(wind);
         assert_eq!(own.burn_time_s(), snap.world.burn_time_s());
         assert_eq!(own.evacuee(), snap.world.evacuee());
+    }
+
+    /// Going back to a step shows the run's state there, and stepping on from it goes the way
+    /// the run went.
+    #[test]
+    fn a_seek_goes_back_to_the_run_as_it_was() {
+        let worker = Worker::spawn(world(), WorkerOptions::default()).expect("spawn");
+        for _ in 0..9 {
+            worker.send(Command::Step);
+        }
+        worker.send(Command::Seek(4));
+        assert!(worker.wait_idle(Duration::from_secs(60)));
+        let snap = worker.take_latest().expect("a snapshot");
+        assert_eq!(snap.world.steps(), 4);
+        assert_eq!((snap.timeline.first_step, snap.timeline.last_step), (0, 9));
+        assert!(snap.timeline.heap_bytes > 0 && snap.timeline.last_seek_ms.is_some());
+        let mut own = world();
+        for _ in 0..4 {
+            own.step();
+        }
+        assert_eq!(own.burn_time_s(), snap.world.burn_time_s());
+        assert_eq!(own.travelled(), snap.world.travelled());
+        worker.send(Command::Step);
+        own.step();
+        assert!(worker.wait_idle(Duration::from_secs(60)));
+        let snap = worker.take_latest().expect("a snapshot");
+        assert_eq!(snap.world.steps(), 5);
+        assert_eq!(own.burn_time_s(), snap.world.burn_time_s());
+        assert_eq!(snap.timeline.last_step, 9, "the steps ahead are kept");
     }
 
     #[test]

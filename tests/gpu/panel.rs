@@ -264,6 +264,56 @@ fn the_side_panel_drives_the_simulation_and_writes_recordings_and_exports() {
         "the top row of the saved view should be sky from edge to edge"
     );
 
+    // Export GIF: the run from the start, a frame a step, on the job thread.
+    gap(&mut harness);
+    start_job(&mut harness, "Export GIF");
+    run_until(&mut harness, "exporting", |app| !app.is_busy());
+    let status = harness.state().status().to_string();
+    assert!(status.starts_with("exported "), "{status}");
+    let gif = std::fs::File::open(dir.join("emberpath-run.gif")).expect("the GIF");
+    let frames = image::AnimationDecoder::into_frames(
+        image::codecs::gif::GifDecoder::new(std::io::BufReader::new(gif)).expect("a GIF"),
+    )
+    .collect_frames()
+    .expect("frames");
+    assert!(
+        status.contains(&format!("exported {} frames", frames.len())) && frames.len() > 2,
+        "{status}: {} frames",
+        frames.len()
+    );
+    assert_eq!(frames[0].buffer().dimensions(), (640, 360));
+
+    // The time slider: back to step 2 of the run, the steps after it still there to go to.
+    for _ in 0..5 {
+        harness.get_by_label("Step").click();
+        harness.run_steps(1);
+        settle(&mut harness);
+    }
+    let last = harness.state().world().steps();
+    assert!(last > 3, "{last} steps");
+    harness.state_mut().seek(2);
+    run_until(&mut harness, "going back", |app| {
+        !app.is_stepping() && app.world().steps() == 2
+    });
+    assert_eq!(harness.state().timeline().last_step, last);
+    assert!(
+        !harness.state().timeline().marks.is_empty(),
+        "the first re-plan at least"
+    );
+    // ">" goes to the next mark after step 2 (or the furthest step).
+    let next = harness
+        .state()
+        .timeline()
+        .marks
+        .iter()
+        .map(|m| m.step)
+        .find(|&s| s > 2)
+        .unwrap_or(last);
+    harness.get_by_label(">").click();
+    run_until(&mut harness, "the next mark", |app| {
+        !app.is_stepping() && app.world().steps() == next
+    });
+
     // The scenario picker and the path field.
     harness.get_by_label("Scenario").click();
     gap(&mut harness);

@@ -1,0 +1,367 @@
+//! A run's timeline, for going back and forth in it: whole copies of the World (keyframes) every
+//! `every_steps` steps, a small [`Frame`] per step, and the [`Mark`]s worth jumping to (a road
+//! closed, a re-plan, the outcome).
+//!
+//! Going to a step copies the nearest keyframe at or before it and steps the copy on. A World's
+//! step depends on its state alone (seeded random streams, no clock), so the state reached is
+//! the state a fresh run has at that step (tested). A change made during the run (a what-if
+//! wind, a new goal or exits) is not in the keyframes before it: [`Timeline::rebase`] drops what
+//! came after and keeps the changed World as a keyframe that is never thinned away.
+//!
+//! Memory is held under a budget by thinning: when the keyframes pass it, every other one goes
+//! and the interval doubles (so scrubbing steps on at most `every_steps - 1` steps).
+
+use std::sync::Arc;
+
+use super::{EventKind, Outcome, World};
+use crate::grid::Cell;
+
+/// The timeline's memory budget by default, bytes (the default scene's target).
+pub const DEFAULT_BUDGET_BYTES: usize = 200_000_000;
+/// The most a large map's timeline may take, bytes.
+pub const MAX_BUDGET_BYTES: usize = 1_000_000_000;
+/// A map whose World holds more than the default budget over this many is a large map.
+const KEYFRAMES_IN_DEFAULT: usize = 8;
+/// Keyframes a large map's budget is sized for (up to [`MAX_BUDGET_BYTES`]).
+const KEYFRAMES_FOR_LARGE_MAPS: usize = 24;
+
+/// The budget for a run of `world`'s size: [`DEFAULT_BUDGET_BYTES`] where it holds
+/// [`KEYFRAMES_IN_DEFAULT`] keyframes (the default 1024² scene's World starts at 13 MB); a
+/// larger map gets room for [`KEYFRAMES_FOR_LARGE_MAPS`], up to [`MAX_BUDGET_BYTES`] (the
+/// 6.4-million-cell Andorra map's World starts at about 35 MB).
+pub fn budget_for(world: &World) -> usize {
+    let bytes = world.heap_bytes();
+    if KEYFRAMES_IN_DEFAULT * bytes <= DEFAULT_BUDGET_BYTES {
+        DEFAULT_BUDGET_BYTES
+    } else {
+        (KEYFRAMES_FOR_LARGE_MAPS * bytes).min(MAX_BUDGET_BYTES)
+    }
+}
+
+/// The first keyframe interval, steps (thinning doubles it as the run grows).
+const FIRST_INTERVAL_STEPS: u64 = 2;
+
+/// What the timeline keeps of every step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Frame {
+    pub step: u64,
+    pub time_s: f64,
+    pub evacuee: Cell,
+    pub outcome: Outcome,
+    pub burned_cells: usize,
+    pub replans: u64,
+    pub p_safe: Option<f64>,
+}
+
+impl Frame {
+    fn of(world: &World) -> Self {
+        Self {
+            step: world.steps(),
+            time_s: world.time_s(),
+            evacuee: world.evacuee(),
+            outcome: world.outcome(),
+            burned_cells: world.burned_cells,
+            replans: world.replans,
+            p_safe: world.p_safe(),
+        }
+    }
+}
+
+/// An event worth a mark on the time slider.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Mark {
+    pub step: u64,
+    pub time_s: f64,
+    pub kind: EventKind,
+    pub text: String,
+}
+
+#[derive(Clone, Debug)]
+struct Keyframe {
+    world: World,
+    /// A changed World ([`Timeline::rebase`]): the steps after it cannot be replayed from an
+    /// earlier keyframe, so thinning keeps it.
+    pinned: bool,
+}
+
+/// Keyframes, frames and marks of one run.
+#[derive(Clone, Debug)]
+pub struct Timeline {
+    every_steps: u64,
+    budget_bytes: usize,
+    /// Sorted by step, one per step at most; the first is at step 0 or a rebase.
+    keyframes: Vec<Keyframe>,
+    /// One per step from the first keyframe's step to the furthest step reached.
+    frames: Vec<Frame>,
+    marks: Vec<Mark>,
+    /// Events of the furthest World already turned into marks.
+    events_seen: usize,
+}
+
+impl Timeline {
+    /// A timeline starting at `world` (normally at step 0), kept within `budget_bytes`.
+    pub fn new(world: &World, budget_bytes: usize) -> Self {
+        let mut t = Self {
+            every_steps: FIRST_INTERVAL_STEPS,
+            budget_bytes,
+            keyframes: Vec::new(),
+            frames: Vec::new(),
+            marks: Vec::new(),
+            events_seen: 0,
+        };
+        t.rebase(world);
+        t
+    }
+
+    /// Steps between the keyframes now.
+    pub fn every_steps(&self) -> u64 {
+        self.every_steps
+    }
+
+    /// The first step the timeline holds.
+    pub fn first_step(&self) -> u64 {
+        self.frames.first().map_or(0, |f| f.step)
+    }
+
+    /// The furthest step reached.
+    pub fn last_step(&self) -> u64 {
+        self.frames.last().map_or(0, |f| f.step)
+    }
+
+    pub fn frames(&self) -> &[Frame] {
+        &self.frames
+    }
+
+    /// The frame of `step`, if the timeline holds it.
+    pub fn frame(&self, step: u64) -> Option<&Frame> {
+        let first = self.first_step();
+        step.checked_sub(first)
+            .and_then(|k| self.frames.get(usize::try_from(k).ok()?))
+    }
+
+    /// Road closures, re-plans and the outcome, oldest first.
+    pub fn marks(&self) -> &[Mark] {
+        &self.marks
+    }
+
+    /// How many keyframes are kept.
+    pub fn keyframes(&self) -> usize {
+        self.keyframes.len()
+    }
+
+    /// Bytes the timeline holds: its keyframes' own and each forecast they share, once.
+    pub fn heap_bytes(&self) -> usize {
+        let mut forecasts: Vec<*const crate::forecast::Outlook> = Vec::new();
+        let mut bytes = std::mem::size_of_val(self.frames.as_slice());
+        for k in &self.keyframes {
+            bytes += k.world.heap_bytes();
+            if let Some(o) = k.world.shared_forecast() {
+                let p = Arc::as_ptr(o);
+                if !forecasts.contains(&p) {
+                    forecasts.push(p);
+                    bytes += o.heap_bytes();
+                }
+            }
+        }
+        bytes
+            + self
+                .marks
+                .iter()
+                .map(|m| std::mem::size_of::<Mark>() + m.text.len())
+                .sum::<usize>()
+    }
+
+    /// Takes in `world` after a step. Only a step past the furthest one adds to the timeline;
+    /// a replayed step (after going back) is already there, the same.
+    pub fn record(&mut self, world: &World) {
+        if world.steps() != self.last_step() + 1 {
+            return;
+        }
+        self.frames.push(Frame::of(world));
+        self.take_marks(world);
+        if world.steps().is_multiple_of(self.every_steps) || world.is_finished() {
+            self.keyframes.push(Keyframe {
+                world: world.clone(),
+                pinned: false,
+            });
+            self.thin();
+        }
+    }
+
+    /// `world` was changed at its step (a what-if wind, a new goal): what the timeline held
+    /// after that step is dropped, and the changed World is kept as a keyframe.
+    pub fn rebase(&mut self, world: &World) {
+        let step = world.steps();
+        if self.frames.is_empty() || step < self.first_step() {
+            self.keyframes.clear();
+            self.frames.clear();
+        }
+        self.keyframes.retain(|k| k.world.steps() < step);
+        let keep = self
+            .frames
+            .iter()
+            .position(|f| f.step >= step)
+            .unwrap_or(self.frames.len());
+        self.frames.truncate(keep);
+        self.frames.push(Frame::of(world));
+        self.marks.retain(|m| m.step < step);
+        self.events_seen = world.events().iter().take_while(|e| e.step < step).count();
+        self.take_marks(world);
+        self.keyframes.push(Keyframe {
+            world: world.clone(),
+            pinned: true,
+        });
+        self.thin();
+    }
+
+    /// The World at `step` (clamped to the steps held): the nearest keyframe at or before it,
+    /// stepped on.
+    pub fn world_at(&self, step: u64) -> Option<World> {
+        let step = step.clamp(self.first_step(), self.last_step());
+        let k = self
+            .keyframes
+            .partition_point(|k| k.world.steps() <= step)
+            .checked_sub(1)?;
+        let mut world = self.keyframes[k].world.clone();
+        while world.steps() < step && !world.is_finished() {
+            world.step();
+        }
+        Some(world)
+    }
+
+    fn take_marks(&mut self, world: &World) {
+        let events = world.events();
+        for e in events.iter().skip(self.events_seen) {
+            if e.kind != EventKind::Other {
+                self.marks.push(Mark {
+                    step: e.step,
+                    time_s: e.time_s,
+                    kind: e.kind,
+                    text: e.text.clone(),
+                });
+            }
+        }
+        self.events_seen = events.len();
+    }
+
+    /// Drops every other keyframe (keeping the first, the last and the pinned) while the
+    /// timeline is over its budget.
+    fn thin(&mut self) {
+        while self.heap_bytes() > self.budget_bytes && self.keyframes.len() > 2 {
+            self.every_steps *= 2;
+            let every = self.every_steps;
+            let last = self.keyframes.len() - 1;
+            let before = self.keyframes.len();
+            let mut k = 0;
+            self.keyframes.retain(|kf| {
+                let keep =
+                    k == 0 || k == last || kf.pinned || kf.world.steps().is_multiple_of(every);
+                k += 1;
+                keep
+            });
+            if self.keyframes.len() == before && every > 1 << 20 {
+                break; // only pinned keyframes are left: nothing more can go
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::Scenario;
+
+    fn assert_same_state(a: &World, b: &World, what: &str) {
+        assert_eq!(a.steps(), b.steps(), "{what}: step");
+        assert_eq!(a.time_s(), b.time_s(), "{what}: time");
+        assert_eq!(a.burn_time_s(), b.burn_time_s(), "{what}: fire");
+        assert_eq!(a.blocked(), b.blocked(), "{what}: closed cells");
+        assert_eq!(a.evacuee(), b.evacuee(), "{what}: evacuee");
+        assert_eq!(a.route_ahead(), b.route_ahead(), "{what}: route");
+        assert_eq!(a.travelled(), b.travelled(), "{what}: path");
+        assert_eq!(a.outcome(), b.outcome(), "{what}: outcome");
+        assert_eq!(a.events().len(), b.events().len(), "{what}: events");
+        assert_eq!(
+            a.smoke().map(|s| s.particles().to_vec()),
+            b.smoke().map(|s| s.particles().to_vec()),
+            "{what}: smoke"
+        );
+        assert_eq!(a.summary(), b.summary(), "{what}: summary");
+    }
+
+    /// Scrubbing back and forth reaches the state of a fresh run at each step, under a budget
+    /// small enough to force thinning.
+    #[test]
+    fn scrubbing_reaches_the_state_of_a_fresh_run() {
+        let s = Scenario::default_scene().expect("default scene");
+        let mut world = World::new(s.clone()).expect("world");
+        let budget = 3 * world.heap_bytes() + (8 << 20);
+        let mut timeline = Timeline::new(&world, budget);
+        let mut fresh: Vec<World> = vec![world.clone()];
+        for _ in 0..40 {
+            world.step();
+            timeline.record(&world);
+            fresh.push(world.clone());
+            if world.is_finished() {
+                break;
+            }
+        }
+        assert!(timeline.every_steps() > FIRST_INTERVAL_STEPS, "thinned");
+        assert!(timeline.heap_bytes() <= budget, "{}", timeline.heap_bytes());
+        for step in [37u64, 3, 0, 22, 23, 1, 40] {
+            let want = &fresh[step.min(fresh.len() as u64 - 1) as usize];
+            let got = timeline.world_at(step).expect("a keyframe");
+            assert_same_state(&got, want, &format!("step {step}"));
+            let f = timeline.frame(got.steps()).expect("frame");
+            assert_eq!((f.evacuee, f.step), (want.evacuee(), want.steps()));
+        }
+        // Marks: the first re-plan at least, each at the step its event was logged.
+        assert!(!timeline.marks().is_empty());
+        for m in timeline.marks() {
+            assert!(
+                fresh[m.step as usize]
+                    .events()
+                    .iter()
+                    .any(|e| e.text == m.text)
+            );
+        }
+    }
+
+    /// A what-if wind at step 10 is in every state after it, and scrubbing before it gives
+    /// the run without it.
+    #[test]
+    fn a_change_during_the_run_is_kept_by_a_rebase() {
+        let s = Scenario::default_scene().expect("default scene");
+        let mut world = World::new(s).expect("world");
+        let mut timeline = Timeline::new(&world, DEFAULT_BUDGET_BYTES);
+        for _ in 0..12 {
+            world.step();
+            timeline.record(&world);
+        }
+        let before = timeline.world_at(5).expect("step 5");
+        // Back to step 10, and a new wind there.
+        let mut changed = timeline.world_at(10).expect("step 10");
+        changed.set_wind(crate::weather::Wind {
+            speed_mps: 6.0,
+            from_deg: 90.0,
+        });
+        timeline.rebase(&changed);
+        assert_eq!(timeline.last_step(), 10);
+        let mut own = changed.clone();
+        for _ in 0..6 {
+            own.step();
+            timeline.record(&own);
+        }
+        assert_same_state(
+            &timeline.world_at(16).expect("16"),
+            &own,
+            "after the change",
+        );
+        assert_eq!(timeline.world_at(16).expect("16").wind(), own.wind());
+        assert_same_state(
+            &timeline.world_at(5).expect("5"),
+            &before,
+            "before the change",
+        );
+    }
+}
