@@ -274,36 +274,17 @@ fn legend(
         }
         Some(g) => {
             swatch(painter, egui::pos2(x, y), c(g), "background", font, ink);
-            y += 20.0;
-            y += 12.0;
+            y += 32.0;
         }
     }
-    swatch(
-        painter,
-        egui::pos2(x, y),
-        c(good),
-        "good-condition road",
-        font,
-        ink,
-    );
-    y += 18.0;
-    swatch(
-        painter,
-        egui::pos2(x, y),
-        c(bad),
-        "bad-condition road",
-        font,
-        ink,
-    );
-    y += 18.0;
-    swatch(
-        painter,
-        egui::pos2(x, y),
-        c(style::ROUTE_RGB),
-        "route",
-        font,
-        ink,
-    );
+    for (rgb, text) in [
+        (good, "good-condition road"),
+        (bad, "bad-condition road"),
+        (style::ROUTE_RGB, "route"),
+    ] {
+        swatch(painter, egui::pos2(x, y), c(rgb), text, font, ink);
+        y += 18.0;
+    }
 }
 
 fn swatch(

@@ -66,7 +66,8 @@ pub(super) fn timeline_ui(
                 .find(|&s| s > step)
                 .or(Some(last));
         }
-        let width = (ui.available_width() - 170.0).max(80.0);
+        // The bar takes what the memory line on its right leaves.
+        let width = (ui.available_width() - 330.0).max(80.0);
         let (rect, response) =
             ui.allocate_exact_size(egui::vec2(width, BAR_HEIGHT), egui::Sense::click_and_drag());
         let span = (last - first).max(1) as f32;

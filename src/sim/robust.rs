@@ -398,6 +398,26 @@ mod tests {
     use crate::sim::World;
     use std::sync::atomic::{AtomicUsize, Ordering};
 
+    /// A robust run of varied run `k` of `base`, with 16 members.
+    fn robust_run(base: &crate::scenario::Scenario, k: u64) -> World {
+        let mut s = crate::sim::compare::varied(base, k);
+        s.file.planner.kind = PlannerKind::Robust;
+        s.file.forecast.members = 16;
+        World::new(s).expect("first route")
+    }
+
+    /// Steps `world` `n` steps and makes a new forecast; false once the run has ended.
+    fn step_and_forecast(world: &mut World, n: usize) -> bool {
+        for _ in 0..n {
+            world.step();
+        }
+        if world.is_finished() {
+            return false;
+        }
+        world.refresh_forecast();
+        true
+    }
+
     /// A re-plan never leaves the route being walked for one the same forecast rates less safe:
     /// checked along varied runs of the default scene, each re-plan against the route it
     /// replaces.
@@ -406,18 +426,11 @@ mod tests {
         let base = crate::scenario::Scenario::default_scene().expect("default scene");
         let mut checked = 0;
         for k in [19u64, 20, 25] {
-            let mut s = crate::sim::compare::varied(&base, k);
-            s.file.planner.kind = PlannerKind::Robust;
-            s.file.forecast.members = 16;
-            let mut world = World::new(s).expect("first route");
+            let mut world = robust_run(&base, k);
             for _ in 0..4 {
-                for _ in 0..8 {
-                    world.step();
-                }
-                if world.is_finished() {
+                if !step_and_forecast(&mut world, 8) {
                     break;
                 }
-                world.refresh_forecast();
                 let Some(current) = world.route_ahead_p_safe() else {
                     continue;
                 };
@@ -455,19 +468,12 @@ mod tests {
         let base = crate::scenario::Scenario::load(&path).expect("corridor scene");
         let mut below = 0;
         for k in [4u64, 22] {
-            let mut s = crate::sim::compare::varied(&base, k);
-            s.file.planner.kind = PlannerKind::Robust;
-            s.file.forecast.members = 16;
-            let floor = s.file.forecast.replan_below_p_safe;
-            let mut world = World::new(s).expect("first route");
+            let mut world = robust_run(&base, k);
+            let floor = world.scenario.file.forecast.replan_below_p_safe;
             for _ in 0..3 {
-                for _ in 0..10 {
-                    world.step();
-                }
-                if world.is_finished() {
+                if !step_and_forecast(&mut world, 10) {
                     break;
                 }
-                world.refresh_forecast();
                 let Some((_, p)) = world.robust_candidate() else {
                     continue;
                 };
