@@ -7,9 +7,10 @@
 //! cell at least the safety margin before that level says it becomes unusable; the time-aware
 //! route on the single deterministic prediction is one more candidate. Each candidate's
 //! P(safe) is counted exactly over the members along its own timings; the highest wins, then
-//! the shorter travel time. When no candidate reaches `forecast.replan_below_p_safe`, each
-//! member's own fastest safe route is a candidate too (members that disagree on which way the
-//! fire goes close every way at every quantile, while one of their routes may hold in most).
+//! the shorter travel time. When no candidate reaches `forecast.replan_below_p_safe`, the own
+//! fastest safe routes of [`MEMBER_ROUTES`] members are candidates too (members that disagree
+//! on which way the fire goes close every way at every quantile, while one of their routes may
+//! hold in most).
 //! With no candidate at all it falls back to the time-aware route, then to the best route
 //! without a margin, as the time-aware planner does.
 
@@ -26,6 +27,10 @@ use crate::plan::time_aware::{TimedRoute, fastest_route_where};
 
 /// The quantiles of the members' unusable times the robust planner tries, most cautious first.
 pub const LEVELS: [f64; 4] = [0.0, 0.1, 0.25, 0.5];
+
+/// How many members' own routes a re-plan below the floor tries: each is a search (about 3 ms
+/// on the default scene), and a re-plan should stay near 20 ms.
+pub const MEMBER_ROUTES: usize = 8;
 
 /// The quantile the departure map made with each forecast keeps the margin against (safe in
 /// 90 % of the members), as `emberpath departure`'s default.
@@ -284,13 +289,18 @@ impl World {
         best_of(best.into_iter().chain(scenario_routes))
     }
 
-    /// Each member's fastest route keeping the margin to that member's own unusable times,
-    /// with its P(safe) over all the members (routes found by several members once).
+    /// The fastest route of each of up to [`MEMBER_ROUTES`] members (evenly spaced through the
+    /// ensemble: members are independent draws, so these are a sample of them) keeping the
+    /// margin to that member's own unusable times, with its P(safe) over all the members
+    /// (routes found by several members once).
     pub fn member_routes(&self, e: &Ensemble, margin: f64) -> Vec<(TimedRoute, f64)> {
         use rayon::prelude::*;
         let map = &self.scenario.map;
         let speeds = self.scenario.file.evacuee.speeds();
-        let mut routes: Vec<TimedRoute> = (0..e.members())
+        let n = e.members();
+        let count = n.min(MEMBER_ROUTES);
+        let picked: Vec<usize> = (0..count).map(|j| j * n / count).collect();
+        let mut routes: Vec<TimedRoute> = picked
             .into_par_iter()
             .filter_map(|k| {
                 let ticks = e.member_ticks(k);
@@ -459,7 +469,7 @@ mod tests {
     }
 
     /// Where no candidate reaches the re-plan floor, the route taken is rated at least as safe
-    /// as every member's own fastest safe route: checked at each forecast of varied runs of the
+    /// as each sampled member's own fastest safe route: checked at each forecast of varied runs of the
     /// corridor scene (where members disagree on which way the fires go).
     #[test]
     fn below_the_floor_no_member_route_is_rated_safer() {
