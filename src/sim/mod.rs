@@ -14,6 +14,7 @@
 
 pub mod compare;
 mod environment;
+mod event;
 pub mod fire_state;
 mod replan;
 pub mod robust;
@@ -34,6 +35,7 @@ use crate::scenario::{FireModelKind, ReplanPolicy, Scenario};
 use crate::smoke::{Smoke, SmokeParams};
 use crate::weather::{Weather, Wind};
 
+pub use event::{Event, EventKind};
 pub use fire_state::FireState;
 
 /// How a run ended.
@@ -55,28 +57,6 @@ impl Outcome {
             Outcome::Overtaken => "overtaken",
         }
     }
-}
-
-/// Something worth a line in a log.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Event {
-    pub step: u64,
-    pub time_s: f64,
-    pub kind: EventKind,
-    pub text: String,
-}
-
-/// What an event is about: the ones a timeline marks, and the rest.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum EventKind {
-    /// Fire or smoke closed the route ahead.
-    RoadClosed,
-    /// A new route was planned.
-    Replan,
-    /// The run ended.
-    Outcome,
-    Other,
 }
 
 /// How far ahead the paper model's circles are projected for the time-aware planner, steps.
@@ -322,39 +302,6 @@ impl World {
     }
     pub fn is_finished(&self) -> bool {
         self.outcome != Outcome::Running
-    }
-
-    /// Bytes a copy of the World holds on the heap of its own (what copies share, the scenario,
-    /// the forecast, the truth and the landmarks, is not counted: see
-    /// [`World::shared_forecast`]).
-    pub fn heap_bytes(&self) -> usize {
-        use std::mem::size_of_val;
-        let route = self
-            .route
-            .as_ref()
-            .map_or(0, |r| size_of_val(r.cells.as_slice()));
-        let events: usize = self
-            .events
-            .iter()
-            .map(|e| std::mem::size_of::<Event>() + e.text.len())
-            .sum();
-        self.burn_time_s.heap_bytes()
-            + self.fire_blocked.heap_bytes()
-            + self.blocked.heap_bytes()
-            + self.fire.heap_bytes()
-            + self.smoke.as_ref().map_or(0, Smoke::heap_bytes)
-            + route
-            + size_of_val(self.visited.as_slice())
-            + self
-                .first_route
-                .as_ref()
-                .map_or(0, |c| size_of_val(c.as_slice()))
-            + events
-    }
-
-    /// The forecast this World routes on, shared with its copies.
-    pub fn shared_forecast(&self) -> Option<&Arc<crate::forecast::Outlook>> {
-        self.outlook.as_ref()
     }
 
     fn log(&mut self, text: String) {

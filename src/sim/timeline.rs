@@ -13,8 +13,9 @@
 
 use std::sync::Arc;
 
-use super::{EventKind, Outcome, World};
+use super::{Event, EventKind, Outcome, World};
 use crate::grid::Cell;
+use crate::smoke::Smoke;
 
 /// The timeline's memory budget by default, bytes (the default scene's target).
 pub const DEFAULT_BUDGET_BYTES: usize = 200_000_000;
@@ -40,6 +41,41 @@ pub fn budget_for(world: &World) -> usize {
 
 /// The first keyframe interval, steps (thinning doubles it as the run grows).
 const FIRST_INTERVAL_STEPS: u64 = 2;
+
+impl World {
+    /// Bytes a copy of the World holds on the heap of its own (what copies share, the scenario,
+    /// the forecast, the truth and the landmarks, is not counted: see
+    /// [`World::shared_forecast`]).
+    pub fn heap_bytes(&self) -> usize {
+        use std::mem::size_of_val;
+        let route = self
+            .route
+            .as_ref()
+            .map_or(0, |r| size_of_val(r.cells.as_slice()));
+        let events: usize = self
+            .events
+            .iter()
+            .map(|e| std::mem::size_of::<Event>() + e.text.len())
+            .sum();
+        self.burn_time_s.heap_bytes()
+            + self.fire_blocked.heap_bytes()
+            + self.blocked.heap_bytes()
+            + self.fire.heap_bytes()
+            + self.smoke.as_ref().map_or(0, Smoke::heap_bytes)
+            + route
+            + size_of_val(self.visited.as_slice())
+            + self
+                .first_route
+                .as_ref()
+                .map_or(0, |c| size_of_val(c.as_slice()))
+            + events
+    }
+
+    /// The forecast this World routes on, shared with its copies.
+    pub fn shared_forecast(&self) -> Option<&Arc<crate::forecast::Outlook>> {
+        self.outlook.as_ref()
+    }
+}
 
 /// What the timeline keeps of every step.
 #[derive(Clone, Copy, Debug, PartialEq)]
