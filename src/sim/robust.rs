@@ -241,8 +241,6 @@ impl World {
     pub fn robust_candidate(&self) -> Option<(TimedRoute, f64)> {
         let o = self.outlook.as_ref()?;
         let margin = self.scenario.file.planner.safety_margin_s;
-        let map = &self.scenario.map;
-        let speeds = self.scenario.file.evacuee.speeds();
         // The levels' searches are independent: one per thread. The time-aware route (the
         // single deterministic prediction) is one more candidate, judged by the same members.
         let e = &o.ensemble;
@@ -252,18 +250,7 @@ impl World {
             Some((route, p))
         };
         let level_route = |k: usize| {
-            let level = &o.levels[k];
-            let route = fastest_route_where(
-                map,
-                Some(&self.blocked),
-                speeds,
-                self.time_landmarks.as_deref(),
-                self.evacuee,
-                self.time_s,
-                &self.exits,
-                |i, t| t + margin <= e.tick_time_s(level[i]),
-            )
-            .ok()?;
+            let route = self.route_keeping_margin(e, &o.levels[k], margin)?;
             let p = e.p_safe(&route.cells, &route.times_s, margin);
             Some((route, p))
         };
@@ -289,33 +276,34 @@ impl World {
         best_of(best.into_iter().chain(scenario_routes))
     }
 
+    /// The fastest route from the evacuee that passes every cell at least `margin` before
+    /// `ticks` (a level's or a member's) says it closes.
+    fn route_keeping_margin(&self, e: &Ensemble, ticks: &[u16], margin: f64) -> Option<TimedRoute> {
+        fastest_route_where(
+            &self.scenario.map,
+            Some(&self.blocked),
+            self.scenario.file.evacuee.speeds(),
+            self.time_landmarks.as_deref(),
+            self.evacuee,
+            self.time_s,
+            &self.exits,
+            |i, t| t + margin <= e.tick_time_s(ticks[i]),
+        )
+        .ok()
+    }
+
     /// The fastest route of each of up to [`MEMBER_ROUTES`] members (evenly spaced through the
     /// ensemble: members are independent draws, so these are a sample of them) keeping the
     /// margin to that member's own unusable times, with its P(safe) over all the members
     /// (routes found by several members once).
     pub fn member_routes(&self, e: &Ensemble, margin: f64) -> Vec<(TimedRoute, f64)> {
         use rayon::prelude::*;
-        let map = &self.scenario.map;
-        let speeds = self.scenario.file.evacuee.speeds();
         let n = e.members();
         let count = n.min(MEMBER_ROUTES);
         let picked: Vec<usize> = (0..count).map(|j| j * n / count).collect();
         let mut routes: Vec<TimedRoute> = picked
             .into_par_iter()
-            .filter_map(|k| {
-                let ticks = e.member_ticks(k);
-                fastest_route_where(
-                    map,
-                    Some(&self.blocked),
-                    speeds,
-                    self.time_landmarks.as_deref(),
-                    self.evacuee,
-                    self.time_s,
-                    &self.exits,
-                    |i, t| t + margin <= e.tick_time_s(ticks[i]),
-                )
-                .ok()
-            })
+            .filter_map(|k| self.route_keeping_margin(e, e.member_ticks(k), margin))
             .collect();
         routes.sort_by(|a, b| a.cells.cmp(&b.cells));
         routes.dedup_by(|a, b| a.cells == b.cells);
