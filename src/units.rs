@@ -14,6 +14,8 @@ pub const FT_PER_MIN_PER_MPH: f64 = 88.0;
 pub const FT_PER_MIN_PER_CH_PER_H: f64 = 66.0 / 60.0;
 /// kW/m in one BTU/ft/s (1.055056 kJ per BTU / 0.3048 m per ft).
 pub const KW_PER_M_PER_BTU_PER_FT_S: f64 = 3.461_478;
+/// kJ/m² in one BTU/ft² (1.055056 kJ per BTU / 0.092903 m² per ft²).
+pub const KJ_PER_M2_PER_BTU_PER_FT2: f64 = 11.356_527;
 /// lb/ft² in one short ton per acre (2000 lb / 43 560 ft²).
 pub const LB_PER_FT2_PER_TON_PER_ACRE: f64 = 2000.0 / 43_560.0;
 

@@ -182,10 +182,28 @@ pub fn crown_fire(
     moisture: &Moisture,
     wind20_ft_per_min: f64,
 ) -> CrownFire {
+    crown_fire_given(
+        surface,
+        canopy,
+        wind20_ft_per_min,
+        crown_ros_ft_per_min(moisture, wind20_ft_per_min),
+        critical_open_wind_ft_per_min(moisture, canopy.bulk_density_kg_per_m3),
+    )
+}
+
+/// [`crown_fire`] with the two quantities that depend only on the moisture, the wind and the
+/// bulk density already known: the active crown ROS (ft/min) and O'_active (ft/min), as a map
+/// of many cells shares them.
+pub fn crown_fire_given(
+    surface: &SurfaceInput,
+    canopy: &CanopyFuel,
+    wind20_ft_per_min: f64,
+    crown_ros: f64,
+    critical_open_wind: f64,
+) -> CrownFire {
     let critical_i =
         critical_surface_intensity_btu_per_ft_s(canopy.base_height_ft, canopy.foliar_moisture);
     let transition = surface.fireline_btu_per_ft_s / critical_i;
-    let crown_ros = crown_ros_ft_per_min(moisture, wind20_ft_per_min);
     let critical_ros = critical_crown_ros_ft_per_min(canopy.bulk_density_kg_per_m3);
     let active = crown_ros / critical_ros;
     let fire_type = FireType::from_ratios(transition, active);
@@ -237,10 +255,7 @@ pub fn crown_fire(
         sr_final_ros_ft_per_min: sr_ros,
         sr_final_fireline_btu_per_ft_s: sr_i,
         sr_final_flame_length_ft: sr_flame,
-        critical_open_wind_ft_per_min: critical_open_wind_ft_per_min(
-            moisture,
-            canopy.bulk_density_kg_per_m3,
-        ),
+        critical_open_wind_ft_per_min: critical_open_wind,
     }
 }
 

@@ -4,9 +4,13 @@
 //! ([`paper`], whose moving circles are [`source::Source`]s) and the Rothermel spread on a map
 //! ([`surface`]) implement.
 
+pub mod behavior;
 pub mod crown;
+pub mod field;
+pub mod firebrands;
 pub mod fuel;
 pub mod fuel_models;
+pub mod landscape;
 pub mod model;
 pub mod paper;
 pub mod rothermel;

@@ -301,7 +301,9 @@ fn flame_length_ft(fireline_intensity_btu_per_ft_s: f64) -> f64 {
 }
 
 /// The characteristic values of a fuel bed with its moisture: what the spread equations need.
-struct Bed {
+/// Made once per fuel and moisture ([`prepare_bed`]) where many fires share them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bed {
     /// Characteristic σ, surface-area weighted over categories, ft⁻¹ (R72).
     sav_per_ft: f64,
     packing_ratio: f64,
@@ -398,9 +400,14 @@ pub fn midflame_wind_for_ros_ft_per_min(
     effective_wind_ft_per_min(sigma, relative_packing, ros_ft_per_min / no_wind_ros - 1.0)
 }
 
-/// Surface head fire in `fuel` with `moisture`, a midflame wind heading `wind_heading_from_upslope_rad`
-/// (radians clockwise from upslope; 0 = blowing upslope) and a slope of `slope_fraction`
-/// (rise over run: 0.3 = 30 %).
+/// The fuel bed of `fuel` with `moisture`, for [`surface_fire_on`].
+pub fn prepare_bed(fuel: &FuelModel, moisture: &Moisture) -> Bed {
+    bed(fuel, moisture)
+}
+
+/// Surface head fire in `fuel` with `moisture`, a midflame wind heading
+/// `wind_heading_from_upslope_rad` (radians clockwise from upslope; 0 = blowing upslope) and a
+/// slope of `slope_fraction` (rise over run: 0.3 = 30 %).
 pub fn surface_fire(
     fuel: &FuelModel,
     moisture: &Moisture,
@@ -408,7 +415,21 @@ pub fn surface_fire(
     wind_heading_from_upslope_rad: f64,
     slope_fraction: f64,
 ) -> SurfaceFire {
-    let bed = bed(fuel, moisture);
+    surface_fire_on(
+        &bed(fuel, moisture),
+        midflame_wind_ft_per_min,
+        wind_heading_from_upslope_rad,
+        slope_fraction,
+    )
+}
+
+/// [`surface_fire`] on a bed already prepared.
+pub fn surface_fire_on(
+    bed: &Bed,
+    midflame_wind_ft_per_min: f64,
+    wind_heading_from_upslope_rad: f64,
+    slope_fraction: f64,
+) -> SurfaceFire {
     let sigma = bed.sav_per_ft;
     let relative_packing = bed.packing_ratio / optimum_packing_ratio(sigma);
     debug_assert!(bed.bulk_density_lb_per_ft3 > 0.0);

@@ -5,38 +5,71 @@
 
 use std::sync::Arc;
 
-use crate::fire::fuel_models;
+use crate::fire::crown::FireType;
+use crate::fire::field::{RothermelField, Spotting};
+use crate::fire::firebrands::{Firebrands, SpotParams};
+use crate::fire::landscape::Landscape;
 use crate::fire::model::{
     FireModel, Ignition, MemberSpec, REFERENCE_INTENSITY_KW_PER_M, clamp_weight,
 };
-use crate::fire::rothermel::{Moisture, surface_fire};
-use crate::fire::spread::{CellSpread, Stencil, arrival_times};
-use crate::fire::wind::wind_adjustment_factor;
+use crate::fire::spread::{Stencil, arrival_times_in, move_headings};
 use crate::grid::{Cell, Grid};
 use crate::terrain::Heightfield;
-use crate::units::{FT_PER_MIN_PER_MPS, KW_PER_M_PER_BTU_PER_FT_S};
 use crate::weather::Wind;
 
-/// Rothermel surface spread on fuel and terrain: an arrival-time map by minimum travel time,
-/// recomputed from everything already burning when the wind changes.
+/// The stencil of the spread: 32 directions (see [`Stencil`] for its contour error).
+const STENCIL: Stencil = Stencil::THIRTY_TWO;
+/// A cell lofts firebrands for this long after it catches fire (the time a cell counts as
+/// burning, [`crate::sim`]'s rule); after a wind change only those still burning loft again.
+const EMBER_WINDOW_S: f64 = 120.0;
+
+/// What one update of the arrival map did.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct UpdateStats {
+    /// Cells whose fire was computed (those the search reached).
+    pub reached: usize,
+    /// Distinct fire classes among them (one Rothermel and crown computation each).
+    pub classes: usize,
+    /// Firebrands that landed on fuel and lit.
+    pub firebrands_landed: usize,
+}
+
+/// Rothermel surface spread on fuel and terrain, with crown fire where there is a canopy and
+/// spot fires from firebrands: an arrival-time map by minimum travel time, recomputed from
+/// everything already burning when the wind changes.
 #[derive(Clone, Debug)]
 pub struct RothermelModel {
     /// Shared with every copy of the model (the app's snapshots): they never change.
-    fuel: Arc<Grid<u8>>,
+    landscape: Landscape,
     terrain: Arc<Heightfield>,
-    moisture: Moisture,
     horizon_s: f64,
     wind: Wind,
     arrival_s: Grid<f64>,
-    /// Head fireline intensity per cell under the present wind, kW/m.
+    /// Head fireline intensity per cell under the present wind, kW/m (cells reached).
     intensity_kw_per_m: Grid<f32>,
+    /// The fire type per cell reached ([`fire_type_code`]), 0 elsewhere.
+    fire_type: Grid<u8>,
     /// Multiplies every cell's spread rate (a forecast member's error; 1 in a run).
     ros_factor: f64,
+    spotting: Option<SpotParams>,
+    /// Seeds the firebrands (a run's fire stream, or a forecast member's own).
+    seed: u64,
+    stats: UpdateStats,
+}
+
+/// A fire type as stored per cell: 1 surface, 2 torching, 3 conditional crown, 4 crowning.
+pub fn fire_type_code(t: FireType) -> u8 {
+    match t {
+        FireType::Surface => 1,
+        FireType::Torching => 2,
+        FireType::ConditionalCrown => 3,
+        FireType::Crowning => 4,
+    }
 }
 
 impl RothermelModel {
-    /// `ignitions`: cells and the time they start burning; `horizon_s`: how far ahead arrival
-    /// times are computed (the run's duration).
+    /// Surface fire on `fuel` with no canopy and no spotting. `ignitions`: cells and the time
+    /// they start burning; `horizon_s`: how far ahead arrival times are computed.
     pub fn new(
         fuel: impl Into<Arc<Grid<u8>>>,
         terrain: impl Into<Arc<Heightfield>>,
@@ -44,57 +77,91 @@ impl RothermelModel {
         wind: Wind,
         horizon_s: f64,
     ) -> Self {
-        let (fuel, terrain) = (fuel.into(), terrain.into());
-        let (w, h) = (fuel.width(), fuel.height());
-        let mut model = Self {
-            fuel,
+        Self::on(
+            Landscape::surface(fuel),
             terrain,
-            moisture: Moisture::REFERENCE,
+            ignitions,
+            wind,
+            horizon_s,
+            None,
+        )
+    }
+
+    /// The fire on a whole `landscape` (crown fire where it has a canopy), with firebrands
+    /// when `spotting` is given (its parameters and seed).
+    pub fn on(
+        landscape: Landscape,
+        terrain: impl Into<Arc<Heightfield>>,
+        ignitions: &[(Cell, f64)],
+        wind: Wind,
+        horizon_s: f64,
+        spotting: Option<(SpotParams, u64)>,
+    ) -> Self {
+        let terrain = terrain.into();
+        let (w, h) = (landscape.fuel.width(), landscape.fuel.height());
+        let mut model = Self {
+            landscape,
+            terrain,
             horizon_s,
             wind,
             arrival_s: Grid::new(w, h, f64::INFINITY),
             intensity_kw_per_m: Grid::new(w, h, 0.0),
+            fire_type: Grid::new(w, h, 0),
             ros_factor: 1.0,
+            spotting: spotting.map(|(p, _)| p).filter(|p| p.enabled),
+            seed: spotting.map_or(0, |(_, seed)| seed),
+            stats: UpdateStats::default(),
         };
-        model.spread_from(ignitions);
+        let start = ignitions
+            .iter()
+            .map(|&(_, t)| t)
+            .fold(f64::INFINITY, f64::min);
+        model.spread_from(ignitions, if start.is_finite() { start } else { 0.0 });
         model
     }
 
-    /// Arrival times under the present wind from the given burning cells.
-    fn spread_from(&mut self, burning: &[(Cell, f64)]) {
-        let (w, h) = (self.fuel.width(), self.fuel.height());
+    /// Arrival times under the present wind from the given burning cells, the search starting
+    /// at `now_s`. The scenario's wind is the 20-ft wind; each cell's midflame wind is it
+    /// times the wind adjustment factor of its fuel bed and canopy.
+    fn spread_from(&mut self, burning: &[(Cell, f64)], now_s: f64) {
         let heading = self.wind.heading_rad();
-        // The scenario's wind is the 20-ft wind; each cell's midflame wind is it times the wind
-        // adjustment factor of its fuel bed (unsheltered: no canopy layers yet).
-        let wind20_ft_per_min = self.wind.speed_mps * FT_PER_MIN_PER_MPS;
-        let mut spread = Grid::new(w, h, CellSpread::default());
-        for y in 0..h {
-            for x in 0..w {
-                let c = Cell::new(x, y);
-                let Some(fuel) = fuel_models::by_number(self.fuel[c]) else {
-                    self.intensity_kw_per_m[c] = 0.0;
-                    continue;
-                };
-                let upslope = self.terrain.upslope_heading_rad(c);
-                let slope = self.terrain.slope_fraction(c);
-                let midflame = wind20_ft_per_min * wind_adjustment_factor(fuel.depth_ft, None);
-                let fire = surface_fire(fuel, &self.moisture, midflame, heading - upslope, slope);
-                spread[c] = CellSpread {
-                    head_ros_mps: fire.head_ros_m_per_min() / 60.0 * self.ros_factor,
-                    head_heading_rad: upslope + fire.head_from_upslope_rad,
-                    eccentricity: fire.eccentricity(),
-                };
-                self.intensity_kw_per_m[c] =
-                    (fire.fireline_intensity_btu_per_ft_s * KW_PER_M_PER_BTU_PER_FT_S) as f32;
-            }
-        }
-        self.arrival_s = arrival_times(
-            &spread,
-            self.terrain.cell_size_m(),
-            burning,
-            Stencil::THIRTY_TWO,
-            self.horizon_s,
+        let cell_m = self.terrain.cell_size_m();
+        let spotting = self.spotting.map(|params| Spotting {
+            brands: Firebrands {
+                params,
+                wind_heading_rad: heading,
+                wind20_mps: self.wind.speed_mps,
+                fine_moisture: self.landscape.moisture.one_hour,
+                cell_area_m2: cell_m * cell_m,
+                seed: self.seed,
+            },
+            emit_after_s: now_s - EMBER_WINDOW_S,
+            not_before_s: now_s,
+        });
+        let mut field = RothermelField::new(
+            &self.landscape,
+            &self.terrain,
+            &self.landscape.moisture,
+            self.wind.speed_mps,
+            heading,
+            self.ros_factor,
+            move_headings(STENCIL),
+            spotting,
         );
+        self.arrival_s = arrival_times_in(&mut field, cell_m, burning, STENCIL, self.horizon_s);
+        self.intensity_kw_per_m.as_mut_slice().fill(0.0);
+        self.fire_type.as_mut_slice().fill(0);
+        let mut reached = 0;
+        for (i, fire) in field.reached() {
+            reached += 1;
+            self.intensity_kw_per_m.as_mut_slice()[i] = fire.fireline_kw_per_m as f32;
+            self.fire_type.as_mut_slice()[i] = fire_type_code(fire.fire_type);
+        }
+        self.stats = UpdateStats {
+            reached,
+            classes: field.classes(),
+            firebrands_landed: field.landed(),
+        };
     }
 
     pub fn arrival_s(&self) -> &Grid<f64> {
@@ -103,6 +170,29 @@ impl RothermelModel {
 
     pub fn intensity_kw_per_m(&self) -> &Grid<f32> {
         &self.intensity_kw_per_m
+    }
+
+    /// The fire type per cell reached by the last update ([`fire_type_code`]; 0 elsewhere).
+    pub fn fire_types(&self) -> &Grid<u8> {
+        &self.fire_type
+    }
+
+    /// What the last update of the arrival map did.
+    pub fn last_update(&self) -> UpdateStats {
+        self.stats
+    }
+
+    /// The arrival map again from everything burning at `now_s`, under `wind` (what a wind
+    /// change does; public for the benchmark).
+    pub fn respread(&mut self, now_s: f64, wind: Wind) {
+        let burning: Vec<(Cell, f64)> = self
+            .arrival_s
+            .iter_cells()
+            .filter(|(_, t)| **t <= now_s)
+            .map(|(c, t)| (c, *t))
+            .collect();
+        self.wind = wind;
+        self.spread_from(&burning, now_s);
     }
 }
 
@@ -120,14 +210,7 @@ impl FireModel for RothermelModel {
     ) -> Vec<Ignition> {
         if wind != self.wind {
             // A new wind: spread again from the current perimeter (everything burning by now).
-            let burning: Vec<(Cell, f64)> = self
-                .arrival_s
-                .iter_cells()
-                .filter(|(_, t)| **t <= now_s)
-                .map(|(c, t)| (c, *t))
-                .collect();
-            self.wind = wind;
-            self.spread_from(&burning);
+            self.respread(now_s, wind);
         }
         self.arrival_s
             .iter_cells()
@@ -153,6 +236,8 @@ impl FireModel for RothermelModel {
         let mut m = self.clone();
         m.ros_factor = self.ros_factor * member.ros_factor;
         m.horizon_s = member.horizon_end_s;
+        // The member's own firebrands: spotting is sampled like the rest of its fire.
+        m.seed = member.seed;
         // An impossible wind, so that the member's first step spreads anew from what burns then
         // under its own wind and spread factor.
         m.wind = Wind {
@@ -167,14 +252,20 @@ impl FireModel for RothermelModel {
     }
 
     fn heap_bytes(&self) -> usize {
-        // Fuel and terrain are shared (`Arc`) by every copy.
-        self.arrival_s.heap_bytes() + self.intensity_kw_per_m.heap_bytes()
+        // Fuel, canopy and terrain are shared (`Arc`) by every copy.
+        self.arrival_s.heap_bytes()
+            + self.intensity_kw_per_m.heap_bytes()
+            + self.fire_type.heap_bytes()
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fire::fuel_models;
+    use crate::fire::rothermel::{Moisture, surface_fire};
+    use crate::fire::wind::wind_adjustment_factor;
+    use crate::units::FT_PER_MIN_PER_MPS;
 
     /// The scenario's wind is a 20-ft wind: downwind of an ignition on flat chaparral (bed
     /// 6 ft deep, WAF 0.547) the fire arrives at the head ROS of that WAF's midflame wind, not

@@ -252,6 +252,47 @@ impl Outlook {
         rows + levels
             + self.risk_on_arrival.as_ref().map_or(0, Grid::heap_bytes)
             + self.latest_departure_s.as_ref().map_or(0, Grid::heap_bytes)
+            + self
+                .escape_trees
+                .iter()
+                .map(|t| size_of_val(t.cells.as_slice()) + size_of_val(t.next.as_slice()))
+                .sum::<usize>()
+    }
+}
+
+/// One member's way out from every road cell that has one: the move that keeps the most slack
+/// to that member's unusable times (a latest-departure tree, made with the forecast), kept only
+/// for the cells with a safe departure.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct EscapeTree {
+    pub member: usize,
+    /// Row-major indices of the cells with a move, ascending.
+    pub cells: Vec<u32>,
+    /// The move from each of `cells`: an index into [`crate::grid::NEIGHBOURS_8`], or
+    /// `u8::MAX` at an exit.
+    pub next: Vec<u8>,
+}
+
+impl EscapeTree {
+    /// The tree from a full grid of moves (`u8::MAX` where there is none, except at exits).
+    pub fn from_moves(member: usize, moves: &[u8], exits: &[usize]) -> Self {
+        let mut tree = EscapeTree {
+            member,
+            ..Default::default()
+        };
+        for (i, &m) in moves.iter().enumerate() {
+            if m != u8::MAX || exits.contains(&i) {
+                tree.cells.push(i as u32);
+                tree.next.push(m);
+            }
+        }
+        tree
+    }
+
+    /// The move from cell `i`: `Some(u8::MAX)` at an exit, `None` where the tree has no way.
+    pub fn next_of(&self, i: usize) -> Option<u8> {
+        let k = self.cells.binary_search(&(i as u32)).ok()?;
+        self.next.get(k).copied()
     }
 }
 
@@ -273,6 +314,9 @@ pub struct Outlook {
     /// (seconds of simulated time; `-∞` none or off road, `+∞` nothing closes within the
     /// horizon): the app's departure layer.
     pub latest_departure_s: Option<Grid<f32>>,
+    /// The ways out of some members, evenly spaced through the ensemble (see
+    /// [`crate::sim::robust::MEMBER_ROUTES`]).
+    pub escape_trees: Vec<EscapeTree>,
 }
 
 #[cfg(test)]

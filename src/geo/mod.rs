@@ -10,6 +10,7 @@ pub mod geojson;
 pub mod geotiff;
 pub mod osm;
 pub mod osm_read;
+pub mod resample;
 pub mod sentinel;
 pub mod utm;
 

@@ -25,6 +25,27 @@ pub fn latest_departure_s(
     exits: &[crate::grid::Cell],
     deadline: impl Fn(usize) -> f64,
 ) -> Result<Grid<f64>, PlanError> {
+    latest_departure_tree(map, blocked, speeds, exits, deadline).map(|(latest, _)| latest)
+}
+
+/// The index in [`NEIGHBOURS_8`] of each move's opposite.
+const OPPOSITE: [u8; 8] = [1, 0, 3, 2, 7, 6, 5, 4];
+
+/// No next move: an exit, or a cell from which no departure is safe.
+pub const NO_NEXT: u8 = u8::MAX;
+
+/// [`latest_departure_s`] with, per cell, the move that leaves it latest: the index into
+/// [`NEIGHBOURS_8`] of the neighbour to go to ([`NO_NEXT`] at an exit or where none is safe).
+/// Following the moves from a cell, left at or before its latest departure, reaches an exit
+/// keeping every deadline (arriving earlier at a cell never breaks its deadline): the route that
+/// keeps the most slack.
+pub fn latest_departure_tree(
+    map: &RoadMap,
+    blocked: Option<&BitGrid>,
+    speeds: Speeds,
+    exits: &[crate::grid::Cell],
+    deadline: impl Fn(usize) -> f64,
+) -> Result<(Grid<f64>, Vec<u8>), PlanError> {
     for &e in exits {
         check_endpoint(map, blocked, Endpoint::Goal, e)?;
     }
@@ -32,6 +53,7 @@ pub fn latest_departure_s(
     let cs = map.cell_size_m();
     let traversable = |c| map.is_traversable(c, blocked);
     let mut latest = vec![f64::NEG_INFINITY; grid.len()];
+    let mut next = vec![NO_NEXT; grid.len()];
     let mut done = vec![false; grid.len()];
     let mut heap = BinaryHeap::new();
     for &e in exits {
@@ -51,7 +73,7 @@ pub fn latest_departure_s(
         if here == f64::NEG_INFINITY {
             continue;
         }
-        for step in NEIGHBOURS_8 {
+        for (k, step) in NEIGHBOURS_8.into_iter().enumerate() {
             // `c` steps into `n_cell` by the opposite move: the rule for diagonals is symmetric.
             let Some(c) = grid.neighbour(n_cell, step) else {
                 continue;
@@ -67,10 +89,13 @@ pub fn latest_departure_s(
             let cand = deadline(j).min(here - tau);
             if cand > latest[j] {
                 latest[j] = cand;
+                // `c` goes into `n_cell` by the opposite of `step`.
+                next[j] = OPPOSITE[k];
                 heap.push(Smallest(-cand, j as u32));
             }
         }
     }
-    Ok(Grid::from_vec(map.width(), map.height(), latest)
-        .unwrap_or_else(|| Grid::new(map.width(), map.height(), f64::NEG_INFINITY)))
+    let latest = Grid::from_vec(map.width(), map.height(), latest)
+        .unwrap_or_else(|| Grid::new(map.width(), map.height(), f64::NEG_INFINITY));
+    Ok((latest, next))
 }

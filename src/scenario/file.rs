@@ -189,6 +189,9 @@ pub struct FireSection {
     /// Burgan number, 101–204).
     #[serde(default = "default_fuel")]
     pub fuel_model: u8,
+    /// Foliar moisture content of the crowns, percent (crown fire initiation).
+    #[serde(default = "default_foliar")]
+    pub foliar_moisture_pct: f64,
     /// Ignitions from a Sentinel-2 fire detection (a GeoTIFF, relative to the scenario file):
     /// one source at each cluster's centroid that falls on a georeferenced map.
     pub detection: Option<PathBuf>,
@@ -205,6 +208,9 @@ fn default_p() -> f64 {
 fn default_fuel() -> u8 {
     1
 }
+fn default_foliar() -> f64 {
+    100.0
+}
 
 impl Default for FireSection {
     fn default() -> Self {
@@ -214,6 +220,7 @@ impl Default for FireSection {
             max_turn_deg: default_turn(),
             spread_probability: default_p(),
             fuel_model: default_fuel(),
+            foliar_moisture_pct: default_foliar(),
             detection: None,
             detection_bands: Vec::new(),
         }
@@ -423,6 +430,38 @@ impl Default for RunSection {
     }
 }
 
+/// How a fuel raster codes its fuel models.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum FuelCodes {
+    /// LANDFIRE FBFM13: Anderson's 1–13; 91–99 not burnable.
+    Fbfm13,
+    /// LANDFIRE FBFM40: Scott & Burgan's 101–204; 91–99 not burnable.
+    Fbfm40,
+    /// ESA WorldCover 10 m land cover classes (10–100), mapped to fuel models for places
+    /// outside LANDFIRE's reach (see `scenario::fuels::worldcover_fuel`).
+    Worldcover,
+}
+
+/// `[fuels]`: fuel and canopy rasters in LANDFIRE's conventions (GeoTIFFs, paths relative to
+/// the scenario file), resampled by nearest neighbour onto the georeferenced map.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct FuelsSection {
+    /// Fuel model codes (FBFM13 or FBFM40).
+    pub fuel_model: PathBuf,
+    /// Which codes `fuel_model` holds.
+    pub codes: FuelCodes,
+    /// Canopy cover, percent (LANDFIRE CC). The four canopy rasters come together or not at all.
+    pub canopy_cover: Option<PathBuf>,
+    /// Canopy height, m × 10 (LANDFIRE CH).
+    pub canopy_height: Option<PathBuf>,
+    /// Canopy base height, m × 10 (LANDFIRE CBH).
+    pub canopy_base_height: Option<PathBuf>,
+    /// Canopy bulk density, kg/m³ × 100 (LANDFIRE CBD).
+    pub canopy_bulk_density: Option<PathBuf>,
+}
+
 /// What a scenario file says.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -434,6 +473,11 @@ pub struct ScenarioFile {
     pub terrain: TerrainSection,
     #[serde(default)]
     pub fire: FireSection,
+    /// Fuel and canopy rasters (a georeferenced map only).
+    pub fuels: Option<FuelsSection>,
+    /// Firebrands and spot fires (Rothermel model).
+    #[serde(default)]
+    pub spotting: crate::fire::firebrands::SpotParams,
     #[serde(default = "default_weather")]
     pub weather: Vec<WeatherEntry>,
     #[serde(default)]

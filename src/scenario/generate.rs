@@ -12,6 +12,7 @@
 
 use std::collections::BinaryHeap;
 
+use crate::fire::landscape::{CanopyCell, CanopyLayers};
 use crate::grid::{Cell, Grid};
 use crate::queue::Smallest;
 use crate::rng::{Rng as _, seeded};
@@ -35,6 +36,8 @@ pub struct GeneratedScene {
     pub terrain: Heightfield,
     /// Standard fuel model number per cell; 0 where nothing burns.
     pub fuel: Grid<u8>,
+    /// Canopy over the timber (fuel models 10 and 8); open elsewhere.
+    pub canopy: CanopyLayers,
     pub towns: Vec<Cell>,
     pub ignitions: Vec<Cell>,
     pub start: Cell,
@@ -303,15 +306,54 @@ pub fn generate(size: u32, seed: u64) -> GeneratedScene {
             ignitions.push(c);
         }
     }
+    let canopy = timber_canopy(&fuel, seed);
     GeneratedScene {
         map,
         terrain,
         fuel,
+        canopy,
         towns,
         ignitions,
         start,
         goal,
     }
+}
+
+/// Canopy layers over the generated timber, varying smoothly over a few hundred metres: the
+/// mid-elevation mixed conifer (fuel model 10, heavy understory) has low crowns (base
+/// 1–4 m) that a surface fire reaches in a strong wind and bulk densities of 0.10–0.20 kg/m³; the
+/// subalpine stands above (fuel model 8, litter) are sparser and their crowns higher (base
+/// 2–5 m, 0.06–0.12 kg/m³). Values in LANDFIRE's units.
+fn timber_canopy(fuel: &Grid<u8>, seed: u64) -> CanopyLayers {
+    let (w, h) = (fuel.width(), fuel.height());
+    let noise = ValueNoise::new(
+        crate::rng::substream(seed, 0xCA0),
+        f64::from(w.max(h)) / 32.0,
+    );
+    let mut canopy = CanopyLayers::open(w, h);
+    for (cell, &model) in fuel.iter_cells() {
+        let n = noise.sample(f64::from(cell.x) / 32.0, f64::from(cell.y) / 32.0);
+        // Binned as LANDFIRE's products are (cover in 5 %, heights in 0.5 m, density in
+        // 0.02 kg/m³), so that stands of a kind share their fire class.
+        let lerp = |lo: f64, hi: f64, bin: f64| ((lo + (hi - lo) * n) / bin).round() * bin;
+        let c = match model {
+            10 => CanopyCell {
+                cover_pct: lerp(35.0, 70.0, 5.0) as u8,
+                height_dm: lerp(150.0, 250.0, 5.0) as u16,
+                base_height_dm: lerp(10.0, 40.0, 5.0) as u16,
+                bulk_density_cg_per_m3: lerp(10.0, 20.0, 2.0) as u16,
+            },
+            8 => CanopyCell {
+                cover_pct: lerp(35.0, 60.0, 5.0) as u8,
+                height_dm: lerp(100.0, 180.0, 5.0) as u16,
+                base_height_dm: lerp(20.0, 50.0, 5.0) as u16,
+                bulk_density_cg_per_m3: lerp(6.0, 12.0, 2.0) as u16,
+            },
+            _ => continue,
+        };
+        canopy.set(cell, c);
+    }
+    canopy
 }
 
 /// A made-up name for the generated scene's `k`-th town: two syllables drawn from the scene's

@@ -18,6 +18,7 @@ struct MapInputs {
     map: RoadMap,
     terrain: Heightfield,
     fuel: Grid<u8>,
+    canopy: Option<crate::fire::landscape::CanopyLayers>,
     georef: Option<Georef>,
     /// Ignitions, start and goal of a generated scene (a file supplies its own).
     sources: Vec<FireSource>,
@@ -138,6 +139,7 @@ fn resolve(file: ScenarioFile, path: &Path) -> Result<Scenario, ScenarioError> {
         map,
         terrain: map_terrain,
         fuel,
+        canopy,
         georef,
         sources: scene_sources,
         start: scene_start,
@@ -145,6 +147,10 @@ fn resolve(file: ScenarioFile, path: &Path) -> Result<Scenario, ScenarioError> {
         places,
     } = map_inputs(&file, &errors)?;
     let terrain = terrain(&file, map_terrain, georef.as_ref(), &errors)?;
+    let (fuel, canopy) = match &file.fuels {
+        None => (fuel, canopy),
+        Some(f) => super::fuels::load(f, &map, georef.as_ref(), |p| errors.beside(p), path)?,
+    };
     let scene_sources = match &file.fire.detection {
         Some(rel) => detected_sources(&file, rel, georef.as_ref(), &errors)?,
         None => scene_sources,
@@ -280,6 +286,7 @@ fn resolve(file: ScenarioFile, path: &Path) -> Result<Scenario, ScenarioError> {
         georef,
         snapped,
         fuel,
+        canopy: canopy.map(std::sync::Arc::new),
         sources,
         start,
         people,
@@ -358,6 +365,7 @@ fn map_inputs(file: &ScenarioFile, errors: &Errors<'_>) -> Result<MapInputs, Sce
                 .map_err(|source| errors.geo("map.path", source))?;
             Ok(MapInputs {
                 fuel: Grid::new(w, h, file.fire.fuel_model),
+                canopy: None,
                 terrain: Heightfield::flat(w, h, *cell_size_m),
                 map,
                 georef,
@@ -406,6 +414,7 @@ fn map_inputs(file: &ScenarioFile, errors: &Errors<'_>) -> Result<MapInputs, Sce
                 terrain: Heightfield::flat(w, h, *cell_size_m),
                 map: imported.map,
                 fuel,
+                canopy: None,
                 georef: Some(imported.georef),
                 sources: Vec::new(),
                 start: None,
@@ -433,6 +442,7 @@ fn generated(size: u32, seed: u64) -> MapInputs {
         map: scene.map,
         terrain: scene.terrain,
         fuel: scene.fuel,
+        canopy: Some(scene.canopy),
         georef: None,
         sources,
         start: Some(scene.start),

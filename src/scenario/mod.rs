@@ -8,6 +8,7 @@
 //! from north (270 = a west wind, blowing towards the east), as weather reports give it.
 
 pub mod file;
+mod fuels;
 pub mod generate;
 mod load;
 mod locate;
@@ -99,6 +100,9 @@ pub struct Scenario {
     pub snapped: Vec<(Cell, Cell)>,
     /// Standard fuel model number per cell; 0 where nothing burns.
     pub fuel: Grid<u8>,
+    /// Canopy layers over the fuel (the generated scene's timber, or `[fuels]` rasters):
+    /// crown fire where they carry one.
+    pub canopy: Option<std::sync::Arc<crate::fire::landscape::CanopyLayers>>,
     pub sources: Vec<FireSource>,
     pub start: Cell,
     /// Every start with its people: the start first (one person, unless `[[evacuees]]` says

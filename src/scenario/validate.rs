@@ -155,6 +155,58 @@ fn check_map(map: &MapSource) -> Result<(), Refusal> {
     Ok(())
 }
 
+/// The `[spotting]` section's numbers.
+fn check_spotting(p: &crate::fire::firebrands::SpotParams) -> Result<(), Refusal> {
+    for (field, value, lo, lo_open, hi, unit) in [
+        (
+            "firebrands_per_gj",
+            p.firebrands_per_gj,
+            0.0,
+            false,
+            1000.0,
+            " per GJ",
+        ),
+        ("mean_jump_m", p.mean_jump_m, 0.0, true, 10_000.0, " m"),
+        (
+            "intensity_exponent",
+            p.intensity_exponent,
+            0.0,
+            false,
+            3.0,
+            "",
+        ),
+        ("wind_exponent", p.wind_exponent, 0.0, false, 3.0, ""),
+        (
+            "jump_variance_to_mean_m",
+            p.jump_variance_to_mean_m,
+            0.0,
+            false,
+            100_000.0,
+            " m",
+        ),
+        (
+            "crosswind_sd_fraction",
+            p.crosswind_sd_fraction,
+            0.0,
+            false,
+            5.0,
+            "",
+        ),
+        ("temperature_c", p.temperature_c, -50.0, false, 60.0, " °C"),
+        (
+            "ignition_delay_s",
+            p.ignition_delay_s,
+            0.0,
+            false,
+            86_400.0,
+            " s",
+        ),
+    ] {
+        in_range(&format!("spotting.{field}"), value, lo, lo_open, hi, unit)?;
+    }
+    Ok(())
+}
+
 fn check_fire(file: &ScenarioFile) -> Result<(), Refusal> {
     let f = &file.fire;
     in_range("fire.max_turn_deg", f.max_turn_deg, 0.0, false, 180.0, "°")?;
@@ -175,6 +227,15 @@ fn check_fire(file: &ScenarioFile) -> Result<(), Refusal> {
             ),
         ));
     }
+    in_range(
+        "fire.foliar_moisture_pct",
+        f.foliar_moisture_pct,
+        30.0,
+        false,
+        300.0,
+        " %",
+    )?;
+    check_spotting(&file.spotting)?;
     for (i, s) in f.sources.iter().enumerate() {
         // Any finite time: one after the run's end is a source that never ignites.
         in_range(
@@ -303,6 +364,16 @@ mod tests {
                 "fire.spread_probability",
             ),
             ("[fire]\nmax_turn_deg = nan", "fire.max_turn_deg"),
+            (
+                "[fire]\nfoliar_moisture_pct = 5",
+                "fire.foliar_moisture_pct",
+            ),
+            ("[spotting]\nmean_jump_m = 0", "spotting.mean_jump_m"),
+            (
+                "[spotting]\nfirebrands_per_gj = -1",
+                "spotting.firebrands_per_gj",
+            ),
+            ("[spotting]\ntemperature_c = inf", "spotting.temperature_c"),
             ("[smoke]\nthreshold = -1.0", "smoke.threshold"),
             (
                 "[smoke]\nparticles_per_burning_cell = 1e12",

@@ -14,7 +14,9 @@
 
 pub mod compare;
 mod environment;
+mod escape;
 mod event;
+mod fire_model;
 pub mod fire_state;
 mod replan;
 pub mod robust;
@@ -27,11 +29,10 @@ use std::sync::Arc;
 use serde::Serialize;
 
 use crate::fire::model::FireModel;
-use crate::fire::paper::{PaperFire, PaperFireParams, PaperModel, Source};
-use crate::fire::surface::RothermelModel;
+use crate::fire::paper::Source;
 use crate::grid::{BitGrid, Cell, Grid};
 use crate::plan::{PlanError, Planner, Route};
-use crate::scenario::{FireModelKind, ReplanPolicy, Scenario};
+use crate::scenario::{ReplanPolicy, Scenario};
 use crate::smoke::{Smoke, SmokeParams};
 use crate::weather::{Weather, Wind};
 
@@ -154,7 +155,7 @@ impl World {
         )?;
         planner.prepare(&scenario.map);
         let wind = weather.wind_at(0.0);
-        let fire = build_fire_model(&scenario, wind);
+        let fire = fire_model::build_fire_model(&scenario, wind, PREDICTION_STEPS);
         let smoke = scenario.file.smoke.enabled.then(|| {
             Smoke::new(
                 w,
@@ -541,51 +542,6 @@ impl World {
             burned_cells: self.burned_cells,
             smoke_blocked_cells: self.smoke.as_ref().map_or(0, |s| s.blocked().count_ones()),
             p_safe_at_departure: self.p_safe_at_departure,
-        }
-    }
-}
-
-/// The scenario's fire model, ready at time 0 under `wind`.
-fn build_fire_model(scenario: &Scenario, wind: Wind) -> Box<dyn FireModel> {
-    let (w, h) = (scenario.map.width(), scenario.map.height());
-    let run = &scenario.file.run;
-    match scenario.file.fire.model {
-        FireModelKind::Paper => {
-            let sources = scenario
-                .sources
-                .iter()
-                .map(|s| Source {
-                    x: f64::from(s.x),
-                    y: f64::from(s.y),
-                    radius_cells: s.radius_cells,
-                    turn_rad: 0.0,
-                    starts_in_steps: (s.start_s / run.step_s).ceil().max(0.0) as u32,
-                })
-                .collect();
-            let params = PaperFireParams {
-                spread_probability: scenario.file.fire.spread_probability,
-                max_turn_deg: scenario.file.fire.max_turn_deg,
-                ..PaperFireParams::default()
-            };
-            Box::new(PaperModel::new(
-                PaperFire::new(w, h, sources, params, run.seed),
-                scenario.map.cell_size_m(),
-                PREDICTION_STEPS,
-            ))
-        }
-        FireModelKind::Rothermel => {
-            let ignitions: Vec<(Cell, f64)> = scenario
-                .sources
-                .iter()
-                .map(|s| (Cell::new(s.x, s.y), s.start_s))
-                .collect();
-            Box::new(RothermelModel::new(
-                scenario.fuel.clone(),
-                scenario.terrain.clone(),
-                &ignitions,
-                wind,
-                run.duration_s,
-            ))
         }
     }
 }

@@ -8,9 +8,10 @@
 //! route on the single deterministic prediction is one more candidate. Each candidate's
 //! P(safe) is counted exactly over the members along its own timings; the highest wins, then
 //! the shorter travel time. When no candidate reaches `forecast.replan_below_p_safe`, the own
-//! fastest safe routes of [`MEMBER_ROUTES`] members are candidates too (members that disagree
-//! on which way the fire goes close every way at every quantile, while one of their routes may
-//! hold in most).
+//! ways out of [`MEMBER_ROUTES`] members are candidates too: the routes keeping the most slack
+//! to each one's unusable times, from latest-departure trees made with the forecast (members
+//! that disagree on which way the fire goes close every way at every quantile, while one of
+//! their routes may hold in most).
 //! With no candidate at all it falls back to the time-aware route, then to the best route
 //! without a margin, as the time-aware planner does.
 
@@ -28,8 +29,9 @@ use crate::plan::time_aware::{TimedRoute, fastest_route_where};
 /// The quantiles of the members' unusable times the robust planner tries, most cautious first.
 pub const LEVELS: [f64; 4] = [0.0, 0.1, 0.25, 0.5];
 
-/// How many members' own routes a re-plan below the floor tries: each is a search (about 3 ms
-/// on the default scene), and a re-plan should stay near 20 ms.
+/// How many members' own ways out a re-plan below the floor tries. Each is a reverse search
+/// made with the forecast (about 3 ms on the default scene, off the re-plan); a re-plan follows
+/// them and counts their P(safe).
 pub const MEMBER_ROUTES: usize = 8;
 
 /// The quantile the departure map made with each forecast keeps the margin against (safe in
@@ -92,6 +94,7 @@ impl World {
         }
         .ok()
         .map(|g| g.map(|&l| l as f32));
+        let escape_trees = self.escape_trees(&ensemble);
         Ok(Outlook {
             ensemble,
             quantiles: LEVELS.to_vec(),
@@ -99,6 +102,7 @@ impl World {
             took_ms: timer.elapsed().as_secs_f64() * 1e3,
             risk_on_arrival: Some(risk),
             latest_departure_s: departure,
+            escape_trees,
         })
     }
 
@@ -290,30 +294,6 @@ impl World {
             |i, t| t + margin <= e.tick_time_s(ticks[i]),
         )
         .ok()
-    }
-
-    /// The fastest route of each of up to [`MEMBER_ROUTES`] members (evenly spaced through the
-    /// ensemble: members are independent draws, so these are a sample of them) keeping the
-    /// margin to that member's own unusable times, with its P(safe) over all the members
-    /// (routes found by several members once).
-    pub fn member_routes(&self, e: &Ensemble, margin: f64) -> Vec<(TimedRoute, f64)> {
-        use rayon::prelude::*;
-        let n = e.members();
-        let count = n.min(MEMBER_ROUTES);
-        let picked: Vec<usize> = (0..count).map(|j| j * n / count).collect();
-        let mut routes: Vec<TimedRoute> = picked
-            .into_par_iter()
-            .filter_map(|k| self.route_keeping_margin(e, e.member_ticks(k), margin))
-            .collect();
-        routes.sort_by(|a, b| a.cells.cmp(&b.cells));
-        routes.dedup_by(|a, b| a.cells == b.cells);
-        routes
-            .into_par_iter()
-            .map(|r| {
-                let p = e.p_safe(&r.cells, &r.times_s, margin);
-                (r, p)
-            })
-            .collect()
     }
 }
 

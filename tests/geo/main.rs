@@ -7,6 +7,7 @@ use std::process::Output;
 
 #[path = "../common/mod.rs"]
 mod common;
+mod fuels;
 mod gis;
 use common::{assert_fails_with, emberpath, scratch, stderr};
 

@@ -310,8 +310,9 @@ fn several_exits_in_one_search_equal_the_best_single_exit() {
 #[test]
 fn the_departure_map_equals_forward_searches() {
     use emberpath::Cell;
-    use emberpath::plan::departure::latest_departure_s;
-    use emberpath::plan::time_aware::{Speeds, fastest_route_where};
+    use emberpath::grid::NEIGHBOURS_8;
+    use emberpath::plan::departure::{NO_NEXT, latest_departure_s, latest_departure_tree};
+    use emberpath::plan::time_aware::{Speeds, fastest_route_where, travel_time_along};
     let scenario = Scenario::load(&scenario_file("dep.toml", DEMO_SCENARIO)).expect("scenario");
     let map = &scenario.map;
     let speeds = Speeds {
@@ -323,6 +324,9 @@ fn the_departure_map_equals_forward_searches() {
     let deadline = |i: usize| 60.0 + 3.0 * f64::from(i as u32 % w);
     let exits = [Cell::new(200, 17), scenario.start];
     let latest = latest_departure_s(map, None, speeds, &exits, deadline).expect("exits on road");
+    let (tree_latest, next) =
+        latest_departure_tree(map, None, speeds, &exits, deadline).expect("exits on road");
+    assert!(tree_latest == latest);
     let mut finite = 0;
     let mut none = 0;
     for (k, (cell, class)) in map.classes().iter_cells().enumerate() {
@@ -342,6 +346,23 @@ fn the_departure_map_equals_forward_searches() {
             assert!(l.is_finite());
             assert!(ok_at(l - 1e-6), "{cell}: leaving at {l} should work");
             assert!(!ok_at(l + 1.0), "{cell}: leaving at {l} + 1 s should not");
+            // The tree's moves, left at the latest time, reach an exit keeping every deadline.
+            let (mut at, mut t) = (cell, l - 1e-6);
+            let mut steps = 0;
+            while !exits.contains(&at) {
+                let k = next[map.classes().index(at)];
+                assert_ne!(k, NO_NEXT, "{cell}: the tree stops at {at}");
+                let s = NEIGHBOURS_8[usize::from(k)];
+                let to = Cell::new((at.x as i32 + s.dx) as u32, (at.y as i32 + s.dy) as u32);
+                t += travel_time_along(map, &[at, to], speeds);
+                assert!(
+                    t <= deadline(map.classes().index(to)) + 1e-9,
+                    "{cell}: late at {to}"
+                );
+                at = to;
+                steps += 1;
+                assert!(steps < 100_000);
+            }
             finite += 1;
         }
     }

@@ -1,0 +1,269 @@
+//! One cell's fire: the surface fire of its fuel under the 20-ft wind (adjusted to midflame by
+//! its fuel bed and canopy) and its slope, and the crown fire where a canopy can carry one.
+//!
+//! The fire type decides the cell's spread: a crowning cell runs at the active crown fire's
+//! rate with the crown fire's ellipse (L/W `1 + 0.125 U_20`, Rothermel 1991); a torching cell
+//! at Scott & Reinhardt's (2001) passive crown fire rate with the surface fire's ellipse; any
+//! other at the surface rate. The head keeps the surface fire's direction of maximum spread (as
+//! behave and FlamMap do).
+
+use crate::fire::crown::{
+    CanopyFuel, FireType, SurfaceInput, critical_open_wind_ft_per_min, crown_fire_given,
+    crown_ros_ft_per_min,
+};
+use crate::fire::fuel::FuelModel;
+use crate::fire::landscape::CanopyCell;
+use crate::fire::rothermel::{Bed, Moisture, prepare_bed, surface_fire_on};
+use crate::fire::wind::wind_adjustment_factor;
+use crate::units::{
+    FT_PER_MIN_PER_MPH, KJ_PER_M2_PER_BTU_PER_FT2, KW_PER_M_PER_BTU_PER_FT_S, M_PER_FT,
+};
+
+/// The fire of one cell, its head direction relative to the cell's upslope direction.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CellFire {
+    /// Head fire rate of spread, m/s.
+    pub head_ros_mps: f64,
+    /// Head direction, radians clockwise from upslope.
+    pub head_from_upslope_rad: f64,
+    pub length_to_width: f64,
+    pub fire_type: FireType,
+    /// Fireline intensity of the head fire (the crown fire's where the crowns burn), kW/m.
+    pub fireline_kw_per_m: f64,
+    /// Heat released per unit area, surface and burning crowns together, kJ/m².
+    pub heat_per_area_kj_per_m2: f64,
+    /// Flame length (the crown fire's where the crowns burn), m.
+    pub flame_length_m: f64,
+    /// Midflame wind as a share of the 20-ft wind.
+    pub waf: f64,
+}
+
+impl CellFire {
+    /// Eccentricity of the fire ellipse, `√(LW² − 1) / LW`.
+    pub fn eccentricity(&self) -> f64 {
+        let lw = self.length_to_width;
+        (lw * lw - 1.0).max(0.0).sqrt() / lw
+    }
+
+    /// Whether the crowns take part (passive or active crown fire).
+    pub fn crowns_burn(&self) -> bool {
+        matches!(self.fire_type, FireType::Torching | FireType::Crowning)
+    }
+}
+
+/// What every cell's fire shares in one update: the moisture, the 20-ft wind, each fuel's bed
+/// (prepared once), the active crown fire's rate (one fuel model 10 fire) and, per bulk
+/// density, the critical open wind.
+#[derive(Clone, Debug)]
+pub struct FireContext {
+    pub moisture: Moisture,
+    pub foliar_moisture: f64,
+    pub wind20_ft_per_min: f64,
+    beds: Vec<Option<Bed>>,
+    crown_ros_ft_per_min: f64,
+    open_winds: Vec<(u16, f64)>,
+}
+
+impl FireContext {
+    pub fn new(moisture: Moisture, foliar_moisture: f64, wind20_ft_per_min: f64) -> Self {
+        Self {
+            crown_ros_ft_per_min: crown_ros_ft_per_min(&moisture, wind20_ft_per_min),
+            moisture,
+            foliar_moisture,
+            wind20_ft_per_min,
+            beds: vec![None; 256],
+            open_winds: Vec::new(),
+        }
+    }
+
+    fn bed(&mut self, fuel: &FuelModel) -> Bed {
+        let slot = &mut self.beds[usize::from(fuel.number)];
+        *slot.get_or_insert_with(|| prepare_bed(fuel, &self.moisture))
+    }
+
+    /// O'_active for a bulk density in LANDFIRE's units (kg/m³ × 100).
+    fn open_wind(&mut self, cbd: u16) -> f64 {
+        if let Some(&(_, o)) = self.open_winds.iter().find(|(c, _)| *c == cbd) {
+            return o;
+        }
+        let o = critical_open_wind_ft_per_min(&self.moisture, f64::from(cbd) / 100.0);
+        self.open_winds.push((cbd, o));
+        o
+    }
+}
+
+/// The fire of a cell with `fuel` under `canopy`, a 20-ft wind of `wind20_ft_per_min` heading
+/// `wind_from_upslope_rad` (clockwise from upslope) and a slope of `slope_fraction`.
+pub fn cell_fire(
+    fuel: &FuelModel,
+    canopy: CanopyCell,
+    moisture: &Moisture,
+    foliar_moisture: f64,
+    wind20_ft_per_min: f64,
+    wind_from_upslope_rad: f64,
+    slope_fraction: f64,
+) -> CellFire {
+    let mut context = FireContext::new(*moisture, foliar_moisture, wind20_ft_per_min);
+    cell_fire_in(
+        &mut context,
+        fuel,
+        canopy,
+        wind_from_upslope_rad,
+        slope_fraction,
+    )
+}
+
+/// [`cell_fire`] under a shared [`FireContext`].
+pub fn cell_fire_in(
+    context: &mut FireContext,
+    fuel: &FuelModel,
+    canopy: CanopyCell,
+    wind_from_upslope_rad: f64,
+    slope_fraction: f64,
+) -> CellFire {
+    let bed = context.bed(fuel);
+    let wind20_ft_per_min = context.wind20_ft_per_min;
+    let waf = wind_adjustment_factor(fuel.depth_ft, canopy.wind_canopy());
+    let surface = surface_fire_on(
+        &bed,
+        wind20_ft_per_min * waf,
+        wind_from_upslope_rad,
+        slope_fraction,
+    );
+    let surface_only = CellFire {
+        head_ros_mps: surface.head_ros_m_per_min() / 60.0,
+        head_from_upslope_rad: surface.head_from_upslope_rad,
+        length_to_width: surface.length_to_width,
+        fire_type: FireType::Surface,
+        fireline_kw_per_m: surface.fireline_intensity_btu_per_ft_s * KW_PER_M_PER_BTU_PER_FT_S,
+        heat_per_area_kj_per_m2: surface.heat_per_unit_area_btu_per_ft2 * KJ_PER_M2_PER_BTU_PER_FT2,
+        flame_length_m: surface.flame_length_ft * M_PER_FT,
+        waf,
+    };
+    if !canopy.has_crowns() || surface.head_ros_ft_per_min <= 0.0 {
+        return surface_only;
+    }
+    let canopy_fuel = CanopyFuel {
+        base_height_ft: canopy.base_height_ft(),
+        height_ft: canopy.height_ft(),
+        bulk_density_kg_per_m3: canopy.bulk_density_kg_per_m3(),
+        foliar_moisture: context.foliar_moisture,
+    };
+    // R'_SA: the surface fire at the 20-ft wind that makes the crown fire active (O'_active).
+    let o_active = context.open_wind(canopy.bulk_density_cg_per_m3);
+    let at_o = surface_fire_on(&bed, o_active * waf, wind_from_upslope_rad, slope_fraction);
+    let input = SurfaceInput {
+        ros_ft_per_min: surface.head_ros_ft_per_min,
+        fireline_btu_per_ft_s: surface.fireline_intensity_btu_per_ft_s,
+        flame_length_ft: surface.flame_length_ft,
+        heat_per_unit_area_btu_per_ft2: surface.heat_per_unit_area_btu_per_ft2,
+        ros_at_critical_open_wind_ft_per_min: at_o.head_ros_ft_per_min,
+    };
+    let crown = crown_fire_given(
+        &input,
+        &canopy_fuel,
+        wind20_ft_per_min,
+        context.crown_ros_ft_per_min,
+        o_active,
+    );
+    let length_to_width = match crown.fire_type {
+        FireType::Crowning => crown.crown_length_to_width,
+        _ => surface.length_to_width,
+    };
+    if !matches!(crown.fire_type, FireType::Torching | FireType::Crowning) {
+        return CellFire {
+            fire_type: crown.fire_type,
+            ..surface_only
+        };
+    }
+    let ros_ft_per_min = crown.sr_final_ros_ft_per_min;
+    let fireline_btu = crown.sr_final_fireline_btu_per_ft_s;
+    // H_A = 60 I / R: the surface's heat and the burning share of the crowns'.
+    let hpua_btu = if ros_ft_per_min > 0.0 {
+        60.0 * fireline_btu / ros_ft_per_min
+    } else {
+        surface.heat_per_unit_area_btu_per_ft2
+    };
+    CellFire {
+        head_ros_mps: ros_ft_per_min * M_PER_FT / 60.0,
+        head_from_upslope_rad: surface.head_from_upslope_rad,
+        length_to_width: length_to_width.max(1.0),
+        fire_type: crown.fire_type,
+        fireline_kw_per_m: fireline_btu * KW_PER_M_PER_BTU_PER_FT_S,
+        heat_per_area_kj_per_m2: hpua_btu * KJ_PER_M2_PER_BTU_PER_FT2,
+        flame_length_m: crown.sr_final_flame_length_ft * M_PER_FT,
+        waf,
+    }
+}
+
+/// The 20-ft wind in mph from ft/min.
+pub fn mph(ft_per_min: f64) -> f64 {
+    ft_per_min / FT_PER_MIN_PER_MPH
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fire::fuel_models;
+    use crate::fire::rothermel::surface_fire;
+
+    fn timber() -> CanopyCell {
+        CanopyCell {
+            cover_pct: 40,
+            height_dm: 200,
+            base_height_dm: 10,
+            bulk_density_cg_per_m3: 20,
+        }
+    }
+
+    /// Without a canopy a cell has its surface fire; a low, dense canopy in a strong wind over
+    /// brush crowns and then runs at the active crown rate, with the crown ellipse.
+    #[test]
+    fn the_fire_type_sets_the_spread() {
+        let m = Moisture::REFERENCE;
+        let fm10 = fuel_models::standard(10).expect("fm10");
+        let calm = cell_fire(fm10, timber(), &m, 1.0, 0.0, 0.0, 0.0);
+        let open = cell_fire(fm10, CanopyCell::NONE, &m, 1.0, 0.0, 0.0, 0.0);
+        assert_eq!(open.fire_type, FireType::Surface);
+        assert!(!calm.crowns_burn(), "{:?}", calm.fire_type);
+        assert!((calm.head_ros_mps - open.head_ros_mps).abs() < 1e-12);
+
+        let wind = 30.0 * FT_PER_MIN_PER_MPH;
+        let strong = cell_fire(fm10, timber(), &m, 1.0, wind, 0.0, 0.0);
+        assert_eq!(strong.fire_type, FireType::Crowning);
+        let crown_mps = crown_ros_ft_per_min(&m, wind) * M_PER_FT / 60.0;
+        assert!((strong.head_ros_mps / crown_mps - 1.0).abs() < 1e-9);
+        assert!((strong.length_to_width - (1.0 + 0.125 * 30.0)).abs() < 1e-9);
+        let surface = cell_fire(fm10, CanopyCell::NONE, &m, 1.0, wind, 0.0, 0.0);
+        assert!(strong.fireline_kw_per_m > surface.fireline_kw_per_m);
+        assert!(strong.heat_per_area_kj_per_m2 > surface.heat_per_area_kj_per_m2);
+        // The canopy shelters the surface fire from the wind.
+        assert!(strong.waf < surface.waf);
+    }
+
+    /// Between the surface and the active crown fire lies the torching cell: faster than its
+    /// surface fire (crown fraction burned above zero) and slower than the crown fire.
+    #[test]
+    fn torching_runs_between_surface_and_crown() {
+        let m = Moisture::REFERENCE;
+        let fm10 = fuel_models::standard(10).expect("fm10");
+        let sparse = CanopyCell {
+            bulk_density_cg_per_m3: 3,
+            ..timber()
+        };
+        let mut seen = false;
+        for mph_20 in [5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 40.0] {
+            let wind = mph_20 * FT_PER_MIN_PER_MPH;
+            let fire = cell_fire(fm10, sparse, &m, 1.0, wind, 0.0, 0.0);
+            if fire.fire_type == FireType::Torching {
+                seen = true;
+                let waf = fire.waf;
+                let s = surface_fire(fm10, &m, wind * waf, 0.0, 0.0);
+                let crown = crown_ros_ft_per_min(&m, wind);
+                let ros = fire.head_ros_mps * 60.0 / M_PER_FT;
+                assert!(ros >= s.head_ros_ft_per_min && ros <= crown, "{mph_20} mph");
+            }
+        }
+        assert!(seen, "a sparse canopy torches at some wind");
+    }
+}

@@ -1,0 +1,274 @@
+//! Stochastic spotting: the firebrands a burning cell lofts, where they land and whether they
+//! light a spot fire. Seeded, so a run (and each forecast member, from its own seed) is
+//! repeatable.
+//!
+//! The shape follows ELMFIRE's and pyretechnics' lognormal spotting model:
+//! - a burning cell lofts a Poisson number of firebrands, `firebrands_per_gj` per GJ of heat it
+//!   releases (heat per unit area × cell area);
+//! - each flies downwind a lognormal distance whose mean grows with the fireline intensity and
+//!   the 20-ft wind, `E[ΔX] = mean_jump_m (I / 1000 kW/m)^a (U_20 / 5 m/s)^b`, with a variance
+//!   `jump_variance_to_mean_m × E[ΔX]`, and sideways a normal offset;
+//! - a firebrand past Albini's maximum spotting distance for the cell's flame length (behave's
+//!   surface fire source, [`super::spot`]) burns out before it lands;
+//! - one that lands on fuel lights it with Schroeder's (1969) probability at the air
+//!   temperature and the 1-h fuel moisture, after its flight (at the wind speed) and an
+//!   ignition delay.
+//!
+//! Only cells whose crowns burn (torching or crowning) loft firebrands unless
+//! `surface_fire_spotting` is set, as in ELMFIRE's default.
+
+use rand_distr::{Distribution, LogNormal, Normal, Poisson};
+use serde::Deserialize;
+
+use crate::fire::spot::{Location, Source, Terrain, spotting};
+use crate::rng::{self, Rng as _};
+use crate::units::FT_PER_M;
+
+/// Metres in one statute mile.
+const M_PER_MI: f64 = 1609.344;
+/// mph in one m/s.
+const MPH_PER_MPS: f64 = 3600.0 / M_PER_MI;
+
+/// The `[spotting]` section: the firebrand model's settings.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct SpotParams {
+    /// Whether burning cells loft firebrands at all (Rothermel model only).
+    pub enabled: bool,
+    /// Whether a surface fire lofts firebrands too, not only torching and crowning cells.
+    pub surface_fire_spotting: bool,
+    /// Firebrands lofted per GJ of heat a cell releases.
+    pub firebrands_per_gj: f64,
+    /// Mean downwind jump at 1000 kW/m and a 5 m/s 20-ft wind, m.
+    pub mean_jump_m: f64,
+    /// Exponent of the fireline intensity in the mean jump.
+    pub intensity_exponent: f64,
+    /// Exponent of the 20-ft wind in the mean jump.
+    pub wind_exponent: f64,
+    /// Variance of the downwind jump over its mean, m (ELMFIRE's normalised variance).
+    pub jump_variance_to_mean_m: f64,
+    /// Standard deviation of the crosswind offset as a share of the mean jump.
+    pub crosswind_sd_fraction: f64,
+    /// Air temperature for the ignition probability, °C.
+    pub temperature_c: f64,
+    /// Time from a firebrand's landing to a spot fire that spreads, s.
+    pub ignition_delay_s: f64,
+}
+
+impl Default for SpotParams {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            surface_fire_spotting: false,
+            firebrands_per_gj: 1.0,
+            mean_jump_m: 100.0,
+            intensity_exponent: 0.5,
+            wind_exponent: 1.0,
+            jump_variance_to_mean_m: 250.0,
+            crosswind_sd_fraction: 0.2,
+            temperature_c: 30.0,
+            ignition_delay_s: 120.0,
+        }
+    }
+}
+
+/// Expected number of firebrands from a cell: `n = f × H_A × A`, H_A in kJ/m², A in m², f per
+/// GJ (the heat-proportional production of ELMFIRE and pyretechnics).
+pub fn expected_firebrands(per_gj: f64, heat_per_area_kj_per_m2: f64, cell_area_m2: f64) -> f64 {
+    per_gj * heat_per_area_kj_per_m2 * cell_area_m2 * 1e-6
+}
+
+/// Mean downwind jump `E[ΔX] = m (I / 1000)^a (U / 5)^b`, I in kW/m, U the 20-ft wind in m/s, m.
+pub fn mean_jump_m(params: &SpotParams, fireline_kw_per_m: f64, wind20_mps: f64) -> f64 {
+    params.mean_jump_m
+        * (fireline_kw_per_m / 1000.0)
+            .max(0.0)
+            .powf(params.intensity_exponent)
+        * (wind20_mps / 5.0).max(0.0).powf(params.wind_exponent)
+}
+
+/// The lognormal's (μ, σ) with mean `m` and variance `v`: `σ² = ln(1 + v/m²)`, `μ = ln m − σ²/2`.
+pub fn lognormal_from_moments(mean: f64, variance: f64) -> (f64, f64) {
+    let s2 = (1.0 + variance / (mean * mean)).ln();
+    (mean.ln() - s2 / 2.0, s2.sqrt())
+}
+
+/// Heat of pre-ignition of fine fuel, `Q_ig = 144.512 − 0.266 T − 0.00058 T² − T M
+/// + 18.54 (1 − e^(−15.1 M)) + 640 M`, T in °C, M the moisture fraction, cal/g (Schroeder 1969).
+pub fn heat_of_preignition_cal_per_g(temperature_c: f64, moisture: f64) -> f64 {
+    let (t, m) = (temperature_c, moisture);
+    144.512 - 0.266 * t - 0.00058 * t * t - t * m + 18.54 * (1.0 - (-15.1 * m).exp()) + 640.0 * m
+}
+
+/// Probability that a firebrand lights fine fuel, `P = 0.000048 X^4.3 / 50` with
+/// `X = (400 − Q_ig) / 10`, within 0–1 (Schroeder 1969).
+pub fn ignition_probability(temperature_c: f64, moisture: f64) -> f64 {
+    let x = ((400.0 - heat_of_preignition_cal_per_g(temperature_c, moisture)) / 10.0).max(0.0);
+    (0.000048 * x.powf(4.3) / 50.0).clamp(0.0, 1.0)
+}
+
+/// Albini's maximum spotting distance over flat ground from a surface fire with flames
+/// `flame_length_m` long, the 20-ft wind `wind20_mps` and cover `cover_height_m` tall, m.
+pub fn albini_max_distance_m(flame_length_m: f64, wind20_mps: f64, cover_height_m: f64) -> f64 {
+    let flat = Terrain {
+        location: Location::RidgeTop,
+        ridge_to_valley_mi: 0.0,
+        ridge_to_valley_ft: 0.0,
+    };
+    let s = spotting(
+        &Source::SurfaceFire {
+            flame_length_ft: flame_length_m * FT_PER_M,
+        },
+        wind20_mps * MPH_PER_MPS,
+        cover_height_m * FT_PER_M,
+        false,
+        &flat,
+    );
+    let d = s.flat_distance_mi * M_PER_MI;
+    if d.is_finite() { d.max(0.0) } else { 0.0 }
+}
+
+/// What a burning cell brings to the firebrand model.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Lofting {
+    pub fireline_kw_per_m: f64,
+    pub heat_per_area_kj_per_m2: f64,
+    pub flame_length_m: f64,
+    /// Height of the cover downwind (the canopy, or the fuel bed), m.
+    pub cover_height_m: f64,
+}
+
+/// Where the firebrands of one cell land: offsets in metres (east, south) and the time after
+/// the cell ignites, for each one that lights a spot fire.
+#[derive(Clone, Copy, Debug)]
+pub struct Firebrands {
+    pub params: SpotParams,
+    /// Direction the wind blows towards, radians clockwise from north.
+    pub wind_heading_rad: f64,
+    pub wind20_mps: f64,
+    /// 1-h dead fuel moisture, fraction.
+    pub fine_moisture: f64,
+    pub cell_area_m2: f64,
+    pub seed: u64,
+}
+
+impl Firebrands {
+    /// The spot fires lit from the cell numbered `cell_index` (its draws seeded by it alone, so
+    /// they do not depend on the order the cells burn in): (east m, south m, delay s).
+    pub fn landings(&self, cell_index: usize, lofting: &Lofting, out: &mut Vec<(f64, f64, f64)>) {
+        let p = &self.params;
+        if self.wind20_mps <= 0.0 || lofting.heat_per_area_kj_per_m2 <= 0.0 {
+            return;
+        }
+        let lambda = expected_firebrands(
+            p.firebrands_per_gj,
+            lofting.heat_per_area_kj_per_m2,
+            self.cell_area_m2,
+        );
+        let mean = mean_jump_m(p, lofting.fireline_kw_per_m, self.wind20_mps);
+        let max_m = albini_max_distance_m(
+            lofting.flame_length_m,
+            self.wind20_mps,
+            lofting.cover_height_m,
+        );
+        let p_ignite = ignition_probability(p.temperature_c, self.fine_moisture);
+        if !(lambda > 0.0 && mean > 0.0 && max_m > 0.0 && p_ignite > 0.0) {
+            return;
+        }
+        let mut rng = rng::seeded(rng::substream(self.seed, cell_index as u64));
+        let count = match Poisson::new(lambda) {
+            Ok(d) => d.sample(&mut rng) as u64,
+            Err(_) => return,
+        };
+        let (mu, sigma) = lognormal_from_moments(mean, p.jump_variance_to_mean_m * mean);
+        let (Ok(jump), Ok(side)) = (
+            LogNormal::new(mu, sigma.max(1e-9)),
+            Normal::new(0.0, (p.crosswind_sd_fraction * mean).max(0.0)),
+        ) else {
+            return;
+        };
+        let (sin_h, cos_h) = self.wind_heading_rad.sin_cos();
+        for _ in 0..count.min(10_000) {
+            let along: f64 = jump.sample(&mut rng);
+            let across: f64 = side.sample(&mut rng);
+            let lights = rng.random::<f64>() < p_ignite;
+            if along > max_m || !lights {
+                continue;
+            }
+            // Downwind unit vector (east, south) = (sin h, −cos h); crosswind (cos h, sin h).
+            let east = along * sin_h + across * cos_h;
+            let south = -along * cos_h + across * sin_h;
+            let delay = along / self.wind20_mps + p.ignition_delay_s;
+            out.push((east, south, delay));
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_pieces_at_known_points() {
+        let (mu, sigma) = lognormal_from_moments(300.0, 250.0 * 300.0);
+        let mean = (mu + sigma * sigma / 2.0).exp();
+        assert!((mean - 300.0).abs() < 1e-9, "{mean}");
+        let var = ((sigma * sigma).exp() - 1.0) * (2.0 * mu + sigma * sigma).exp();
+        assert!((var - 75_000.0).abs() < 1e-6, "{var}");
+        // Dry fuel on a hot day lights easily; wet fuel hardly ever.
+        let dry = ignition_probability(30.0, 0.03);
+        let wet = ignition_probability(10.0, 0.25);
+        assert!(dry > 0.5 && dry <= 1.0, "{dry}");
+        assert!(wet < 0.05, "{wet}");
+        assert!((heat_of_preignition_cal_per_g(0.0, 0.0) - 144.512).abs() < 1e-12);
+        let p = SpotParams::default();
+        assert!((mean_jump_m(&p, 1000.0, 5.0) - 100.0).abs() < 1e-12);
+        assert!((mean_jump_m(&p, 4000.0, 10.0) - 400.0).abs() < 1e-9);
+        assert!((expected_firebrands(1.0, 50_000.0, 100.0) - 5.0).abs() < 1e-12);
+        // Longer flames and stronger winds carry firebrands farther.
+        let near = albini_max_distance_m(2.0, 5.0, 10.0);
+        assert!(near > 0.0);
+        assert!(albini_max_distance_m(6.0, 5.0, 10.0) > near);
+        assert!(albini_max_distance_m(2.0, 10.0, 10.0) > near);
+    }
+
+    /// The same seed and cell give the same landings; they lie downwind, and none beyond
+    /// Albini's maximum.
+    #[test]
+    fn landings_are_seeded_downwind_and_capped() {
+        let brands = Firebrands {
+            params: SpotParams::default(),
+            wind_heading_rad: std::f64::consts::FRAC_PI_2, // towards the east
+            wind20_mps: 8.0,
+            fine_moisture: 0.04,
+            cell_area_m2: 900.0,
+            seed: 7,
+        };
+        let lofting = Lofting {
+            fireline_kw_per_m: 20_000.0,
+            heat_per_area_kj_per_m2: 60_000.0,
+            flame_length_m: 15.0,
+            cover_height_m: 15.0,
+        };
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        brands.landings(123, &lofting, &mut a);
+        brands.landings(123, &lofting, &mut b);
+        assert!(!a.is_empty());
+        assert_eq!(a.len(), b.len());
+        assert!(a.iter().zip(&b).all(|(x, y)| x == y));
+        let max_m = albini_max_distance_m(15.0, 8.0, 15.0);
+        let mean_east = a.iter().map(|l| l.0).sum::<f64>() / a.len() as f64;
+        assert!(mean_east > 0.0, "downwind is east");
+        for &(e, s, delay) in &a {
+            assert!(e > 0.0 && e <= max_m + 1e-9, "{e} beyond {max_m}");
+            assert!(s.is_finite());
+            assert!(delay >= 120.0);
+        }
+        let mut other = Vec::new();
+        brands.landings(124, &lofting, &mut other);
+        assert!(
+            other.len() != a.len() || other.iter().zip(&a).any(|(x, y)| x != y),
+            "another cell draws other firebrands"
+        );
+    }
+}

@@ -1,0 +1,72 @@
+//! The fire model a scenario asks for, built for a World: the paper model's sources, or the
+//! Rothermel spread on the scenario's landscape (fuel, canopy, foliar moisture) with its
+//! firebrands seeded from the run's own stream.
+
+use crate::fire::landscape::Landscape;
+use crate::fire::model::FireModel;
+use crate::fire::paper::{PaperFire, PaperFireParams, PaperModel, Source};
+use crate::fire::surface::RothermelModel;
+use crate::grid::Cell;
+use crate::scenario::{FireModelKind, Scenario};
+use crate::weather::Wind;
+
+/// The scenario's fire model, ready at time 0 under `wind` (the paper model predicting
+/// `prediction_steps` ahead).
+pub(super) fn build_fire_model(
+    scenario: &Scenario,
+    wind: Wind,
+    prediction_steps: u32,
+) -> Box<dyn FireModel> {
+    let (w, h) = (scenario.map.width(), scenario.map.height());
+    let run = &scenario.file.run;
+    match scenario.file.fire.model {
+        FireModelKind::Paper => {
+            let sources = scenario
+                .sources
+                .iter()
+                .map(|s| Source {
+                    x: f64::from(s.x),
+                    y: f64::from(s.y),
+                    radius_cells: s.radius_cells,
+                    turn_rad: 0.0,
+                    starts_in_steps: (s.start_s / run.step_s).ceil().max(0.0) as u32,
+                })
+                .collect();
+            let params = PaperFireParams {
+                spread_probability: scenario.file.fire.spread_probability,
+                max_turn_deg: scenario.file.fire.max_turn_deg,
+                ..PaperFireParams::default()
+            };
+            Box::new(PaperModel::new(
+                PaperFire::new(w, h, sources, params, run.seed),
+                scenario.map.cell_size_m(),
+                prediction_steps,
+            ))
+        }
+        FireModelKind::Rothermel => {
+            let ignitions: Vec<(Cell, f64)> = scenario
+                .sources
+                .iter()
+                .map(|s| (Cell::new(s.x, s.y), s.start_s))
+                .collect();
+            let landscape = Landscape {
+                foliar_moisture: scenario.file.fire.foliar_moisture_pct / 100.0,
+                ..Landscape::surface(scenario.fuel.clone())
+            }
+            .with_canopy(scenario.canopy.clone());
+            // Firebrands from the run's own stream, apart from the paper fire's and the smoke's.
+            let spotting = (
+                scenario.file.spotting,
+                crate::rng::substream(run.seed, 0x5B07),
+            );
+            Box::new(RothermelModel::on(
+                landscape,
+                scenario.terrain.clone(),
+                &ignitions,
+                wind,
+                run.duration_s,
+                Some(spotting),
+            ))
+        }
+    }
+}
