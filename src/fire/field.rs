@@ -12,7 +12,7 @@ use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
 
 use crate::fire::behavior::{CellFire, FireContext, cell_fire_in};
-use crate::fire::firebrands::{Firebrands, Lofting};
+use crate::fire::firebrands::{Firebrands, Jumps, Lofting};
 use crate::fire::fuel_models;
 use crate::fire::landscape::{CanopyCell, Landscape};
 use crate::fire::rothermel::Moisture;
@@ -74,6 +74,8 @@ struct Class {
     /// Head direction, radians clockwise from north.
     head_heading_rad: f64,
     rate: Rate,
+    /// The firebrands it lofts (computed when it first lofts): `Some(None)` for none.
+    jumps: Option<Option<Jumps>>,
 }
 
 /// How fast fire crosses a cell in any direction, compact and kept per cell in grid order (the
@@ -278,6 +280,7 @@ impl<'a> RothermelField<'a> {
             fire,
             head_heading_rad: head,
             rate,
+            jumps: None,
         });
         self.keys.insert(key, id);
         id
@@ -365,22 +368,33 @@ impl SpreadField for RothermelField<'_> {
             return;
         }
         let cell = self.landscape.fuel.cell_at(i);
-        let canopy = self.landscape.canopy_at(cell);
-        let cover_height_m = if canopy.height_dm > 0 {
-            f64::from(canopy.height_dm) / 10.0
-        } else {
-            fuel_models::by_number(self.landscape.fuel.as_slice()[i])
-                .map_or(0.0, |f| f.depth_ft * M_PER_FT)
+        let k = (c - FIRST_CLASS) as usize;
+        let jumps = match self.classes[k].jumps {
+            Some(j) => j,
+            None => {
+                let canopy = self.landscape.canopy_at(cell);
+                let cover_height_m = if canopy.height_dm > 0 {
+                    f64::from(canopy.height_dm) / 10.0
+                } else {
+                    fuel_models::by_number(self.landscape.fuel.as_slice()[i])
+                        .map_or(0.0, |f| f.depth_ft * M_PER_FT)
+                };
+                let j = spotting.brands.jumps(&Lofting {
+                    fireline_kw_per_m: fire.fireline_kw_per_m,
+                    heat_per_area_kj_per_m2: fire.heat_per_area_kj_per_m2,
+                    flame_length_m: fire.flame_length_m,
+                    cover_height_m,
+                });
+                self.classes[k].jumps = Some(j);
+                j
+            }
         };
-        let lofting = Lofting {
-            fireline_kw_per_m: fire.fireline_kw_per_m,
-            heat_per_area_kj_per_m2: fire.heat_per_area_kj_per_m2,
-            flame_length_m: fire.flame_length_m,
-            cover_height_m,
+        let Some(jumps) = jumps else {
+            return;
         };
         self.landings.clear();
         let mut landings = std::mem::take(&mut self.landings);
-        spotting.brands.landings(i, &lofting, &mut landings);
+        spotting.brands.landings_from(i, &jumps, &mut landings);
         let cell_m = self.terrain.cell_size_m();
         let (w, h) = self.size();
         for &(east, south, delay) in &landings {

@@ -153,12 +153,12 @@ pub struct Firebrands {
 }
 
 impl Firebrands {
-    /// The spot fires lit from the cell numbered `cell_index` (its draws seeded by it alone, so
-    /// they do not depend on the order the cells burn in): (east m, south m, delay s).
-    pub fn landings(&self, cell_index: usize, lofting: &Lofting, out: &mut Vec<(f64, f64, f64)>) {
+    /// What the firebrands of a cell lofting as `lofting` does draw from (the same for every
+    /// cell of a fire class): `None` when none can light a spot fire.
+    pub fn jumps(&self, lofting: &Lofting) -> Option<Jumps> {
         let p = &self.params;
         if self.wind20_mps <= 0.0 || lofting.heat_per_area_kj_per_m2 <= 0.0 {
-            return;
+            return None;
         }
         let lambda = expected_firebrands(
             p.firebrands_per_gj,
@@ -173,35 +173,59 @@ impl Firebrands {
         );
         let p_ignite = ignition_probability(p.temperature_c, self.fine_moisture);
         if !(lambda > 0.0 && mean > 0.0 && max_m > 0.0 && p_ignite > 0.0) {
-            return;
+            return None;
         }
-        let mut rng = rng::seeded(rng::substream(self.seed, cell_index as u64));
-        let count = match Poisson::new(lambda) {
-            Ok(d) => d.sample(&mut rng) as u64,
-            Err(_) => return,
-        };
         let (mu, sigma) = lognormal_from_moments(mean, p.jump_variance_to_mean_m * mean);
-        let (Ok(jump), Ok(side)) = (
-            LogNormal::new(mu, sigma.max(1e-9)),
-            Normal::new(0.0, (p.crosswind_sd_fraction * mean).max(0.0)),
-        ) else {
-            return;
-        };
+        Some(Jumps {
+            count: Poisson::new(lambda).ok()?,
+            along: LogNormal::new(mu, sigma.max(1e-9)).ok()?,
+            across: Normal::new(0.0, (p.crosswind_sd_fraction * mean).max(0.0)).ok()?,
+            max_m,
+            p_ignite,
+        })
+    }
+
+    /// The spot fires lit from the cell numbered `cell_index` (its draws seeded by it alone, so
+    /// they do not depend on the order the cells burn in): (east m, south m, delay s).
+    pub fn landings(&self, cell_index: usize, lofting: &Lofting, out: &mut Vec<(f64, f64, f64)>) {
+        if let Some(jumps) = self.jumps(lofting) {
+            self.landings_from(cell_index, &jumps, out);
+        }
+    }
+
+    /// [`Firebrands::landings`] with the cell's [`Jumps`] known.
+    pub fn landings_from(&self, cell_index: usize, jumps: &Jumps, out: &mut Vec<(f64, f64, f64)>) {
+        // One generator per cell, its seed mixed from the run's and the cell's number.
+        let mut rng =
+            rng::seeded(self.seed ^ (cell_index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+        let count = jumps.count.sample(&mut rng) as u64;
         let (sin_h, cos_h) = self.wind_heading_rad.sin_cos();
         for _ in 0..count.min(10_000) {
-            let along: f64 = jump.sample(&mut rng);
-            let across: f64 = side.sample(&mut rng);
-            let lights = rng.random::<f64>() < p_ignite;
-            if along > max_m || !lights {
+            let along: f64 = jumps.along.sample(&mut rng);
+            let across: f64 = jumps.across.sample(&mut rng);
+            let lights = rng.random::<f64>() < jumps.p_ignite;
+            if along > jumps.max_m || !lights {
                 continue;
             }
             // Downwind unit vector (east, south) = (sin h, −cos h); crosswind (cos h, sin h).
             let east = along * sin_h + across * cos_h;
             let south = -along * cos_h + across * sin_h;
-            let delay = along / self.wind20_mps + p.ignition_delay_s;
+            let delay = along / self.wind20_mps + self.params.ignition_delay_s;
             out.push((east, south, delay));
         }
     }
+}
+
+/// The distributions one fire class's firebrands are drawn from.
+#[derive(Clone, Copy, Debug)]
+pub struct Jumps {
+    count: Poisson<f64>,
+    along: LogNormal<f64>,
+    across: Normal<f64>,
+    /// Albini's maximum spotting distance, m.
+    pub max_m: f64,
+    /// Schroeder's ignition probability.
+    pub p_ignite: f64,
 }
 
 #[cfg(test)]
