@@ -192,6 +192,9 @@ pub struct FireSection {
     /// Foliar moisture content of the crowns, percent (crown fire initiation).
     #[serde(default = "default_foliar")]
     pub foliar_moisture_pct: f64,
+    /// Rothermel model: fuel moisture in percent, `[1-h, 10-h, 100-h, live herbaceous, live
+    /// woody]` (default the reference set 6, 7, 8, 60, 90).
+    pub moisture_pct: Option<[f64; 5]>,
     /// Ignitions from a Sentinel-2 fire detection (a GeoTIFF, relative to the scenario file):
     /// one source at each cluster's centroid that falls on a georeferenced map.
     pub detection: Option<PathBuf>,
@@ -221,6 +224,7 @@ impl Default for FireSection {
             spread_probability: default_p(),
             fuel_model: default_fuel(),
             foliar_moisture_pct: default_foliar(),
+            moisture_pct: None,
             detection: None,
             detection_bands: Vec::new(),
         }

@@ -235,6 +235,27 @@ fn check_fire(file: &ScenarioFile) -> Result<(), Refusal> {
         300.0,
         " %",
     )?;
+    if let Some(m) = f.moisture_pct {
+        for (k, (name, lo, hi)) in [
+            ("1-h", 1.0, 100.0),
+            ("10-h", 1.0, 100.0),
+            ("100-h", 1.0, 100.0),
+            ("live herbaceous", 30.0, 300.0),
+            ("live woody", 30.0, 300.0),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            in_range(
+                &format!("fire.moisture_pct[{k}]"),
+                m[k],
+                lo,
+                false,
+                hi,
+                &format!(" % ({name})"),
+            )?;
+        }
+    }
     check_spotting(&file.spotting)?;
     for (i, s) in f.sources.iter().enumerate() {
         // Any finite time: one after the run's end is a source that never ignites.

@@ -5,6 +5,7 @@
 use crate::fire::landscape::Landscape;
 use crate::fire::model::FireModel;
 use crate::fire::paper::{PaperFire, PaperFireParams, PaperModel, Source};
+use crate::fire::rothermel::Moisture;
 use crate::fire::surface::RothermelModel;
 use crate::grid::Cell;
 use crate::scenario::{FireModelKind, Scenario};
@@ -49,11 +50,20 @@ pub(super) fn build_fire_model(
                 .iter()
                 .map(|s| (Cell::new(s.x, s.y), s.start_s))
                 .collect();
-            let landscape = Landscape {
+            let mut landscape = Landscape {
                 foliar_moisture: scenario.file.fire.foliar_moisture_pct / 100.0,
                 ..Landscape::surface(scenario.fuel.clone())
+            };
+            if let Some(m) = scenario.file.fire.moisture_pct {
+                landscape.moisture = Moisture {
+                    one_hour: m[0] / 100.0,
+                    ten_hour: m[1] / 100.0,
+                    hundred_hour: m[2] / 100.0,
+                    live_herb: m[3] / 100.0,
+                    live_woody: m[4] / 100.0,
+                };
             }
-            .with_canopy(scenario.canopy.clone());
+            let landscape = landscape.with_canopy(scenario.canopy.clone());
             // Firebrands from the run's own stream, apart from the paper fire's and the smoke's.
             let spotting = (
                 scenario.file.spotting,
@@ -68,5 +78,34 @@ pub(super) fn build_fire_model(
                 Some(spotting),
             ))
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Drier fuel burns more of the default scene in the same time, with the same wind.
+    #[test]
+    fn the_scenario_sets_the_fuel_moisture() {
+        let burned = |moisture: Option<[f64; 5]>| {
+            let mut s = Scenario::default_scene().expect("default scene");
+            s.file.fire.model = FireModelKind::Rothermel;
+            s.file.fire.moisture_pct = moisture;
+            s.file.run.duration_s = 1800.0;
+            let wind = Wind {
+                speed_mps: 4.0,
+                from_deg: 250.0,
+            };
+            let fire = build_fire_model(&s, wind, 1);
+            let burn = crate::grid::Grid::new(s.map.width(), s.map.height(), f64::INFINITY);
+            fire.predicted_arrival_s(&burn, 0.0, 30.0, wind)
+                .iter_cells()
+                .filter(|(_, t)| t.is_finite())
+                .count()
+        };
+        let reference = burned(None);
+        let dry = burned(Some([3.0, 3.0, 3.0, 30.0, 60.0]));
+        assert!(dry > 2 * reference, "dry {dry}, reference {reference}");
     }
 }
