@@ -209,9 +209,10 @@ pub fn arrival_times_in<F: SpreadField>(
     // The anchor of each cell reached, plus one (0: the cell itself, so the buffer comes
     // zeroed from the allocator).
     let mut anchor_1: Vec<u32> = Vec::new();
+    // Fields that know classes: asked of the sources (one on bare ground has none).
     let anchoring = sources
-        .first()
-        .is_some_and(|&(c, _)| arrival.contains(c) && field.class(arrival.index(c)).is_some());
+        .iter()
+        .any(|&(c, _)| arrival.contains(c) && field.class(arrival.index(c)).is_some());
     if anchoring {
         anchor_1 = vec![0; w as usize * h as usize];
     }
