@@ -15,9 +15,7 @@ use crate::fire::fuel::FuelModel;
 use crate::fire::landscape::CanopyCell;
 use crate::fire::rothermel::{Bed, Moisture, prepare_bed, surface_fire_on};
 use crate::fire::wind::wind_adjustment_factor;
-use crate::units::{
-    FT_PER_MIN_PER_MPH, KJ_PER_M2_PER_BTU_PER_FT2, KW_PER_M_PER_BTU_PER_FT_S, M_PER_FT,
-};
+use crate::units::{KJ_PER_M2_PER_BTU_PER_FT2, KW_PER_M_PER_BTU_PER_FT_S, M_PER_FT};
 
 /// The fire of one cell, its head direction relative to the cell's upslope direction.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -196,16 +194,12 @@ pub fn cell_fire_in(
     }
 }
 
-/// The 20-ft wind in mph from ft/min.
-pub fn mph(ft_per_min: f64) -> f64 {
-    ft_per_min / FT_PER_MIN_PER_MPH
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::fire::fuel_models;
     use crate::fire::rothermel::surface_fire;
+    use crate::units::FT_PER_MIN_PER_MPH;
 
     fn timber() -> CanopyCell {
         CanopyCell {

@@ -71,8 +71,6 @@ impl Hasher for KeyHasher {
 #[derive(Clone, Debug)]
 struct Class {
     fire: CellFire,
-    /// Head direction, radians clockwise from north.
-    head_heading_rad: f64,
     rate: Rate,
     /// The firebrands it lofts (computed when it first lofts): `Some(None)` for none.
     jumps: Option<Option<Jumps>>,
@@ -278,7 +276,6 @@ impl<'a> RothermelField<'a> {
         let id = self.classes.len() as u32 + FIRST_CLASS;
         self.classes.push(Class {
             fire,
-            head_heading_rad: head,
             rate,
             jumps: None,
         });
@@ -303,12 +300,6 @@ impl<'a> RothermelField<'a> {
     /// Firebrands that landed on the map and lit (whether or not the fire had got there first).
     pub fn landed(&self) -> usize {
         self.landed
-    }
-
-    /// The head direction of cell `i`'s class, radians clockwise from north.
-    pub fn head_heading_rad(&mut self, i: usize) -> Option<f64> {
-        let c = self.class_of(i);
-        (c >= FIRST_CLASS).then(|| self.class_at_slot(c).head_heading_rad)
     }
 }
 

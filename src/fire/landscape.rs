@@ -108,14 +108,6 @@ impl CanopyLayers {
         self.bulk_density_cg_per_m3[cell] = canopy.bulk_density_cg_per_m3;
     }
 
-    pub fn width(&self) -> u32 {
-        self.cover_pct.width()
-    }
-
-    pub fn height(&self) -> u32 {
-        self.cover_pct.height()
-    }
-
     /// Cells with a canopy that can carry a crown fire.
     pub fn crown_cells(&self) -> usize {
         self.cover_pct

@@ -26,6 +26,40 @@ pub enum DemCrs {
     SameAsRoads,
 }
 
+impl DemCrs {
+    /// The CRS a GeoTIFF's EPSG code names (`path` names it in errors): geographic WGS84
+    /// (EPSG:4326) or a WGS84 UTM zone (EPSG:326xx/327xx).
+    pub fn of_geotiff(path: &Path, epsg: Option<u32>) -> Result<DemCrs, GeoError> {
+        match epsg {
+            Some(4326) => Ok(DemCrs::Geographic),
+            Some(code) => Zone::from_epsg(code).map(DemCrs::Utm).ok_or_else(|| {
+                GeoError::format(
+                    path,
+                    format!("EPSG:{code} is not supported (WGS84 geographic or UTM only)"),
+                )
+            }),
+            None => Err(GeoError::format(
+                path,
+                "the GeoTIFF names no coordinate system",
+            )),
+        }
+    }
+
+    /// The centre of `cell` of the road grid `georef`, in this CRS's coordinates.
+    pub fn cell_center(self, georef: &Georef, cell: Cell) -> (f64, f64) {
+        let (e, n) = georef.cell_center_m(cell);
+        match self {
+            DemCrs::SameAsRoads => (e, n),
+            DemCrs::Utm(zone) if zone == georef.zone => (e, n),
+            DemCrs::Utm(zone) => {
+                let (lon, lat) = utm::inverse(georef.zone, e, n);
+                utm::forward(zone, lon, lat)
+            }
+            DemCrs::Geographic => utm::inverse(georef.zone, e, n),
+        }
+    }
+}
+
 /// An elevation model: samples on a regular grid, row 0 to the north.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Dem {
@@ -164,16 +198,7 @@ impl Dem {
         for y in 0..h {
             for x in 0..w {
                 let cell = Cell::new(x, y);
-                let (e, n) = georef.cell_center_m(cell);
-                let (px, py) = match self.crs {
-                    DemCrs::SameAsRoads => (e, n),
-                    DemCrs::Utm(zone) if zone == georef.zone => (e, n),
-                    DemCrs::Utm(zone) => {
-                        let (lon, lat) = utm::inverse(georef.zone, e, n);
-                        utm::forward(zone, lon, lat)
-                    }
-                    DemCrs::Geographic => utm::inverse(georef.zone, e, n),
-                };
+                let (px, py) = self.crs.cell_center(georef, cell);
                 if let Some(v) = self.sample(px, py) {
                     grid[cell] = v as f32;
                     sampled += 1;
@@ -421,21 +446,7 @@ fn read_geotiff_dem(path: &Path) -> Result<Dem, GeoError> {
             ),
         ));
     }
-    let crs = match raster.epsg {
-        Some(4326) => DemCrs::Geographic,
-        Some(code) => DemCrs::Utm(Zone::from_epsg(code).ok_or_else(|| {
-            GeoError::format(
-                path,
-                format!("EPSG:{code} is not supported (WGS84 geographic or UTM only)"),
-            )
-        })?),
-        None => {
-            return Err(GeoError::format(
-                path,
-                "the GeoTIFF names no coordinate system",
-            ));
-        }
-    };
+    let crs = DemCrs::of_geotiff(path, raster.epsg)?;
     let nodata = raster.nodata;
     let values = raster.bands[0]
         .iter()

@@ -6,7 +6,8 @@
 
 use std::path::Path;
 
-use crate::geo::{GeoError, Georef, Zone, utm};
+use crate::geo::dem::DemCrs;
+use crate::geo::{GeoError, Georef};
 use crate::grid::{Cell, Grid};
 
 /// A raster's values on the road grid.
@@ -28,25 +29,7 @@ pub fn nearest_onto(path: &Path, georef: &Georef) -> Result<Resampled, GeoError>
             format!("needs one band, this raster has {}", raster.bands.len()),
         ));
     }
-    enum Crs {
-        Geographic,
-        Utm(Zone),
-    }
-    let crs = match raster.epsg {
-        Some(4326) => Crs::Geographic,
-        Some(code) => Crs::Utm(Zone::from_epsg(code).ok_or_else(|| {
-            GeoError::format(
-                path,
-                format!("EPSG:{code} is not supported (WGS84 geographic, EPSG:4326, or a WGS84 UTM zone, EPSG:326xx/327xx)"),
-            )
-        })?),
-        None => {
-            return Err(GeoError::format(
-                path,
-                "the GeoTIFF names no coordinate system (no EPSG code in its GeoKeys)",
-            ));
-        }
-    };
+    let crs = DemCrs::of_geotiff(path, raster.epsg)?;
     let band = &raster.bands[0];
     let (w, h) = (georef.width, georef.height);
     let mut values = Grid::new(w, h, f32::NAN);
@@ -54,15 +37,7 @@ pub fn nearest_onto(path: &Path, georef: &Georef) -> Result<Resampled, GeoError>
     for y in 0..h {
         for x in 0..w {
             let cell = Cell::new(x, y);
-            let (e, n) = georef.cell_center_m(cell);
-            let (px, py) = match crs {
-                Crs::Utm(zone) if zone == georef.zone => (e, n),
-                Crs::Utm(zone) => {
-                    let (lon, lat) = utm::inverse(georef.zone, e, n);
-                    utm::forward(zone, lon, lat)
-                }
-                Crs::Geographic => utm::inverse(georef.zone, e, n),
-            };
+            let (px, py) = crs.cell_center(georef, cell);
             let col = ((px - raster.x0) / raster.dx).floor();
             let row = ((raster.y0 - py) / raster.dy).floor();
             if !(col >= 0.0
@@ -100,6 +75,7 @@ pub fn nearest_onto(path: &Path, georef: &Georef) -> Result<Resampled, GeoError>
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geo::Zone;
 
     /// A 4×2 raster of 20 m pixels under a 10 m road grid: every road cell takes the pixel its
     /// centre lies in, codes unblended.

@@ -10,7 +10,7 @@ use std::path::Path;
 use super::ScenarioError;
 use super::file::{FuelCodes, FuelsSection};
 use crate::fire::fuel_models;
-use crate::fire::landscape::CanopyLayers;
+use crate::fire::landscape::{CanopyCell, CanopyLayers};
 use crate::geo::Georef;
 use crate::geo::resample::nearest_onto;
 use crate::grid::{Cell, Grid};
@@ -129,10 +129,15 @@ pub(super) fn load(
                     ),
                 )));
             }
-            canopy.cover_pct[cell] = cover as u8;
-            canopy.height_dm[cell] = height;
-            canopy.base_height_dm[cell] = base;
-            canopy.bulk_density_cg_per_m3[cell] = cbd;
+            canopy.set(
+                cell,
+                CanopyCell {
+                    cover_pct: cover as u8,
+                    height_dm: height,
+                    base_height_dm: base,
+                    bulk_density_cg_per_m3: cbd,
+                },
+            );
         }
     }
     Ok((fuel, Some(canopy)))
