@@ -149,13 +149,13 @@ pub fn cell_fire_in(
     };
     // R'_SA: the surface fire at the 20-ft wind that makes the crown fire active (O'_active).
     let o_active = context.open_wind(canopy.bulk_density_cg_per_m3);
-    let at_o = surface_fire_on(&bed, o_active * waf, wind_from_upslope_rad, slope_fraction);
+    let ros_at_o = bed.head_ros_ft_per_min(o_active * waf, wind_from_upslope_rad, slope_fraction);
     let input = SurfaceInput {
         ros_ft_per_min: surface.head_ros_ft_per_min,
         fireline_btu_per_ft_s: surface.fireline_intensity_btu_per_ft_s,
         flame_length_ft: surface.flame_length_ft,
         heat_per_unit_area_btu_per_ft2: surface.heat_per_unit_area_btu_per_ft2,
-        ros_at_critical_open_wind_ft_per_min: at_o.head_ros_ft_per_min,
+        ros_at_critical_open_wind_ft_per_min: ros_at_o,
     };
     let crown = crown_fire_given(
         &input,

@@ -1,124 +1,40 @@
 //! The Rothermel spread over a landscape as the arrival-time search reads it: computed for a
 //! cell only when the search first reaches it, and once per class of fuel, canopy, slope and
-//! aspect (the wind is the same everywhere in one search), so that an update touches only the
-//! cells the fire can reach within the horizon and most of them cost a table lookup.
+//! aspect ([`super::classes`]; the wind is the same everywhere in one search), so that an
+//! update touches only the cells the fire can reach within the horizon, and a cell whose class
+//! is already computed costs a table lookup.
 //!
-//! Classes: slope in steps of 1 % and upslope direction in steps of 2° (none on flat ground):
-//! the head's direction is then within 1° and its rate within about 1 % of the cell's own.
-//! Each class keeps its slowness along every stencil move, so the search's inner loop does no
-//! trigonometry.
-
-use std::collections::HashMap;
-use std::hash::{BuildHasherDefault, Hasher};
+//! Each class keeps its rate as the search reads it ([`CellRate`]: no trigonometry in the
+//! search's inner loop), and the search keeps each cell's once it is asked. The columns the
+//! search and the firebrands read at every cell (rate, whether it lofts) are kept apart from
+//! the rest of a class's fire, so that they stay in cache.
 
 use crate::fire::behavior::{CellFire, FireContext, cell_fire_in};
+use crate::fire::classes::{ClassKey, LandscapeClasses};
 use crate::fire::firebrands::{Firebrands, Jumps, Lofting};
 use crate::fire::fuel_models;
-use crate::fire::landscape::{CanopyCell, Landscape};
+use crate::fire::landscape::Landscape;
 use crate::fire::rothermel::Moisture;
-use crate::fire::spread::SpreadField;
+use crate::fire::spread::{CellRate, CellSpread, SpreadField};
 use crate::grid::Cell;
 use crate::terrain::Heightfield;
 use crate::units::{FT_PER_MIN_PER_MPS, M_PER_FT};
 
-/// Slope class width, rise over run.
-const SLOPE_STEP: f64 = 0.01;
-/// Aspect class width, degrees.
-const ASPECT_STEP_DEG: f64 = 2.0;
-/// A cell not yet reached by the search (zero, so that the slots come zeroed from the
-/// allocator and a short update touches only the pages it reaches).
+/// A class not yet computed in this update (zero, so that the table comes zeroed from the
+/// allocator).
 const UNSET: u32 = 0;
-/// A cell with nothing to burn.
+/// A class with nothing to burn.
 const BARE: u32 = 1;
 /// Slot of the first class.
 const FIRST_CLASS: u32 = 2;
 
-/// A fire class: the same fuel, canopy, slope class and aspect class.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-struct Key {
-    fuel: u8,
-    canopy: CanopyCell,
-    slope: u16,
-    aspect: u16,
-}
-
-/// A small multiplicative hasher: the keys are a few integers, and the default SipHash would
-/// cost more than the lookup saves.
-#[derive(Default)]
-struct KeyHasher(u64);
-
-impl Hasher for KeyHasher {
-    fn finish(&self) -> u64 {
-        self.0
-    }
-    fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.write_u64(u64::from(b));
-        }
-    }
-    fn write_u8(&mut self, n: u8) {
-        self.write_u64(u64::from(n));
-    }
-    fn write_u16(&mut self, n: u16) {
-        self.write_u64(u64::from(n));
-    }
-    fn write_u64(&mut self, n: u64) {
-        self.0 = (self.0.rotate_left(5) ^ n).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
-    }
-}
-
-/// One class's fire.
+/// One class's fire (what the search reads of it, its rate and whether it lofts firebrands,
+/// is kept apart in small columns that stay in cache).
 #[derive(Clone, Debug)]
 struct Class {
     fire: CellFire,
-    rate: Rate,
     /// The firebrands it lofts (computed when it first lofts): `Some(None)` for none.
     jumps: Option<Option<Jumps>>,
-}
-
-/// How fast fire crosses a cell in any direction, compact and kept per cell in grid order (the
-/// search reads its neighbours' at every move): a straight run of length L at angle ψ from the
-/// head takes `L (1 − e cos ψ) / (R (1 − e))`. All zeros: not yet computed; `inv` below zero:
-/// it does not burn.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct Rate {
-    /// `1 / (R (1 − e))`, s/m, R the head rate times the member's factor.
-    inv: f32,
-    eccentricity: f32,
-    /// The head's unit vector (east, south).
-    head_east: f32,
-    head_south: f32,
-}
-
-impl Rate {
-    fn from_array([inv, eccentricity, head_east, head_south]: [f32; 4]) -> Self {
-        Rate {
-            inv,
-            eccentricity,
-            head_east,
-            head_south,
-        }
-    }
-
-    fn to_array(self) -> [f32; 4] {
-        [self.inv, self.eccentricity, self.head_east, self.head_south]
-    }
-
-    const BARE: Rate = Rate {
-        inv: -1.0,
-        eccentricity: 0.0,
-        head_east: 0.0,
-        head_south: 0.0,
-    };
-
-    /// Slowness along the unit vector (east, south), s/m.
-    #[inline]
-    fn slowness(&self, east: f32, south: f32) -> f64 {
-        f64::from(
-            self.inv
-                * (1.0 - self.eccentricity * (east * self.head_east + south * self.head_south)),
-        )
-    }
 }
 
 /// Firebrands, when the run spots.
@@ -139,13 +55,16 @@ pub struct RothermelField<'a> {
     context: FireContext,
     wind_heading_rad: f64,
     ros_factor: f64,
-    /// Unit vectors (east, south) of the stencil's moves.
-    moves: Vec<(f32, f32)>,
-    slot: Vec<u32>,
-    /// Each cell's [`Rate`] as plain floats: zeroed by the allocator, untouched pages stay free.
-    rates: Vec<[f32; 4]>,
+    /// The cells whose fire was computed (the search asks once per cell), with their class.
+    computed: Vec<(u32, u32)>,
     classes: Vec<Class>,
-    keys: HashMap<Key, u32, BuildHasherDefault<KeyHasher>>,
+    /// Each class's rate, with the class's slot as the search's class.
+    rates: Vec<CellRate>,
+    /// Whether each class lofts firebrands (its crowns burn, or surface fires spot).
+    lofts: Vec<bool>,
+    /// The landscape's classes, and this update's slot for each (`UNSET` until reached).
+    landscape_classes: &'a LandscapeClasses,
+    slot: Vec<u32>,
     spotting: Option<Spotting>,
     landings: Vec<(f64, f64, f64)>,
     landed: usize,
@@ -153,19 +72,18 @@ pub struct RothermelField<'a> {
 
 impl<'a> RothermelField<'a> {
     /// `wind20_mps` towards `wind_heading_rad` (clockwise from north); `ros_factor` multiplies
-    /// every rate (a forecast member's error); `headings` are the stencil's moves.
+    /// every rate (a forecast member's error).
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         landscape: &'a Landscape,
         terrain: &'a Heightfield,
+        landscape_classes: &'a LandscapeClasses,
         moisture: &'a Moisture,
         wind20_mps: f64,
         wind_heading_rad: f64,
         ros_factor: f64,
-        headings: Vec<f64>,
         spotting: Option<Spotting>,
     ) -> Self {
-        let cells = landscape.fuel.as_slice().len();
         Self {
             landscape,
             terrain,
@@ -176,83 +94,24 @@ impl<'a> RothermelField<'a> {
             ),
             wind_heading_rad,
             ros_factor,
-            moves: headings
-                .iter()
-                .map(|h| (h.sin() as f32, -h.cos() as f32))
-                .collect(),
-            slot: vec![UNSET; cells],
-            rates: vec![[0.0; 4]; cells],
+            computed: Vec::new(),
             classes: Vec::new(),
-            keys: HashMap::default(),
+            rates: Vec::new(),
+            lofts: Vec::new(),
+            landscape_classes,
+            slot: vec![UNSET; landscape_classes.len()],
             spotting,
             landings: Vec::new(),
             landed: 0,
         }
     }
 
-    /// The class of cell `i`, computing it on first use; `BARE` where nothing burns.
-    fn class_of(&mut self, i: usize) -> u32 {
-        let s = self.slot[i];
-        if s != UNSET {
-            return s;
-        }
-        let fuel = self.landscape.fuel.as_slice()[i];
-        let cell = self.landscape.fuel.cell_at(i);
-        let class = match fuel_models::by_number(fuel) {
-            None => BARE,
-            Some(_) => {
-                let slope = self.terrain.slope_fraction(cell);
-                let slope_class = (slope / SLOPE_STEP).round().clamp(0.0, 65_000.0) as u16;
-                let aspect = if slope_class == 0 {
-                    0
-                } else {
-                    ((self.terrain.upslope_heading_rad(cell).to_degrees() / ASPECT_STEP_DEG).round()
-                        as i64)
-                        .rem_euclid((360.0 / ASPECT_STEP_DEG) as i64) as u16
-                };
-                let key = Key {
-                    fuel,
-                    canopy: self.landscape.canopy_at(cell),
-                    slope: slope_class,
-                    aspect,
-                };
-                match self.keys.get(&key) {
-                    Some(&c) => c,
-                    None => self.add_class(key),
-                }
-            }
-        };
-        self.slot[i] = class;
-        self.rates[i] = if class == BARE {
-            Rate::BARE
-        } else {
-            self.classes[(class - FIRST_CLASS) as usize].rate
-        }
-        .to_array();
-        class
-    }
-
-    /// The rate of cell `i`, computing its class on first use.
-    #[inline]
-    fn rate(&mut self, i: usize) -> Rate {
-        let r = Rate::from_array(self.rates[i]);
-        if r.inv != 0.0 {
-            return r;
-        }
-        self.class_of(i);
-        Rate::from_array(self.rates[i])
-    }
-
-    fn class_at_slot(&self, slot: u32) -> &Class {
-        &self.classes[(slot - FIRST_CLASS) as usize]
-    }
-
-    fn add_class(&mut self, key: Key) -> u32 {
+    fn add_class(&mut self, key: ClassKey) -> u32 {
         let Some(fuel) = fuel_models::by_number(key.fuel) else {
             return BARE;
         };
-        let slope = f64::from(key.slope) * SLOPE_STEP;
-        let upslope = (f64::from(key.aspect) * ASPECT_STEP_DEG).to_radians();
+        let slope = key.slope_fraction();
+        let upslope = key.upslope_heading_rad();
         let fire = cell_fire_in(
             &mut self.context,
             fuel,
@@ -263,36 +122,32 @@ impl<'a> RothermelField<'a> {
         let head = upslope + fire.head_from_upslope_rad;
         let ros = fire.head_ros_mps * self.ros_factor;
         let e = fire.eccentricity();
-        let rate = if ros > 0.0 {
-            Rate {
-                inv: (1.0 / (ros * (1.0 - e))) as f32,
-                eccentricity: e as f32,
-                head_east: head.sin() as f32,
-                head_south: -head.cos() as f32,
-            }
-        } else {
-            Rate::BARE
-        };
         let id = self.classes.len() as u32 + FIRST_CLASS;
-        self.classes.push(Class {
-            fire,
-            rate,
-            jumps: None,
-        });
-        self.keys.insert(key, id);
+        let rate = CellRate::of(
+            &CellSpread {
+                head_ros_mps: ros,
+                head_heading_rad: head,
+                eccentricity: e,
+            },
+            id,
+        );
+        self.classes.push(Class { fire, jumps: None });
+        self.rates.push(rate);
+        self.lofts.push(
+            self.spotting
+                .is_some_and(|s| fire.crowns_burn() || s.brands.params.surface_fire_spotting),
+        );
         id
     }
 
     /// The fire of every cell the search reached, by cell index.
     pub fn reached(&self) -> impl Iterator<Item = (usize, &CellFire)> {
-        self.slot
+        self.computed
             .iter()
-            .enumerate()
-            .filter(|&(_, &s)| s >= FIRST_CLASS)
-            .map(|(i, &s)| (i, &self.classes[(s - FIRST_CLASS) as usize].fire))
+            .map(|&(i, s)| (i as usize, &self.classes[(s - FIRST_CLASS) as usize].fire))
     }
 
-    /// Distinct fire classes computed (each one Rothermel, and crown fire where crowns are).
+    /// Fire classes computed (each one Rothermel, and crown fire where crowns are).
     pub fn classes(&self) -> usize {
         self.classes.len()
     }
@@ -308,58 +163,53 @@ impl SpreadField for RothermelField<'_> {
         (self.landscape.fuel.width(), self.landscape.fuel.height())
     }
 
-    #[inline]
-    fn burns(&mut self, i: usize) -> bool {
-        self.rate(i).inv > 0.0
-    }
-
-    #[inline]
-    fn slowness(&mut self, i: usize, k: usize) -> f64 {
-        let r = self.rate(i);
-        if r.inv <= 0.0 {
-            return f64::INFINITY;
+    fn rate(&mut self, i: usize) -> CellRate {
+        let Some(k) = self.landscape_classes.class_of(i) else {
+            return CellRate::BARE;
+        };
+        let class = match self.slot[k] {
+            UNSET => {
+                let c = self.add_class(self.landscape_classes.key(k));
+                self.slot[k] = c;
+                c
+            }
+            c => c,
+        };
+        if class < FIRST_CLASS {
+            return CellRate::BARE;
         }
-        let (east, south) = self.moves[k];
-        r.slowness(east, south)
-    }
-
-    fn class(&mut self, i: usize) -> Option<u32> {
-        let c = self.class_of(i);
-        (c >= FIRST_CLASS).then_some(c)
+        self.computed.push((i as u32, class));
+        self.rates[(class - FIRST_CLASS) as usize]
     }
 
     fn straight_time_s(&mut self, class: u32, east_m: f64, south_m: f64) -> f64 {
         let Some(c) = class
             .checked_sub(FIRST_CLASS)
-            .and_then(|k| self.classes.get(k as usize))
+            .and_then(|k| self.rates.get(k as usize))
         else {
             return f64::INFINITY;
         };
-        let r = c.rate;
-        if r.inv <= 0.0 {
+        let r = *c;
+        if !r.burns() {
             return f64::INFINITY;
         }
-        let along = east_m * f64::from(r.head_east) + south_m * f64::from(r.head_south);
-        (east_m.hypot(south_m) - f64::from(r.eccentricity) * along) * f64::from(r.inv)
+        let along_e = east_m * f64::from(r.e_east) + south_m * f64::from(r.e_south);
+        (east_m.hypot(south_m) - along_e) * f64::from(r.inv_s_per_m)
     }
 
-    fn embers(&mut self, i: usize, t_s: f64, out: &mut Vec<(usize, f64)>) {
+    fn embers(&mut self, i: usize, c: u32, t_s: f64, out: &mut Vec<(usize, f64)>) {
         let Some(spotting) = self.spotting else {
             return;
         };
         if t_s < spotting.emit_after_s {
             return;
         }
-        let c = self.class_of(i);
-        if c < FIRST_CLASS {
-            return;
-        }
-        let fire = self.class_at_slot(c).fire;
-        if !(fire.crowns_burn() || spotting.brands.params.surface_fire_spotting) {
+        if c < FIRST_CLASS || !self.lofts[(c - FIRST_CLASS) as usize] {
             return;
         }
         let cell = self.landscape.fuel.cell_at(i);
         let k = (c - FIRST_CLASS) as usize;
+        let fire = self.classes[k].fire;
         let jumps = match self.classes[k].jumps {
             Some(j) => j,
             None => {

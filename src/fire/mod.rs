@@ -5,6 +5,7 @@
 //! ([`surface`]) implement.
 
 pub mod behavior;
+pub mod classes;
 pub mod crown;
 pub mod field;
 pub mod firebrands;

@@ -267,16 +267,6 @@ fn slope_factor(packing_ratio: f64, slope_fraction: f64) -> f64 {
     5.275 * packing_ratio.powf(-0.3) * slope_fraction * slope_fraction
 }
 
-/// The effective wind: the midflame wind that alone would give the combined factor `φ_e`,
-/// `U_e = (φ_e (β/β_op)^E / C)^(1/B)`, ft/min (R72 eq 47 solved for U, as A76 and behave do).
-fn effective_wind_ft_per_min(sav_per_ft: f64, relative_packing: f64, phi_e: f64) -> f64 {
-    if phi_e <= 0.0 {
-        return 0.0;
-    }
-    let (c, b, e) = wind_coefficients(sav_per_ft);
-    (phi_e * relative_packing.powf(e) / c).powf(1.0 / b)
-}
-
 /// Length-to-width ratio of the fire ellipse `LW = 0.936 e^{0.1147 U} + 0.461 e^{−0.0692 U} −
 /// 0.397`, U the effective wind in mph, within 1–8, dimensionless (Anderson 1983).
 fn length_to_width(effective_wind_mph: f64) -> f64 {
@@ -313,6 +303,68 @@ pub struct Bed {
     reaction_intensity: f64,
     /// The heat sink `ρ_b Σ_i f_i Σ_j f_ij ε_ij Q_ig,ij`, BTU/ft³ (R72's denominator of eq 52).
     heat_sink_btu_per_ft3: f64,
+    // What every fire on this bed shares, so that a fire costs a few powers (a map asks for
+    // one per cell):
+    /// `R_0 = I_R ξ / (ρ_b ε Q_ig)`, ft/min (R72 eq 52 with φ_w = φ_s = 0).
+    no_wind_ros_ft_per_min: f64,
+    /// `C (β/β_op)^−E` of `φ_w = C (β/β_op)^−E U^B` (R72 eq 47): φ_w at 1 ft/min.
+    wind_k: f64,
+    /// `B` of the same.
+    wind_b: f64,
+    /// `5.275 β^−0.3` of `φ_s = 5.275 β^−0.3 tan²θ` (R72 eq 51): φ_s at tan θ = 1.
+    slope_k: f64,
+    heat_per_unit_area_btu_per_ft2: f64,
+}
+
+impl Bed {
+    /// The combined wind and slope factor `φ_e` and the head's direction (radians clockwise
+    /// from upslope): wind and slope add as vectors, the slope along upslope (angle 0), the
+    /// wind along its heading (Rothermel 1983; behave's direction of maximum spread).
+    #[inline]
+    fn combined_factor(
+        &self,
+        midflame_wind_ft_per_min: f64,
+        wind_heading_from_upslope_rad: f64,
+        slope_fraction: f64,
+    ) -> (f64, f64) {
+        let phi_w = if midflame_wind_ft_per_min > 0.0 {
+            self.wind_k * midflame_wind_ft_per_min.powf(self.wind_b)
+        } else {
+            0.0
+        };
+        let phi_s = self.slope_k * slope_fraction * slope_fraction;
+        let (sin, cos) = wind_heading_from_upslope_rad.sin_cos();
+        let (px, py) = (phi_s + phi_w * cos, phi_w * sin);
+        let phi_e = px.hypot(py);
+        (phi_e, if phi_e > 0.0 { py.atan2(px) } else { 0.0 })
+    }
+
+    /// The effective wind for a combined factor: `U_e = (φ_e / (C (β/β_op)^−E))^(1/B)`,
+    /// ft/min (R72 eq 47 solved for U, as A76 and behave do).
+    #[inline]
+    fn effective_wind_ft_per_min(&self, phi_e: f64) -> f64 {
+        if phi_e <= 0.0 {
+            return 0.0;
+        }
+        (phi_e / self.wind_k).powf(1.0 / self.wind_b)
+    }
+
+    /// The head fire's rate alone, ft/min: what [`surface_fire_on`] gives as
+    /// `head_ros_ft_per_min`, for when nothing else is wanted.
+    #[inline]
+    pub fn head_ros_ft_per_min(
+        &self,
+        midflame_wind_ft_per_min: f64,
+        wind_heading_from_upslope_rad: f64,
+        slope_fraction: f64,
+    ) -> f64 {
+        let (phi_e, _) = self.combined_factor(
+            midflame_wind_ft_per_min,
+            wind_heading_from_upslope_rad,
+            slope_fraction,
+        );
+        self.no_wind_ros_ft_per_min * (1.0 + phi_e)
+    }
 }
 
 fn bed(fuel: &FuelModel, moisture: &Moisture) -> Bed {
@@ -381,6 +433,12 @@ fn bed(fuel: &FuelModel, moisture: &Moisture) -> Bed {
         bulk_density_lb_per_ft3: bulk_density,
         reaction_intensity,
         heat_sink_btu_per_ft3: heat_sink,
+        no_wind_ros_ft_per_min: reaction_intensity * propagating_flux_ratio(sigma, beta)
+            / heat_sink,
+        wind_k: wind_factor(sigma, relative_packing, 1.0),
+        wind_b: wind_coefficients(sigma).1,
+        slope_k: slope_factor(beta, 1.0),
+        heat_per_unit_area_btu_per_ft2: heat_per_unit_area_btu_per_ft2(reaction_intensity, sigma),
     }
 }
 
@@ -393,11 +451,7 @@ pub fn midflame_wind_for_ros_ft_per_min(
     ros_ft_per_min: f64,
 ) -> f64 {
     let bed = bed(fuel, moisture);
-    let sigma = bed.sav_per_ft;
-    let relative_packing = bed.packing_ratio / optimum_packing_ratio(sigma);
-    let no_wind_ros = bed.reaction_intensity * propagating_flux_ratio(sigma, bed.packing_ratio)
-        / bed.heat_sink_btu_per_ft3;
-    effective_wind_ft_per_min(sigma, relative_packing, ros_ft_per_min / no_wind_ros - 1.0)
+    bed.effective_wind_ft_per_min(ros_ft_per_min / bed.no_wind_ros_ft_per_min - 1.0)
 }
 
 /// The fuel bed of `fuel` with `moisture`, for [`surface_fire_on`].
@@ -430,27 +484,17 @@ pub fn surface_fire_on(
     wind_heading_from_upslope_rad: f64,
     slope_fraction: f64,
 ) -> SurfaceFire {
-    let sigma = bed.sav_per_ft;
-    let relative_packing = bed.packing_ratio / optimum_packing_ratio(sigma);
     debug_assert!(bed.bulk_density_lb_per_ft3 > 0.0);
-    // No wind, no slope: R_0 = I_R ξ / (ρ_b ε Q_ig) (R72 eq 52 with φ_w = φ_s = 0).
-    let no_wind_ros = bed.reaction_intensity * propagating_flux_ratio(sigma, bed.packing_ratio)
-        / bed.heat_sink_btu_per_ft3;
-    let phi_w = wind_factor(sigma, relative_packing, midflame_wind_ft_per_min);
-    let phi_s = slope_factor(bed.packing_ratio, slope_fraction);
-    // Wind and slope add as vectors: the slope along upslope (angle 0), the wind along its
-    // heading (Rothermel 1983; behave's direction of maximum spread).
-    let (px, py) = (
-        phi_s + phi_w * wind_heading_from_upslope_rad.cos(),
-        phi_w * wind_heading_from_upslope_rad.sin(),
+    let (phi_e, head_from_upslope_rad) = bed.combined_factor(
+        midflame_wind_ft_per_min,
+        wind_heading_from_upslope_rad,
+        slope_fraction,
     );
-    let phi_e = px.hypot(py);
-    let head_from_upslope_rad = if phi_e > 0.0 { py.atan2(px) } else { 0.0 };
     // R = R_0 (1 + φ_e) (R72 eq 52).
+    let no_wind_ros = bed.no_wind_ros_ft_per_min;
     let head_ros = no_wind_ros * (1.0 + phi_e);
-    let effective_wind_mph =
-        effective_wind_ft_per_min(sigma, relative_packing, phi_e) / FT_PER_MIN_PER_MPH;
-    let heat_per_area = heat_per_unit_area_btu_per_ft2(bed.reaction_intensity, sigma);
+    let effective_wind_mph = bed.effective_wind_ft_per_min(phi_e) / FT_PER_MIN_PER_MPH;
+    let heat_per_area = bed.heat_per_unit_area_btu_per_ft2;
     let fireline_intensity = fireline_intensity_btu_per_ft_s(heat_per_area, head_ros);
     SurfaceFire {
         no_wind_ros_ft_per_min: no_wind_ros,
@@ -483,11 +527,19 @@ mod tests {
         assert!(moisture_damping(0.5, 0.25).abs() < 1e-12, "capped at r = 1");
         // No wind means no wind factor and no effective wind; a still fire is a circle.
         assert_eq!(wind_factor(s, 0.5, 0.0), 0.0);
-        assert_eq!(effective_wind_ft_per_min(s, 0.5, 0.0), 0.0);
+        let bed = bed(
+            crate::fire::fuel_models::standard(1).expect("fm1"),
+            &Moisture::REFERENCE,
+        );
+        assert_eq!(bed.effective_wind_ft_per_min(0.0), 0.0);
         assert_eq!(length_to_width(0.0), 1.0);
-        // The effective wind inverts the wind factor.
-        let phi = wind_factor(s, 0.7, 300.0);
-        assert!((effective_wind_ft_per_min(s, 0.7, phi) - 300.0).abs() < 1e-9);
+        // The effective wind inverts the wind factor, and the bed's factors are R72's.
+        let rp = bed.packing_ratio / optimum_packing_ratio(bed.sav_per_ft);
+        let phi = wind_factor(bed.sav_per_ft, rp, 300.0);
+        assert!((bed.effective_wind_ft_per_min(phi) - 300.0).abs() < 1e-9);
+        let (phi_e, head) = bed.combined_factor(300.0, 0.0, 0.2);
+        let phi_s = slope_factor(bed.packing_ratio, 0.2);
+        assert!((phi_e - (phi + phi_s)).abs() < 1e-12 * phi_e && head == 0.0);
         assert_eq!(slope_factor(0.01, 0.0), 0.0);
         assert!((heat_of_preignition_btu_per_lb(0.1) - 361.6).abs() < 1e-12);
     }

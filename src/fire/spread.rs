@@ -7,10 +7,8 @@
 //! stencils (see [`Stencil`]) add more directions. A long move is refused when any cell it
 //! passes over cannot burn, so a road or river breaks the fire as it should.
 
-use std::collections::BinaryHeap;
-
 use crate::grid::{Cell, Grid};
-use crate::queue::Smallest;
+use crate::queue::RadixHeap;
 
 /// Which moves fire may make from a cell: every primitive (dx, dy) with |dx|, |dy| ≤ `reach`.
 /// Reach 1 is the 8 neighbours, 2 gives 16, 3 gives 32, 5 gives 80. The contour error against
@@ -83,12 +81,18 @@ pub fn heading_of(dx: i32, dy: i32) -> f64 {
     f64::from(dx).atan2(-f64::from(dy))
 }
 
-/// One stencil move: offset, length and the cells it passes over.
+/// One stencil move as the search takes it: offset, index step, length, unit vector and the
+/// cells it passes over (as index steps: they lie between the two ends, so inside the map).
 struct Move {
     dx: i32,
     dy: i32,
+    /// One of the 8 neighbours.
+    neighbour: bool,
+    step: isize,
     length_m: f64,
-    over: Vec<(i32, i32)>,
+    east: f32,
+    south: f32,
+    over: Vec<isize>,
 }
 
 /// The headings of a stencil's moves, in the order of [`Stencil::offsets`], radians clockwise
@@ -101,25 +105,67 @@ pub fn move_headings(stencil: Stencil) -> Vec<f64> {
         .collect()
 }
 
-/// What the arrival-time search asks of a map's spread: the time per metre along each stencil
-/// move, and the spot fires a burning cell lights. A field may compute a cell's spread only
-/// when the search first reaches it (see [`super::field`]), so that a short horizon touches
-/// only the cells the fire can reach.
+/// A cell's spread as the search keeps it, compact because it reads its neighbours' at every
+/// move: the slowness along a unit vector `u` (east, south) is `inv (1 − e·head · u)`, which
+/// is `(1 − e cos ψ) / (R (1 − e))` with ψ the angle from the head.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CellRate {
+    /// `1 / (R (1 − e))`, s/m; below zero where nothing burns (never zero).
+    pub inv_s_per_m: f32,
+    /// The eccentricity times the head's unit vector (east, south).
+    pub e_east: f32,
+    pub e_south: f32,
+    /// The cell's fire class, 0 for none: a class spreads alike everywhere, so fire crosses
+    /// a patch of one class in straight lines from where it entered.
+    pub class: u32,
+}
+
+impl CellRate {
+    pub const BARE: CellRate = CellRate {
+        inv_s_per_m: -1.0,
+        e_east: 0.0,
+        e_south: 0.0,
+        class: 0,
+    };
+
+    /// The rate of an elliptical spread, in `class`.
+    pub fn of(spread: &CellSpread, class: u32) -> Self {
+        if !spread.burns() {
+            return Self::BARE;
+        }
+        let e = spread.eccentricity;
+        let inv = (1.0 / (spread.head_ros_mps * (1.0 - e))) as f32;
+        CellRate {
+            inv_s_per_m: inv.max(f32::MIN_POSITIVE),
+            e_east: (e * spread.head_heading_rad.sin()) as f32,
+            e_south: (-e * spread.head_heading_rad.cos()) as f32,
+            class,
+        }
+    }
+
+    pub fn burns(&self) -> bool {
+        self.inv_s_per_m > 0.0
+    }
+
+    /// Slowness (s/m) along the unit vector (east, south).
+    #[inline]
+    pub fn slowness(&self, east: f32, south: f32) -> f32 {
+        self.inv_s_per_m * (1.0 - (self.e_east * east + self.e_south * south))
+    }
+}
+
+/// What the arrival-time search asks of a map's spread: each cell's rate, and the spot fires a
+/// burning cell lights. The search asks for a cell's rate once, when it first reaches the cell
+/// or a neighbour, so a field may compute it only then (see [`super::field`]) and a short
+/// horizon touches only the cells the fire can reach.
 pub trait SpreadField {
     /// Width and height in cells.
     fn size(&self) -> (u32, u32);
-    /// Whether fuel in cell `i` (a row-major index) can burn.
-    fn burns(&mut self, i: usize) -> bool;
-    /// Slowness (s/m) of fire in cell `i` along stencil move `k`; infinite where it cannot burn.
-    fn slowness(&mut self, i: usize, k: usize) -> f64;
-    /// Spot fires lit by firebrands from cell `i`, burning since `t_s`: pushed onto `out` as
-    /// (cell index, ignition time). None by default.
-    fn embers(&mut self, _i: usize, _t_s: f64, _out: &mut Vec<(usize, f64)>) {}
-    /// The class of cell `i` when the field knows one: a class spreads alike everywhere, so
-    /// fire crosses a patch of one class in straight lines from where it entered.
-    fn class(&mut self, _i: usize) -> Option<u32> {
-        None
-    }
+    /// The spread in cell `i` (a row-major index).
+    fn rate(&mut self, i: usize) -> CellRate;
+    /// Spot fires lit by firebrands from cell `i` (of fire class `class`), burning since
+    /// `t_s`: pushed onto `out` as (cell index, ignition time). None by default.
+    fn embers(&mut self, _i: usize, _class: u32, _t_s: f64, _out: &mut Vec<(usize, f64)>) {}
     /// Time (s) for fire in `class` to cover (east_m, south_m) in a straight line.
     fn straight_time_s(&mut self, _class: u32, _east_m: f64, _south_m: f64) -> f64 {
         f64::INFINITY
@@ -129,7 +175,6 @@ pub trait SpreadField {
 /// A field whose every cell's spread is known beforehand.
 struct Known<'a> {
     spread: &'a Grid<CellSpread>,
-    headings: Vec<f64>,
 }
 
 impl SpreadField for Known<'_> {
@@ -137,17 +182,8 @@ impl SpreadField for Known<'_> {
         (self.spread.width(), self.spread.height())
     }
 
-    fn burns(&mut self, i: usize) -> bool {
-        self.spread.as_slice()[i].burns()
-    }
-
-    fn slowness(&mut self, i: usize, k: usize) -> f64 {
-        let s = self.spread.as_slice()[i];
-        if s.burns() {
-            1.0 / s.ros_towards(self.headings[k])
-        } else {
-            f64::INFINITY
-        }
+    fn rate(&mut self, i: usize) -> CellRate {
+        CellRate::of(&self.spread.as_slice()[i], 0)
     }
 }
 
@@ -161,11 +197,75 @@ pub fn arrival_times(
     stencil: Stencil,
     until_s: f64,
 ) -> Grid<f64> {
-    let mut field = Known {
-        spread,
-        headings: move_headings(stencil),
-    };
-    arrival_times_in(&mut field, cell_size_m, sources, stencil, until_s)
+    arrival_times_in(
+        &mut Known { spread },
+        cell_size_m,
+        sources,
+        stencil,
+        until_s,
+    )
+}
+
+/// The search's state per cell in one 32-byte record (arrival time, rate, class and anchor
+/// together: a move reads all of them for its far cell, so one cache line serves it), zeroed
+/// by the allocator so that a short search touches only the pages it reaches. Word 0: the
+/// arrival time's bits XOR those of infinity (0: not reached); 1: inverse rate | e·east;
+/// 2: e·south | class; 3: anchor + 1 (0: the cell itself).
+struct Nodes(Vec<[u64; 4]>);
+
+const INF_BITS: u64 = 0x7ff0_0000_0000_0000;
+
+impl Nodes {
+    fn new(n: usize) -> Self {
+        Nodes(vec![[0; 4]; n])
+    }
+
+    #[inline]
+    fn t(&self, i: usize) -> f64 {
+        f64::from_bits(self.0[i][0] ^ INF_BITS)
+    }
+
+    #[inline]
+    fn set_t(&mut self, i: usize, t: f64) {
+        self.0[i][0] = t.to_bits() ^ INF_BITS;
+    }
+
+    #[inline]
+    fn known_rate(&self, i: usize) -> Option<CellRate> {
+        let [_, a, b, _] = self.0[i];
+        (a != 0).then(|| CellRate {
+            inv_s_per_m: f32::from_bits(a as u32),
+            e_east: f32::from_bits((a >> 32) as u32),
+            e_south: f32::from_bits(b as u32),
+            class: (b >> 32) as u32,
+        })
+    }
+
+    #[inline]
+    fn rate<F: SpreadField>(&mut self, field: &mut F, i: usize) -> CellRate {
+        if let Some(r) = self.known_rate(i) {
+            return r;
+        }
+        let r = field.rate(i);
+        let node = &mut self.0[i];
+        node[1] = u64::from(r.inv_s_per_m.to_bits()) | (u64::from(r.e_east.to_bits()) << 32);
+        node[2] = u64::from(r.e_south.to_bits()) | (u64::from(r.class) << 32);
+        r
+    }
+
+    /// The cell where the fire entered cell `i`'s patch of one class.
+    #[inline]
+    fn anchor(&self, i: usize) -> usize {
+        match self.0[i][3] {
+            0 => i,
+            a => a as usize - 1,
+        }
+    }
+
+    #[inline]
+    fn set_anchor(&mut self, i: usize, anchor: Option<usize>) {
+        self.0[i][3] = anchor.map_or(0, |a| a as u64 + 1);
+    }
 }
 
 /// [`arrival_times`] over any [`SpreadField`], with its spot fires: a spot fire lights its
@@ -178,6 +278,10 @@ pub fn arrival_times(
 /// ellipses, not the stencil's polygons. Only the 8 neighbours take the anchor's line: the line
 /// from the anchor to them lies within a cell of the fire's own path, which crossed that class
 /// alone.
+///
+/// The queue is a radix heap: cells come out in order of time, each once, final. A straight run
+/// may give a cell a time below the last one taken out; it is then queued at that last time,
+/// so it comes out next.
 pub fn arrival_times_in<F: SpreadField>(
     field: &mut F,
     cell_size_m: f64,
@@ -186,98 +290,137 @@ pub fn arrival_times_in<F: SpreadField>(
     until_s: f64,
 ) -> Grid<f64> {
     let (w, h) = field.size();
-    let mut arrival = Grid::new(w, h, f64::INFINITY);
-    let mut heap = BinaryHeap::new();
+    let (width, height) = (w as usize, h as usize);
+    let n = width * height;
+    let mut nodes = Nodes::new(n);
+    let mut done = vec![0u64; n.div_ceil(64)];
+    let is_done = |done: &[u64], i: usize| done[i / 64] >> (i % 64) & 1 == 1;
+    // Cells given a time, for the output.
+    let mut reached: Vec<u32> = Vec::new();
+    let mut heap = RadixHeap::default();
+    // Radix keys are offsets from the earliest source, so never negative.
+    let t0 = sources
+        .iter()
+        .map(|&(_, t)| t)
+        .filter(|t| t.is_finite())
+        .fold(f64::INFINITY, f64::min);
+    let mut anchoring = false;
     for &(cell, t) in sources {
-        if arrival.contains(cell) && t < arrival[cell] {
-            arrival[cell] = t;
-            heap.push(Smallest(t, arrival.index(cell) as u32));
+        if cell.x >= w || cell.y >= h || !t.is_finite() {
+            continue;
+        }
+        let i = cell.y as usize * width + cell.x as usize;
+        // Fields that know classes anchor (asked of every source: one on bare ground has none).
+        anchoring |= nodes.rate(field, i).class != 0;
+        if t < nodes.t(i) {
+            if nodes.t(i).is_infinite() {
+                reached.push(i as u32);
+            }
+            nodes.set_t(i, t);
+            heap.push(t - t0, i as u32);
         }
     }
+    let reach = i64::from(stencil.reach.max(1));
     let moves: Vec<Move> = stencil
         .offsets()
         .into_iter()
-        .map(|(dx, dy)| Move {
-            dx,
-            dy,
-            length_m: f64::from(dx).hypot(f64::from(dy)) * cell_size_m,
-            over: passed_cells(dx, dy),
+        .map(|(dx, dy)| {
+            let length = f64::from(dx).hypot(f64::from(dy));
+            Move {
+                dx,
+                dy,
+                neighbour: dx.abs() <= 1 && dy.abs() <= 1,
+                step: dy as isize * width as isize + dx as isize,
+                length_m: length * cell_size_m,
+                east: (f64::from(dx) / length) as f32,
+                south: (f64::from(dy) / length) as f32,
+                over: passed_cells(dx, dy)
+                    .into_iter()
+                    .map(|(ox, oy)| oy as isize * width as isize + ox as isize)
+                    .collect(),
+            }
         })
         .collect();
-    let width = w as usize;
+    let mut own_slowness = vec![0.0f32; moves.len()];
     let mut spots = Vec::new();
-    // The anchor of each cell reached, plus one (0: the cell itself, so the buffer comes
-    // zeroed from the allocator).
-    let mut anchor_1: Vec<u32> = Vec::new();
-    // Fields that know classes: asked of the sources (one on bare ground has none).
-    let anchoring = sources
-        .iter()
-        .any(|&(c, _)| arrival.contains(c) && field.class(arrival.index(c)).is_some());
-    if anchoring {
-        anchor_1 = vec![0; w as usize * h as usize];
-    }
-    let anchor = |anchor_1: &[u32], i: usize| match anchor_1[i] {
-        0 => i,
-        a => a as usize - 1,
-    };
-    while let Some(Smallest(t, i)) = heap.pop() {
+    let mut floor = 0.0f64;
+    while let Some((key, i)) = heap.pop() {
+        floor = floor.max(key);
         let i = i as usize;
-        if t > arrival.as_slice()[i] {
+        if is_done(&done, i) {
             continue;
         }
-        if !field.burns(i) {
+        done[i / 64] |= 1 << (i % 64);
+        let t = nodes.t(i);
+        let ri = nodes.rate(field, i);
+        if !ri.burns() {
             continue; // an ignition on bare ground does not spread
         }
         let (cx, cy) = ((i % width) as i64, (i / width) as i64);
-        for (k, m) in moves.iter().enumerate() {
-            let (nx, ny) = (cx + i64::from(m.dx), cy + i64::from(m.dy));
-            if !arrival.contains_xy(nx, ny) {
+        let interior = cx >= reach && cy >= reach && cx + reach < w as i64 && cy + reach < h as i64;
+        for (s, m) in own_slowness.iter_mut().zip(&moves) {
+            *s = ri.slowness(m.east, m.south);
+        }
+        // The line from the anchor: its cell, class, time and the offset to this cell.
+        let a = nodes.anchor(i);
+        let class_a = if anchoring {
+            nodes.rate(field, a).class
+        } else {
+            0
+        };
+        let (ax, ay) = ((a % width) as i64, (a / width) as i64);
+        let (ux, uy) = (cx - ax, cy - ay);
+        let t_a = nodes.t(a);
+        for (m, &s_i) in moves.iter().zip(&own_slowness) {
+            if !interior {
+                let (nx, ny) = (cx + i64::from(m.dx), cy + i64::from(m.dy));
+                if nx < 0 || ny < 0 || nx >= w as i64 || ny >= h as i64 {
+                    continue;
+                }
+            }
+            let j = (i as isize + m.step) as usize;
+            // A cell taken out is final (each comes out once, in order of time).
+            if is_done(&done, j) {
                 continue;
             }
-            let j = ny as usize * width + nx as usize;
-            if !field.burns(j) {
+            let rj = nodes.rate(field, j);
+            if !rj.burns() {
                 continue;
             }
-            let blocked = m.over.iter().any(|&(ox, oy)| {
-                let o = (cy + i64::from(oy)) as usize * width + (cx + i64::from(ox)) as usize;
-                !field.burns(o)
+            let blocked = m.over.iter().any(|&o| {
+                let o = (i as isize + o) as usize;
+                !nodes.rate(field, o).burns()
             });
             if blocked {
                 continue;
             }
-            let slowness = 0.5 * (field.slowness(i, k) + field.slowness(j, k));
+            let slowness = 0.5 * (f64::from(s_i) + f64::from(rj.slowness(m.east, m.south)));
             let mut t_new = t + m.length_m * slowness;
             let mut via = None;
-            let neighbour = m.dx.abs() <= 1 && m.dy.abs() <= 1;
-            if anchoring {
-                let a = anchor(&anchor_1, i);
-                let (ax, ay) = ((a % width) as i64, (a / width) as i64);
-                let (vx, vy) = (ax - nx, ay - ny);
+            if class_a != 0 && rj.class == class_a {
+                // From the far cell back to the anchor.
+                let (vx, vy) = (-ux - i64::from(m.dx), -uy - i64::from(m.dy));
                 // Two ways the straight line from the anchor may be taken: from a neighbour on
                 // the line back towards the anchor (the fire's own chain of cells then follows
                 // that line, all of one class), or by any move that continues the line from
-                // the anchor through this cell (so a long move keeps the anchor).
-                let on_line = if neighbour {
-                    let l = (vx as f64).hypot(vy as f64);
-                    l > 0.0
-                        && (
-                            nx + (vx as f64 / l).round() as i64,
-                            ny + (vy as f64 / l).round() as i64,
-                        ) == (cx, cy)
-                } else {
-                    false
+                // the anchor through this cell (so a long move keeps the anchor). The first:
+                // the line's direction, rounded to one of the 8, is this move's (a component
+                // rounds to ±1 where it is at least half the length: 3v² ≥ the other's²).
+                let round = |v: i64, other: i64| {
+                    if 3 * v * v >= other * other {
+                        v.signum()
+                    } else {
+                        0
+                    }
                 };
-                let (ux, uy) = (cx - ax, cy - ay);
+                let on_line = m.neighbour
+                    && (round(vx, vy), round(vy, vx)) == (-i64::from(m.dx), -i64::from(m.dy));
                 let collinear = ux * i64::from(m.dy) - uy * i64::from(m.dx) == 0
                     && ux * i64::from(m.dx) + uy * i64::from(m.dy) >= 0;
-                if (on_line || collinear)
-                    && (vx, vy) != (0, 0)
-                    && let (Some(ca), Some(cj)) = (field.class(a), field.class(j))
-                    && ca == cj
-                {
-                    let straight = arrival.as_slice()[a]
+                if (on_line || collinear) && (vx, vy) != (0, 0) {
+                    let straight = t_a
                         + field.straight_time_s(
-                            cj,
+                            class_a,
                             -vx as f64 * cell_size_m,
                             -vy as f64 * cell_size_m,
                         );
@@ -288,34 +431,46 @@ pub fn arrival_times_in<F: SpreadField>(
                     }
                 }
             }
-            if t_new < arrival.as_slice()[j] && t_new <= until_s {
-                arrival.as_mut_slice()[j] = t_new;
+            let t_j = nodes.t(j);
+            if t_new < t_j && t_new <= until_s {
+                if t_j.is_infinite() {
+                    reached.push(j as u32);
+                }
+                nodes.set_t(j, t_new);
                 if anchoring {
                     // A cell entered from another class, or by a long move, starts a new line.
-                    anchor_1[j] = match via {
-                        Some(a) => a as u32 + 1,
-                        None if neighbour && field.class(i) == field.class(j) => i as u32 + 1,
-                        None => 0,
+                    let anchor = match via {
+                        Some(a) => Some(a),
+                        None if m.neighbour && ri.class != 0 && ri.class == rj.class => Some(i),
+                        None => None,
                     };
+                    nodes.set_anchor(j, anchor);
                 }
-                heap.push(Smallest(t_new, j as u32));
+                heap.push((t_new - t0).max(floor), j as u32);
             }
         }
         spots.clear();
-        field.embers(i, t, &mut spots);
+        field.embers(i, ri.class, t, &mut spots);
         for &(j, t_spot) in &spots {
-            if j < arrival.as_slice().len()
-                && t_spot < arrival.as_slice()[j]
+            if j < n
+                && !is_done(&done, j)
+                && t_spot < nodes.t(j)
                 && t_spot <= until_s
-                && field.burns(j)
+                && nodes.rate(field, j).burns()
             {
-                arrival.as_mut_slice()[j] = t_spot;
-                if anchoring {
-                    anchor_1[j] = 0;
+                if nodes.t(j).is_infinite() {
+                    reached.push(j as u32);
                 }
-                heap.push(Smallest(t_spot, j as u32));
+                nodes.set_t(j, t_spot);
+                nodes.set_anchor(j, None);
+                heap.push((t_spot - t0).max(floor), j as u32);
             }
         }
+    }
+    let mut arrival = Grid::new(w, h, f64::INFINITY);
+    let cells = arrival.as_mut_slice();
+    for &j in &reached {
+        cells[j as usize] = nodes.t(j as usize);
     }
     arrival
 }

@@ -5,6 +5,7 @@
 
 use std::sync::Arc;
 
+use crate::fire::classes::LandscapeClasses;
 use crate::fire::crown::FireType;
 use crate::fire::field::{RothermelField, Spotting};
 use crate::fire::firebrands::{Firebrands, SpotParams};
@@ -12,7 +13,7 @@ use crate::fire::landscape::Landscape;
 use crate::fire::model::{
     FireModel, Ignition, MemberSpec, REFERENCE_INTENSITY_KW_PER_M, clamp_weight,
 };
-use crate::fire::spread::{Stencil, arrival_times_in, move_headings};
+use crate::fire::spread::{Stencil, arrival_times_in};
 use crate::grid::{Cell, Grid};
 use crate::terrain::Heightfield;
 use crate::weather::Wind;
@@ -42,6 +43,8 @@ pub struct RothermelModel {
     /// Shared with every copy of the model (the app's snapshots): they never change.
     landscape: Landscape,
     terrain: Arc<Heightfield>,
+    /// Each cell's fire class, found once (fuel, canopy and terrain never change).
+    classes: Arc<LandscapeClasses>,
     horizon_s: f64,
     wind: Wind,
     arrival_s: Grid<f64>,
@@ -99,9 +102,11 @@ impl RothermelModel {
     ) -> Self {
         let terrain = terrain.into();
         let (w, h) = (landscape.fuel.width(), landscape.fuel.height());
+        let classes = Arc::new(LandscapeClasses::of(&landscape, &terrain));
         let mut model = Self {
             landscape,
             terrain,
+            classes,
             horizon_s,
             wind,
             arrival_s: Grid::new(w, h, f64::INFINITY),
@@ -141,11 +146,11 @@ impl RothermelModel {
         let mut field = RothermelField::new(
             &self.landscape,
             &self.terrain,
+            &self.classes,
             &self.landscape.moisture,
             self.wind.speed_mps,
             heading,
             self.ros_factor,
-            move_headings(STENCIL),
             spotting,
         );
         self.arrival_s = arrival_times_in(&mut field, cell_m, burning, STENCIL, self.horizon_s);
@@ -252,7 +257,7 @@ impl FireModel for RothermelModel {
     }
 
     fn heap_bytes(&self) -> usize {
-        // Fuel, canopy and terrain are shared (`Arc`) by every copy.
+        // Fuel, canopy, terrain and classes are shared (`Arc`) by every copy.
         self.arrival_s.heap_bytes()
             + self.intensity_kw_per_m.heap_bytes()
             + self.fire_type.heap_bytes()

@@ -7,7 +7,7 @@ use emberpath::fire::fuel_models;
 use emberpath::fire::landscape::{CanopyCell, CanopyLayers, Landscape};
 use emberpath::fire::model::{FireModel, MemberSpec};
 use emberpath::fire::rothermel::Moisture;
-use emberpath::fire::spread::{CellSpread, SpreadField, Stencil, arrival_times_in, move_headings};
+use emberpath::fire::spread::{CellRate, CellSpread, SpreadField, Stencil, arrival_times_in};
 use emberpath::fire::surface::RothermelModel;
 use emberpath::grid::{Cell, Grid};
 use emberpath::terrain::Heightfield;
@@ -122,7 +122,6 @@ fn elmfire_case_01_contours_are_the_exact_ellipse() {
             head_heading_rad: 0.0,
             eccentricity: (lw * lw - 1.0).sqrt() / lw,
         },
-        headings: move_headings(Stencil::THIRTY_TWO),
     };
     let start = Cell::new(55, 225);
     let mut field = case;
@@ -153,21 +152,14 @@ struct Uniform {
     w: u32,
     h: u32,
     spread: CellSpread,
-    headings: Vec<f64>,
 }
 
 impl SpreadField for Uniform {
     fn size(&self) -> (u32, u32) {
         (self.w, self.h)
     }
-    fn burns(&mut self, _: usize) -> bool {
-        true
-    }
-    fn slowness(&mut self, _: usize, k: usize) -> f64 {
-        1.0 / self.spread.ros_towards(self.headings[k])
-    }
-    fn class(&mut self, _: usize) -> Option<u32> {
-        Some(0)
+    fn rate(&mut self, _: usize) -> CellRate {
+        CellRate::of(&self.spread, 1)
     }
     fn straight_time_s(&mut self, _: u32, east_m: f64, south_m: f64) -> f64 {
         east_m.hypot(south_m) / self.spread.ros_towards(east_m.atan2(-south_m))

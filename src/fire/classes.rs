@@ -1,0 +1,208 @@
+//! The fire classes of a landscape on its terrain: cells of the same fuel, canopy, slope class
+//! and upslope-direction class burn alike under any wind, so each cell is given its class once,
+//! when a fire model is made, and an update computes one fire per class it reaches.
+//!
+//! Classes: slope in steps of 1 % and upslope direction in steps of 2° (none on flat ground):
+//! the head's direction is then within 1° and its rate within about 1 % of the cell's own. The
+//! canopy is kept as it comes (LANDFIRE's integer units).
+//!
+//! Finding them reads every cell once, in order, so it is cheap beside reading the rasters; an
+//! update then reads one class number per cell it reaches instead of the fuel, the four canopy
+//! layers and the elevations around it.
+
+use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
+
+use rayon::prelude::*;
+
+use crate::fire::fuel_models;
+use crate::fire::landscape::{CanopyCell, Landscape};
+use crate::grid::Cell;
+use crate::terrain::Heightfield;
+
+/// Slope class width, rise over run.
+const SLOPE_STEP: f64 = 0.01;
+/// Upslope direction class width, degrees.
+const ASPECT_STEP_DEG: f64 = 2.0;
+
+/// What makes a class: the same fuel, canopy, slope class and upslope class.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct ClassKey {
+    pub fuel: u8,
+    pub canopy: CanopyCell,
+    /// Slope in steps of [`SLOPE_STEP`].
+    pub slope: u16,
+    /// Upslope direction (clockwise from north) in steps of [`ASPECT_STEP_DEG`]; 0 on flat ground.
+    pub aspect: u16,
+}
+
+impl ClassKey {
+    /// The slope, rise over run.
+    pub fn slope_fraction(&self) -> f64 {
+        f64::from(self.slope) * SLOPE_STEP
+    }
+
+    /// The upslope direction, radians clockwise from north.
+    pub fn upslope_heading_rad(&self) -> f64 {
+        (f64::from(self.aspect) * ASPECT_STEP_DEG).to_radians()
+    }
+}
+
+/// A small multiplicative hasher: the keys are a few integers, and the default SipHash would
+/// cost more than the lookup saves.
+#[derive(Default)]
+struct KeyHasher(u64);
+
+impl Hasher for KeyHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(u64::from(b));
+        }
+    }
+    fn write_u8(&mut self, n: u8) {
+        self.write_u64(u64::from(n));
+    }
+    fn write_u16(&mut self, n: u16) {
+        self.write_u64(u64::from(n));
+    }
+    fn write_u64(&mut self, n: u64) {
+        self.0 = (self.0.rotate_left(5) ^ n).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+}
+
+/// Each cell's class over a landscape.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LandscapeClasses {
+    /// Per cell, row-major: 0 where nothing burns (no fuel model), else 1 + the class's index.
+    cell_class: Vec<u32>,
+    keys: Vec<ClassKey>,
+}
+
+impl LandscapeClasses {
+    /// The classes of `landscape` on `terrain` (the same size).
+    pub fn of(landscape: &Landscape, terrain: &Heightfield) -> Self {
+        let (w, h) = (landscape.fuel.width(), landscape.fuel.height());
+        // Rows in parallel, then one pass numbering the distinct keys in cell order (so the
+        // numbering does not depend on the threads).
+        let rows: Vec<Vec<Option<ClassKey>>> = (0..h)
+            .into_par_iter()
+            .map(|y| {
+                (0..w)
+                    .map(|x| key_of(landscape, terrain, Cell::new(x, y)))
+                    .collect()
+            })
+            .collect();
+        let mut index: HashMap<ClassKey, u32, BuildHasherDefault<KeyHasher>> = HashMap::default();
+        let mut keys = Vec::new();
+        let mut cell_class = Vec::with_capacity(w as usize * h as usize);
+        for key in rows.into_iter().flatten() {
+            cell_class.push(match key {
+                None => 0,
+                Some(k) => *index.entry(k).or_insert_with(|| {
+                    keys.push(k);
+                    keys.len() as u32
+                }),
+            });
+        }
+        Self { cell_class, keys }
+    }
+
+    /// The class of cell `i` (row-major index), as an index into [`Self::key`]; `None` where
+    /// nothing burns.
+    #[inline]
+    pub fn class_of(&self, i: usize) -> Option<usize> {
+        match self.cell_class[i] {
+            0 => None,
+            c => Some(c as usize - 1),
+        }
+    }
+
+    pub fn key(&self, class: usize) -> ClassKey {
+        self.keys[class]
+    }
+
+    /// Number of classes.
+    pub fn len(&self) -> usize {
+        self.keys.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.keys.is_empty()
+    }
+
+    pub fn heap_bytes(&self) -> usize {
+        self.cell_class.capacity() * size_of::<u32>() + self.keys.capacity() * size_of::<ClassKey>()
+    }
+}
+
+/// The class key of `cell`; `None` where nothing burns.
+fn key_of(landscape: &Landscape, terrain: &Heightfield, cell: Cell) -> Option<ClassKey> {
+    let fuel = landscape.fuel[cell];
+    fuel_models::by_number(fuel)?;
+    let (gx, gy) = terrain.gradient(cell);
+    let slope = (gx.hypot(gy) / SLOPE_STEP).round().clamp(0.0, 65_000.0) as u16;
+    // The upslope direction clockwise from north (−y), as Heightfield::upslope_heading_rad.
+    let aspect = if slope == 0 {
+        0
+    } else {
+        ((gx.atan2(-gy).to_degrees() / ASPECT_STEP_DEG).round() as i64)
+            .rem_euclid((360.0 / ASPECT_STEP_DEG) as i64) as u16
+    };
+    Some(ClassKey {
+        fuel,
+        canopy: landscape.canopy_at(cell),
+        slope,
+        aspect,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::Grid;
+
+    /// Cells alike share a class, bare cells have none, and a slope or a canopy sets a class
+    /// apart.
+    #[test]
+    fn alike_cells_share_a_class() {
+        let (w, h) = (6u32, 4u32);
+        let mut fuel = Grid::new(w, h, 1u8);
+        fuel[Cell::new(0, 0)] = 0;
+        let mut elevation = Grid::new(w, h, 0.0f32);
+        for y in 0..h {
+            for x in 4..w {
+                elevation[Cell::new(x, y)] = 3.0 * (x - 3) as f32;
+            }
+        }
+        let terrain = Heightfield::new(elevation, 10.0);
+        let mut layers = crate::fire::landscape::CanopyLayers::open(w, h);
+        layers.set(
+            Cell::new(1, 3),
+            CanopyCell {
+                cover_pct: 50,
+                height_dm: 150,
+                base_height_dm: 20,
+                bulk_density_cg_per_m3: 12,
+            },
+        );
+        let landscape = Landscape::surface(fuel).with_canopy(Some(layers));
+        let c = LandscapeClasses::of(&landscape, &terrain);
+        let at = |x: u32, y: u32| c.class_of((y * w + x) as usize);
+        assert_eq!(at(0, 0), None);
+        assert_eq!(at(1, 0), at(2, 2));
+        assert_ne!(at(1, 3), at(1, 0), "a canopy is its own class");
+        assert_ne!(at(5, 1), at(1, 0), "a slope is its own class");
+        let sloped = c.key(at(5, 1).expect("fuel"));
+        assert!((sloped.slope_fraction() - 0.3).abs() < 1e-9, "{sloped:?}");
+        // Rising eastwards: upslope is east.
+        assert!((sloped.upslope_heading_rad() - std::f64::consts::FRAC_PI_2).abs() < 1e-9);
+        assert_eq!(
+            c.len(),
+            4,
+            "plain, canopy, the slope's foot (15 %), its face (30 %)"
+        );
+    }
+}
