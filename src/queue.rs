@@ -1,7 +1,7 @@
 //! Priority queues of the searches: [`Smallest`], a heap entry for the plain Dijkstra searches
-//! (fire arrival, the time-aware planner, road routing in the scene generator), so that
+//! (the time-aware planner, road routing in the scene generator), so that
 //! `BinaryHeap<Smallest>` pops the smallest key first; and [`RadixHeap`], the monotone queue of
-//! the A* planners and the landmark tables.
+//! the A* planners, the landmark tables and the fire's arrival times.
 
 use std::cmp::Ordering;
 

@@ -6,12 +6,9 @@
 //! the head's direction is then within 1° and its rate within about 1 % of the cell's own. The
 //! canopy is kept as it comes (LANDFIRE's integer units).
 //!
-//! Finding them reads every cell once, in order, so it is cheap beside reading the rasters; an
-//! update then reads one class number per cell it reaches instead of the fuel, the four canopy
-//! layers and the elevations around it.
-
-use std::collections::HashMap;
-use std::hash::{BuildHasherDefault, Hasher};
+//! Finding them reads every cell once and sorts the keys (in parallel), a fraction of a second
+//! on a 1024² map; an update then reads one class number per cell it reaches instead of the
+//! fuel, the four canopy layers and the elevations around it.
 
 use rayon::prelude::*;
 
@@ -26,7 +23,7 @@ const SLOPE_STEP: f64 = 0.01;
 const ASPECT_STEP_DEG: f64 = 2.0;
 
 /// What makes a class: the same fuel, canopy, slope class and upslope class.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct ClassKey {
     pub fuel: u8,
     pub canopy: CanopyCell,
@@ -37,6 +34,33 @@ pub struct ClassKey {
 }
 
 impl ClassKey {
+    /// The key as one integer (96 bits used), for sorting.
+    fn packed(&self) -> u128 {
+        let c = self.canopy;
+        u128::from(self.fuel)
+            | u128::from(c.cover_pct) << 8
+            | u128::from(c.height_dm) << 16
+            | u128::from(c.base_height_dm) << 32
+            | u128::from(c.bulk_density_cg_per_m3) << 48
+            | u128::from(self.slope) << 64
+            | u128::from(self.aspect) << 80
+    }
+
+    fn unpacked(k: u128) -> Self {
+        let field = |shift: u32, bits: u32| (k >> shift) & ((1u128 << bits) - 1);
+        ClassKey {
+            fuel: field(0, 8) as u8,
+            canopy: CanopyCell {
+                cover_pct: field(8, 8) as u8,
+                height_dm: field(16, 16) as u16,
+                base_height_dm: field(32, 16) as u16,
+                bulk_density_cg_per_m3: field(48, 16) as u16,
+            },
+            slope: field(64, 16) as u16,
+            aspect: field(80, 16) as u16,
+        }
+    }
+
     /// The slope, rise over run.
     pub fn slope_fraction(&self) -> f64 {
         f64::from(self.slope) * SLOPE_STEP
@@ -45,31 +69,6 @@ impl ClassKey {
     /// The upslope direction, radians clockwise from north.
     pub fn upslope_heading_rad(&self) -> f64 {
         (f64::from(self.aspect) * ASPECT_STEP_DEG).to_radians()
-    }
-}
-
-/// A small multiplicative hasher: the keys are a few integers, and the default SipHash would
-/// cost more than the lookup saves.
-#[derive(Default)]
-struct KeyHasher(u64);
-
-impl Hasher for KeyHasher {
-    fn finish(&self) -> u64 {
-        self.0
-    }
-    fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.write_u64(u64::from(b));
-        }
-    }
-    fn write_u8(&mut self, n: u8) {
-        self.write_u64(u64::from(n));
-    }
-    fn write_u16(&mut self, n: u16) {
-        self.write_u64(u64::from(n));
-    }
-    fn write_u64(&mut self, n: u64) {
-        self.0 = (self.0.rotate_left(5) ^ n).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
     }
 }
 
@@ -85,27 +84,26 @@ impl LandscapeClasses {
     /// The classes of `landscape` on `terrain` (the same size).
     pub fn of(landscape: &Landscape, terrain: &Heightfield) -> Self {
         let (w, h) = (landscape.fuel.width(), landscape.fuel.height());
-        // Rows in parallel, then one pass numbering the distinct keys in cell order (so the
-        // numbering does not depend on the threads).
-        let rows: Vec<Vec<Option<ClassKey>>> = (0..h)
+        let cells = w as usize * h as usize;
+        // Every cell's key packed into one integer, sorted (in parallel), then numbered in
+        // key order: equal keys lie together, and the numbering does not depend on threads.
+        let mut pairs: Vec<(u128, u32)> = (0..cells)
             .into_par_iter()
-            .map(|y| {
-                (0..w)
-                    .map(|x| key_of(landscape, terrain, Cell::new(x, y)))
-                    .collect()
+            .filter_map(|i| {
+                let cell = Cell::new((i % w as usize) as u32, (i / w as usize) as u32);
+                key_of(landscape, terrain, cell).map(|k| (k.packed(), i as u32))
             })
             .collect();
-        let mut index: HashMap<ClassKey, u32, BuildHasherDefault<KeyHasher>> = HashMap::default();
+        pairs.par_sort_unstable_by_key(|&(k, _)| k);
+        let mut cell_class = vec![0u32; cells];
         let mut keys = Vec::new();
-        let mut cell_class = Vec::with_capacity(w as usize * h as usize);
-        for key in rows.into_iter().flatten() {
-            cell_class.push(match key {
-                None => 0,
-                Some(k) => *index.entry(k).or_insert_with(|| {
-                    keys.push(k);
-                    keys.len() as u32
-                }),
-            });
+        let mut last = None;
+        for (k, i) in pairs {
+            if last != Some(k) {
+                keys.push(ClassKey::unpacked(k));
+                last = Some(k);
+            }
+            cell_class[i as usize] = keys.len() as u32;
         }
         Self { cell_class, keys }
     }

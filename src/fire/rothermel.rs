@@ -327,6 +327,23 @@ impl Bed {
         wind_heading_from_upslope_rad: f64,
         slope_fraction: f64,
     ) -> (f64, f64) {
+        let (px, py) = self.factor_vector(
+            midflame_wind_ft_per_min,
+            wind_heading_from_upslope_rad,
+            slope_fraction,
+        );
+        let phi_e = px.hypot(py);
+        (phi_e, if phi_e > 0.0 { py.atan2(px) } else { 0.0 })
+    }
+
+    /// The sum of the wind and slope factors as a vector (along upslope, across it).
+    #[inline]
+    fn factor_vector(
+        &self,
+        midflame_wind_ft_per_min: f64,
+        wind_heading_from_upslope_rad: f64,
+        slope_fraction: f64,
+    ) -> (f64, f64) {
         let phi_w = if midflame_wind_ft_per_min > 0.0 {
             self.wind_k * midflame_wind_ft_per_min.powf(self.wind_b)
         } else {
@@ -334,9 +351,7 @@ impl Bed {
         };
         let phi_s = self.slope_k * slope_fraction * slope_fraction;
         let (sin, cos) = wind_heading_from_upslope_rad.sin_cos();
-        let (px, py) = (phi_s + phi_w * cos, phi_w * sin);
-        let phi_e = px.hypot(py);
-        (phi_e, if phi_e > 0.0 { py.atan2(px) } else { 0.0 })
+        (phi_s + phi_w * cos, phi_w * sin)
     }
 
     /// The effective wind for a combined factor: `U_e = (φ_e / (C (β/β_op)^−E))^(1/B)`,
@@ -358,12 +373,12 @@ impl Bed {
         wind_heading_from_upslope_rad: f64,
         slope_fraction: f64,
     ) -> f64 {
-        let (phi_e, _) = self.combined_factor(
+        let (px, py) = self.factor_vector(
             midflame_wind_ft_per_min,
             wind_heading_from_upslope_rad,
             slope_fraction,
         );
-        self.no_wind_ros_ft_per_min * (1.0 + phi_e)
+        self.no_wind_ros_ft_per_min * (1.0 + px.hypot(py))
     }
 }
 
