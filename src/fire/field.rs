@@ -20,9 +20,6 @@ use crate::grid::Cell;
 use crate::terrain::Heightfield;
 use crate::units::{FT_PER_MIN_PER_MPS, M_PER_FT};
 
-/// A class not yet computed in this update (zero, so that the table comes zeroed from the
-/// allocator).
-const UNSET: u32 = 0;
 /// A class with nothing to burn.
 const BARE: u32 = 1;
 /// Slot of the first class.
@@ -62,9 +59,11 @@ pub struct RothermelField<'a> {
     rates: Vec<CellRate>,
     /// Whether each class lofts firebrands (its crowns burn, or surface fires spot).
     lofts: Vec<bool>,
-    /// The landscape's classes, and this update's slot for each (`UNSET` until reached).
+    /// The landscape's classes, and this update's rate for each (its class the slot): all
+    /// zero until reached, so the table comes zeroed from the allocator and one read serves a
+    /// cell.
     landscape_classes: &'a LandscapeClasses,
-    slot: Vec<u32>,
+    class_rates: Vec<[u32; 4]>,
     spotting: Option<Spotting>,
     landings: Vec<(f64, f64, f64)>,
     landed: usize,
@@ -99,7 +98,7 @@ impl<'a> RothermelField<'a> {
             rates: Vec::new(),
             lofts: Vec::new(),
             landscape_classes,
-            slot: vec![UNSET; landscape_classes.len()],
+            class_rates: vec![[0; 4]; landscape_classes.len()],
             spotting,
             landings: Vec::new(),
             landed: 0,
@@ -167,19 +166,33 @@ impl SpreadField for RothermelField<'_> {
         let Some(k) = self.landscape_classes.class_of(i) else {
             return CellRate::BARE;
         };
-        let class = match self.slot[k] {
-            UNSET => {
+        let rate = match self.class_rates[k] {
+            [0, ..] => {
                 let c = self.add_class(self.landscape_classes.key(k));
-                self.slot[k] = c;
-                c
+                let r = match c.checked_sub(FIRST_CLASS) {
+                    Some(slot) => self.rates[slot as usize],
+                    None => CellRate::BARE,
+                };
+                self.class_rates[k] = [
+                    r.inv_s_per_m.to_bits(),
+                    r.e_east.to_bits(),
+                    r.e_south.to_bits(),
+                    r.class,
+                ];
+                r
             }
-            c => c,
+            [inv, east, south, class] => CellRate {
+                inv_s_per_m: f32::from_bits(inv),
+                e_east: f32::from_bits(east),
+                e_south: f32::from_bits(south),
+                class,
+            },
         };
-        if class < FIRST_CLASS {
-            return CellRate::BARE;
+        // A class with nothing to burn has the bare rate (class 0).
+        if rate.class >= FIRST_CLASS {
+            self.computed.push((i as u32, rate.class));
         }
-        self.computed.push((i as u32, class));
-        self.rates[(class - FIRST_CLASS) as usize]
+        rate
     }
 
     fn straight_time_s(&mut self, class: u32, east_m: f64, south_m: f64) -> f64 {
