@@ -110,8 +110,11 @@ pub struct Recorder {
     /// The temporary file and final path of a file recording.
     file: Option<(crate::io::PendingFile, PathBuf)>,
     last_route: Vec<Cell>,
-    /// The fire image last logged (0 unburned, 1 burning, 2 burned per cell).
+    /// The fire image last logged (0 unburned, 1 burning, 2 burned per cell), the fire types
+    /// of the cells alight (where the model has them), and how many spot fires were alight.
     last_fire: Vec<u8>,
+    last_fire_types: Vec<u8>,
+    last_spots: usize,
     logged_events: usize,
     cell_size_m: f32,
     /// The start of the forecast whose risk image was logged last.
@@ -193,6 +196,8 @@ impl Recorder {
             file,
             last_route: Vec::new(),
             last_fire: Vec::new(),
+            last_fire_types: Vec::new(),
+            last_spots: 0,
             last_forecast_t0_s: None,
             logged_events: 0,
             cell_size_m: world.scenario().map.cell_size_m() as f32,
@@ -220,6 +225,18 @@ impl Recorder {
                     (1, "burning", rgb32(style::BURNING_RGB)),
                     (2, "burned", rgb32(style::BURNED_RGB)),
                 ]),
+            )
+            .map_err(log_err)?;
+        let types = [
+            (1, "surface fire", style::SURFACE_FIRE_RGB),
+            (2, "torching", style::TORCHING_RGB),
+            (3, "conditional crown fire", style::CONDITIONAL_CROWN_RGB),
+            (4, "crowning", style::CROWNING_RGB),
+        ];
+        self.rec
+            .log_static(
+                "map/fire_type",
+                &rerun::AnnotationContext::new(types.map(|(i, l, c)| (i, l, rgb32(c)))),
             )
             .map_err(log_err)?;
         let point = |c: Cell| [c.x as f32 + 0.5, c.y as f32 + 0.5];
@@ -331,6 +348,35 @@ impl Recorder {
                 )
                 .map_err(log_err)?;
             self.last_fire = ids;
+        }
+
+        // How the cells alight burn, and the spot fires among them (Rothermel model).
+        let model = world.fire_model();
+        if let Some(types) = model.fire_types() {
+            let alight = |i: usize| self.last_fire.get(i).is_some_and(|&f| f != 0);
+            let ids: Vec<u8> = (0..types.as_slice().len())
+                .map(|i| if alight(i) { types.as_slice()[i] } else { 0 })
+                .collect();
+            let spots: Vec<[f32; 2]> = (model.spot_fires().iter())
+                .filter(|&&i| alight(i as usize))
+                .map(|&i| [(i % w) as f32 + 0.5, (i / w) as f32 + 0.5])
+                .collect();
+            if ids != self.last_fire_types {
+                let format = rerun::components::ImageFormat::segmentation(
+                    [w, h],
+                    rerun::ChannelDatatype::U8,
+                );
+                let image = rerun::SegmentationImage::new(ids.clone(), format).with_opacity(0.8);
+                self.rec.log("map/fire_type", &image).map_err(log_err)?;
+                self.last_fire_types = ids;
+            }
+            if spots.len() != self.last_spots {
+                let points = rerun::Points2D::new(spots.iter().copied())
+                    .with_colors([style::SPOT_FIRE_RGB])
+                    .with_radii([2.0]);
+                self.rec.log("map/spot_fires", &points).map_err(log_err)?;
+                self.last_spots = spots.len();
+            }
         }
 
         // Smoke: particles move every step.

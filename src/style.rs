@@ -29,6 +29,13 @@ pub const BURNING_RGB: [u8; 3] = [255, 120, 10];
 /// Charred ground: dark red, so that it shows on the paper palette's near-black ground too.
 pub const BURNED_RGB: [u8; 3] = [96, 32, 20];
 pub const SMOKE_RGB: [u8; 3] = [185, 185, 190];
+/// How a cell burns (the Rothermel model's fire types): surface, torching, conditional crown
+/// (a surface fire the crowns would carry if lit), crowning; and a spot fire's cell.
+pub const SURFACE_FIRE_RGB: [u8; 3] = [255, 200, 60];
+pub const TORCHING_RGB: [u8; 3] = [255, 110, 0];
+pub const CONDITIONAL_CROWN_RGB: [u8; 3] = [200, 140, 255];
+pub const CROWNING_RGB: [u8; 3] = [200, 0, 40];
+pub const SPOT_FIRE_RGB: [u8; 3] = [255, 0, 200];
 /// The paper model's fire circles.
 pub const CIRCLE_RGB: [u8; 3] = [255, 170, 40];
 pub const WIND_RGB: [u8; 3] = [90, 200, 255];

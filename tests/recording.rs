@@ -117,6 +117,65 @@ fn a_recording_reads_back_with_every_step_and_route() {
     assert_verifies(&py, &rrd);
 }
 
+/// The generated scene in dry fuels under a strong wind, with a slow evacuee so that the run
+/// lasts its 40 minutes: its timber torches and crowns and firebrands light spot fires.
+const DRY_AND_WINDY: &str = r#"
+name = "dry and windy"
+[map]
+kind = "generated"
+size = 1024
+seed = 1
+[fire]
+model = "rothermel"
+moisture_pct = [3, 3, 3, 30, 60]
+[spotting]
+enabled = true
+[[weather]]
+time_s = 0
+wind_speed_mps = 9.0
+wind_from_deg = 250.0
+[evacuee]
+speed_good_mps = 0.5
+speed_bad_mps = 0.2
+[smoke]
+enabled = false
+[run]
+seed = 1
+step_s = 60.0
+duration_s = 2400.0
+"#;
+
+/// The Rothermel fire's types and spot fires are on the map: the cells alight carry how they
+/// burn (surface, torching and crowning here), and the spot fires alight are points.
+#[test]
+fn a_recording_shows_how_the_cells_burn_and_the_spot_fires() {
+    let dir = scratch("fire-types");
+    let scenario = dir.join("dry.toml");
+    std::fs::write(&scenario, DRY_AND_WINDY).expect("write");
+    let rrd = dir.join("run.rrd");
+    let out = Command::new(env!("CARGO_BIN_EXE_emberpath"))
+        .args(["simulate", "--scenario"])
+        .arg(&scenario)
+        .arg("--rrd")
+        .arg(&rrd)
+        .output()
+        .expect("run");
+    assert!(out.status.success(), "{}", stderr(&out));
+    let Some(py) = python() else { return };
+    let v = read_back(&py, &rrd);
+    let types = numbers(&v["fire_types"]);
+    println!(
+        "fire types on the map: {types:?}; at most {} spot fires alight",
+        v["spot_fires_max"]
+    );
+    for t in [1, 2, 4] {
+        assert!(types.contains(&t), "surface, torching, crowning: {types:?}");
+    }
+    assert!(types.iter().all(|&t| t <= 4), "{types:?}");
+    assert!(v["spot_fires_max"].as_u64().unwrap_or(0) > 0, "{v}");
+    assert_verifies(&py, &rrd);
+}
+
 #[test]
 fn an_unwritable_recording_path_fails_before_the_run() {
     let out = emberpath(&["simulate", "--rrd", "/nonexistent-dir/run.rrd"]);

@@ -77,6 +77,18 @@ pub trait FireModel: Debug + Send + Sync {
         &[]
     }
 
+    /// How each cell reached burns, where the model knows: 1 surface, 2 torching, 3
+    /// conditional crown, 4 crowning, 0 not reached ([`crate::fire::surface::fire_type_code`]).
+    fn fire_types(&self) -> Option<&Grid<u8>> {
+        None
+    }
+
+    /// Cells lit by spot fires (firebrands ahead of the front), burning or forecast: row-major
+    /// indices, ascending. None by default.
+    fn spot_fires(&self) -> &[u32] {
+        &[]
+    }
+
     /// A copy of the model in its present state with a forecast member's randomness and spread
     /// factor: the fire as it might go on from here.
     fn forecast_member(&self, member: &MemberSpec) -> Box<dyn FireModel>;

@@ -210,10 +210,13 @@ pub fn arrival_times(
 /// together: a move reads all of them for its far cell, so one cache line serves it), zeroed
 /// by the allocator so that a short search touches only the pages it reaches. Word 0: the
 /// arrival time's bits XOR those of infinity (0: not reached); 1: inverse rate | e·east;
-/// 2: e·south | class; 3: anchor + 1 (0: the cell itself).
+/// 2: e·south | class; 3: anchor + 1 (0: the cell itself), its top bit set where the time is a
+/// spot fire's.
 struct Nodes(Vec<[u64; 4]>);
 
 const INF_BITS: u64 = 0x7ff0_0000_0000_0000;
+/// Word 3's flag of a cell whose time is a spot fire's.
+const SPOT_LIT: u64 = 1 << 63;
 
 impl Nodes {
     fn new(n: usize) -> Self {
@@ -256,10 +259,20 @@ impl Nodes {
     /// The cell where the fire entered cell `i`'s patch of one class.
     #[inline]
     fn anchor(&self, i: usize) -> usize {
-        match self.0[i][3] {
+        match self.0[i][3] & !SPOT_LIT {
             0 => i,
             a => a as usize - 1,
         }
+    }
+
+    /// The cell's time is a spot fire's (no line from an anchor, until a move brings it sooner).
+    #[inline]
+    fn set_spot_lit(&mut self, i: usize) {
+        self.0[i][3] = SPOT_LIT;
+    }
+
+    fn spot_lit(&self, i: usize) -> bool {
+        self.0[i][3] & SPOT_LIT != 0
     }
 
     #[inline]
@@ -289,6 +302,27 @@ pub fn arrival_times_in<F: SpreadField>(
     stencil: Stencil,
     until_s: f64,
 ) -> Grid<f64> {
+    arrival_in(field, cell_size_m, sources, stencil, until_s).time_s
+}
+
+/// What a search over a [`SpreadField`] finds.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Arrival {
+    /// Arrival time per cell, s (infinity where the fire does not arrive before the horizon).
+    pub time_s: Grid<f64>,
+    /// The cells whose time is a spot fire's: a firebrand lit them before the front came
+    /// (row-major indices, ascending).
+    pub spot_fires: Vec<u32>,
+}
+
+/// [`arrival_times_in`] with the spot fires among the cells reached.
+pub fn arrival_in<F: SpreadField>(
+    field: &mut F,
+    cell_size_m: f64,
+    sources: &[(Cell, f64)],
+    stencil: Stencil,
+    until_s: f64,
+) -> Arrival {
     let (w, h) = field.size();
     let (width, height) = (w as usize, h as usize);
     let n = width * height;
@@ -437,15 +471,15 @@ pub fn arrival_times_in<F: SpreadField>(
                     reached.push(j as u32);
                 }
                 nodes.set_t(j, t_new);
-                if anchoring {
-                    // A cell entered from another class, or by a long move, starts a new line.
-                    let anchor = match via {
-                        Some(a) => Some(a),
-                        None if m.neighbour && ri.class != 0 && ri.class == rj.class => Some(i),
-                        None => None,
-                    };
-                    nodes.set_anchor(j, anchor);
-                }
+                // A cell entered from another class, or by a long move, starts a new line.
+                let anchor = match via {
+                    Some(a) => Some(a),
+                    None if anchoring && m.neighbour && ri.class != 0 && ri.class == rj.class => {
+                        Some(i)
+                    }
+                    None => None,
+                };
+                nodes.set_anchor(j, anchor);
                 heap.push((t_new - t0).max(floor), j as u32);
             }
         }
@@ -462,17 +496,22 @@ pub fn arrival_times_in<F: SpreadField>(
                     reached.push(j as u32);
                 }
                 nodes.set_t(j, t_spot);
-                nodes.set_anchor(j, None);
+                nodes.set_spot_lit(j);
                 heap.push((t_spot - t0).max(floor), j as u32);
             }
         }
     }
-    let mut arrival = Grid::new(w, h, f64::INFINITY);
-    let cells = arrival.as_mut_slice();
+    let mut time_s = Grid::new(w, h, f64::INFINITY);
+    let cells = time_s.as_mut_slice();
     for &j in &reached {
         cells[j as usize] = nodes.t(j as usize);
     }
-    arrival
+    let mut spot_fires: Vec<u32> = reached
+        .into_iter()
+        .filter(|&j| nodes.spot_lit(j as usize))
+        .collect();
+    spot_fires.sort_unstable();
+    Arrival { time_s, spot_fires }
 }
 
 /// The cells strictly between (0,0) and (dx,dy) that a straight move passes over (the cells its

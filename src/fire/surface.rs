@@ -13,7 +13,7 @@ use crate::fire::landscape::Landscape;
 use crate::fire::model::{
     FireModel, Ignition, MemberSpec, REFERENCE_INTENSITY_KW_PER_M, clamp_weight,
 };
-use crate::fire::spread::{Stencil, arrival_times_in};
+use crate::fire::spread::{Stencil, arrival_in};
 use crate::grid::{Cell, Grid};
 use crate::terrain::Heightfield;
 use crate::weather::Wind;
@@ -52,6 +52,9 @@ pub struct RothermelModel {
     intensity_kw_per_m: Grid<f32>,
     /// The fire type per cell reached ([`fire_type_code`]), 0 elsewhere.
     fire_type: Grid<u8>,
+    /// Cells lit by spot fires (row-major indices, ascending): those of the last update, and
+    /// those of earlier ones that had caught fire when it was made.
+    spot_fires: Vec<u32>,
     /// Multiplies every cell's spread rate (a forecast member's error; 1 in a run).
     ros_factor: f64,
     spotting: Option<SpotParams>,
@@ -112,6 +115,7 @@ impl RothermelModel {
             arrival_s: Grid::new(w, h, f64::INFINITY),
             intensity_kw_per_m: Grid::new(w, h, 0.0),
             fire_type: Grid::new(w, h, 0),
+            spot_fires: Vec::new(),
             ros_factor: 1.0,
             spotting: spotting.map(|(p, _)| p).filter(|p| p.enabled),
             seed: spotting.map_or(0, |(_, seed)| seed),
@@ -153,7 +157,17 @@ impl RothermelModel {
             self.ros_factor,
             spotting,
         );
-        self.arrival_s = arrival_times_in(&mut field, cell_m, burning, STENCIL, self.horizon_s);
+        let arrival = arrival_in(&mut field, cell_m, burning, STENCIL, self.horizon_s);
+        // Spot fires already burning stay so; what had not caught fire is forecast anew.
+        let before = std::mem::take(&mut self.spot_fires);
+        self.spot_fires = before
+            .into_iter()
+            .filter(|&i| self.arrival_s.as_slice()[i as usize] <= now_s)
+            .chain(arrival.spot_fires)
+            .collect();
+        self.spot_fires.sort_unstable();
+        self.spot_fires.dedup();
+        self.arrival_s = arrival.time_s;
         self.intensity_kw_per_m.as_mut_slice().fill(0.0);
         self.fire_type.as_mut_slice().fill(0);
         let mut reached = 0;
@@ -180,6 +194,11 @@ impl RothermelModel {
     /// The fire type per cell reached by the last update ([`fire_type_code`]; 0 elsewhere).
     pub fn fire_types(&self) -> &Grid<u8> {
         &self.fire_type
+    }
+
+    /// Cells lit by spot fires, burning or forecast (row-major indices, ascending).
+    pub fn spot_fires(&self) -> &[u32] {
+        &self.spot_fires
     }
 
     /// What the last update of the arrival map did.
@@ -237,6 +256,14 @@ impl FireModel for RothermelModel {
         true
     }
 
+    fn fire_types(&self) -> Option<&Grid<u8>> {
+        Some(&self.fire_type)
+    }
+
+    fn spot_fires(&self) -> &[u32] {
+        &self.spot_fires
+    }
+
     fn forecast_member(&self, member: &MemberSpec) -> Box<dyn FireModel> {
         let mut m = self.clone();
         m.ros_factor = self.ros_factor * member.ros_factor;
@@ -261,6 +288,7 @@ impl FireModel for RothermelModel {
         self.arrival_s.heap_bytes()
             + self.intensity_kw_per_m.heap_bytes()
             + self.fire_type.heap_bytes()
+            + self.spot_fires.capacity() * size_of::<u32>()
     }
 }
 

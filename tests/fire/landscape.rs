@@ -248,6 +248,26 @@ fn spot_fires_cross_the_road_and_are_seeded() {
     let again = forest_with_road(Some((params, 1)), true);
     assert!(a.last_update().firebrands_landed > 0);
     assert!(beyond(&a) > 0, "spot fires beyond the road");
+    // The model says which cells spot fires lit: some beyond the road, each reached, and every
+    // cell beyond the road burns from one of them.
+    let w = a.arrival_s().width();
+    let spots: Vec<Cell> = (a.spot_fires().iter())
+        .map(|&i| Cell::new(i % w, i / w))
+        .collect();
+    assert!(spots.iter().any(|c| c.x >= 63), "{spots:?}");
+    assert!(spots.iter().all(|&c| a.arrival_s()[c].is_finite()));
+    let first_beyond = spots
+        .iter()
+        .filter(|c| c.x >= 63)
+        .map(|&c| a.arrival_s()[c])
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        a.arrival_s()
+            .iter_cells()
+            .filter(|(c, _)| c.x >= 63)
+            .all(|(_, &t)| t >= first_beyond),
+        "nothing beyond the road burns before the first spot fire there"
+    );
     assert!(
         a.arrival_s() == again.arrival_s(),
         "the same seed, the same fire"
