@@ -117,41 +117,14 @@ fn a_recording_reads_back_with_every_step_and_route() {
     assert_verifies(&py, &rrd);
 }
 
-/// The generated scene in dry fuels under a strong wind, with a slow evacuee so that the run
-/// lasts its 40 minutes: its timber torches and crowns and firebrands light spot fires.
-const DRY_AND_WINDY: &str = r#"
-name = "dry and windy"
-[map]
-kind = "generated"
-size = 1024
-seed = 1
-[fire]
-model = "rothermel"
-moisture_pct = [3, 3, 3, 30, 60]
-[spotting]
-enabled = true
-[[weather]]
-time_s = 0
-wind_speed_mps = 9.0
-wind_from_deg = 250.0
-[evacuee]
-speed_good_mps = 0.5
-speed_bad_mps = 0.2
-[smoke]
-enabled = false
-[run]
-seed = 1
-step_s = 60.0
-duration_s = 2400.0
-"#;
-
 /// The Rothermel fire's types and spot fires are on the map: the cells alight carry how they
 /// burn (surface, torching and crowning here), and the spot fires alight are points.
 #[test]
 fn a_recording_shows_how_the_cells_burn_and_the_spot_fires() {
     let dir = scratch("fire-types");
-    let scenario = dir.join("dry.toml");
-    std::fs::write(&scenario, DRY_AND_WINDY).expect("write");
+    // The default scene in dry fuels under a strong wind, the evacuee on foot.
+    let scenario =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios/crown_fire_spotting.toml");
     let rrd = dir.join("run.rrd");
     let out = Command::new(env!("CARGO_BIN_EXE_emberpath"))
         .args(["simulate", "--scenario"])

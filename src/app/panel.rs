@@ -204,6 +204,8 @@ impl Panel {
             ui.selectable_value(&mut self.palette, Palette::Paper, "paper colours");
         });
         ui.checkbox(&mut self.layers.fire, "fire");
+        ui.checkbox(&mut self.layers.fire_types, "how it burns (Rothermel)")
+            .on_hover_text("burning cells that torch or crown, and those spot fires lit");
         ui.checkbox(&mut self.layers.smoke, "smoke");
         ui.checkbox(&mut self.layers.risk, "forecast risk (robust)")
             .on_hover_text("road cells by the share of forecast members in which they close before you could get there");
@@ -365,6 +367,9 @@ fn legend_ui(ui: &mut egui::Ui) {
         (style::PAPER_BAD_RGB, "bad road (paper)"),
         (style::BURNING_RGB, "burning"),
         (style::BURNED_RGB, "burned"),
+        (style::TORCHING_RGB, "torching (Rothermel)"),
+        (style::CROWNING_RGB, "crowning (Rothermel)"),
+        (style::SPOT_FIRE_RGB, "lit by a spot fire (Rothermel)"),
         (style::SMOKE_RGB, "smoke"),
         (style::ROUTE_RGB, "route"),
         (style::TRAVELLED_RGB, "travelled"),

@@ -18,6 +18,9 @@ pub enum Palette {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Layers {
     pub fire: bool,
+    /// Burning cells by how they burn where the model knows (Rothermel): torching, crowning,
+    /// lit by a spot fire.
+    pub fire_types: bool,
     pub smoke: bool,
     pub route: bool,
     pub markers: bool,
@@ -33,6 +36,7 @@ impl Default for Layers {
     fn default() -> Self {
         Self {
             fire: true,
+            fire_types: true,
             smoke: true,
             route: true,
             markers: true,

@@ -1,5 +1,5 @@
-//! The colour of every terrain cell (road class, palette, fire, the forecast's layers), built on
-//! the CPU for the GPU to draw on the mesh of [`super::surface`].
+//! The colour of every terrain cell (road class, palette, fire and how it burns, the forecast's
+//! layers), built on the CPU for the GPU to draw on the mesh of [`super::surface`].
 
 use super::frame::{Layers, Palette};
 use crate::grid::Cell;
@@ -20,6 +20,23 @@ pub fn fill_cell_colours(out: &mut Vec<u8>, world: &World, palette: Palette, lay
     let risk_map = world
         .risk_on_arrival()
         .filter(|_| layers.risk && departure.is_none());
+    let model = world.fire_model();
+    let types = model.fire_types().filter(|_| layers.fire_types);
+    let spots = if layers.fire_types {
+        model.spot_fires()
+    } else {
+        &[]
+    };
+    let burning_rgb = |i: usize| {
+        if spots.binary_search(&(i as u32)).is_ok() {
+            return style::SPOT_FIRE_RGB;
+        }
+        match types.and_then(|t| t.as_slice().get(i)) {
+            Some(2) => style::TORCHING_RGB,
+            Some(4) => style::CROWNING_RGB,
+            _ => style::BURNING_RGB,
+        }
+    };
     let now_s = world.time_s();
     let scenario = world.scenario();
     let classes = scenario.map.classes();
@@ -33,14 +50,14 @@ pub fn fill_cell_colours(out: &mut Vec<u8>, world: &World, palette: Palette, lay
     let span = (hi - lo).max(1.0);
     out.clear();
     out.reserve(classes.as_slice().len() * 4);
-    for (cell, class) in classes.iter_cells() {
+    for (i, (cell, class)) in classes.iter_cells().enumerate() {
         let state = if fire {
             world.fire_state(cell)
         } else {
             FireState::Unburned
         };
         let (rgb, alpha) = match state {
-            FireState::Burning => (style::BURNING_RGB, BURNING_ALPHA),
+            FireState::Burning => (burning_rgb(i), BURNING_ALPHA),
             FireState::Burned => (style::BURNED_RGB, 255),
             FireState::Unburned if class.is_road() && departure.is_some() => {
                 let latest = departure
@@ -128,6 +145,51 @@ pub fn reduce_cell_colours(full: &[u8], world: &World, k: u32, out: &mut Vec<u8>
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// In a dry, windy Rothermel run the burning timber shows whether it torches or crowns and
+    /// where spot fires lit it; without the layer every burning cell is plain fire.
+    #[test]
+    fn burning_cells_show_how_they_burn() {
+        let text = crate::scenario::DEFAULT_TOML.replace(
+            "model = \"paper\"",
+            "model = \"rothermel\"\nmoisture_pct = [3, 3, 3, 30, 60]",
+        );
+        let scenario = crate::scenario::Scenario::from_toml(&text, std::path::Path::new("dry"))
+            .expect("scene");
+        let mut world = World::new(scenario).expect("world");
+        world.set_wind(crate::weather::Wind {
+            speed_mps: 9.0,
+            from_deg: 250.0,
+        });
+        for _ in 0..40 {
+            world.step();
+        }
+        let count = |layers: &Layers, rgb: [u8; 3]| {
+            let mut out = Vec::new();
+            fill_cell_colours(&mut out, &world, Palette::Paper, layers);
+            out.chunks(4)
+                .filter(|p| p[..3] == rgb && p[3] == BURNING_ALPHA)
+                .count()
+        };
+        let on = Layers::default();
+        let off = Layers {
+            fire_types: false,
+            ..on
+        };
+        let (crowning, spots) = (
+            count(&on, style::CROWNING_RGB),
+            count(&on, style::SPOT_FIRE_RGB),
+        );
+        assert!(
+            crowning > 0 && spots > 0,
+            "{crowning} crowning, {spots} spot"
+        );
+        assert_eq!(
+            count(&off, style::CROWNING_RGB) + count(&off, style::SPOT_FIRE_RGB),
+            0
+        );
+        assert!(count(&off, style::BURNING_RGB) > count(&on, style::BURNING_RGB));
+    }
 
     #[test]
     fn a_map_past_the_largest_texture_keeps_its_roads_in_the_reduced_texels() {
