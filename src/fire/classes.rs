@@ -6,8 +6,8 @@
 //! the head's direction is then within 1° and its rate within about 1 % of the cell's own. The
 //! canopy is kept as it comes (LANDFIRE's integer units).
 //!
-//! Finding them reads every cell once and sorts the keys (in parallel), a fraction of a second
-//! on a 1024² map; an update then reads one class number per cell it reaches instead of the
+//! Finding them reads every cell once and sorts the keys (in place, in parallel), a fraction of
+//! a second on a 1024² map; an update then reads one class number per cell it reaches instead of the
 //! fuel, the four canopy layers and the elevations around it.
 
 use rayon::prelude::*;
@@ -34,7 +34,7 @@ pub struct ClassKey {
 }
 
 impl ClassKey {
-    /// The key as one integer (96 bits used), for sorting.
+    /// The key as one integer (its low 96 bits), for sorting.
     fn packed(&self) -> u128 {
         let c = self.canopy;
         u128::from(self.fuel)
@@ -81,29 +81,53 @@ pub struct LandscapeClasses {
 }
 
 impl LandscapeClasses {
-    /// The classes of `landscape` on `terrain` (the same size).
+    /// The classes of `landscape` on `terrain` (the same size, under 2³² cells).
     pub fn of(landscape: &Landscape, terrain: &Heightfield) -> Self {
-        let (w, h) = (landscape.fuel.width(), landscape.fuel.height());
-        let cells = w as usize * h as usize;
-        // Every cell's key packed into one integer, sorted (in parallel), then numbered in
-        // key order: equal keys lie together, and the numbering does not depend on threads.
-        let mut pairs: Vec<(u128, u32)> = (0..cells)
-            .into_par_iter()
-            .filter_map(|i| {
-                let cell = Cell::new((i % w as usize) as u32, (i / w as usize) as u32);
-                key_of(landscape, terrain, cell).map(|k| (k.packed(), i as u32))
-            })
+        let (w, h) = (
+            landscape.fuel.width() as usize,
+            landscape.fuel.height() as usize,
+        );
+        let cells = w * h;
+        // Each cell's key (96 bits) above its index (32 bits) in one integer, so that sorting
+        // (in place, in parallel) puts equal keys together, each key's cells in order; cells
+        // with nothing to burn are u128::MAX and sort last. 16 bytes a cell while it lasts.
+        let mut entries = vec![u128::MAX; cells];
+        entries
+            .par_chunks_mut(w.max(1))
+            .enumerate()
+            .for_each(|(y, row)| {
+                for (x, e) in row.iter_mut().enumerate() {
+                    if let Some(k) = key_of(landscape, terrain, Cell::new(x as u32, y as u32)) {
+                        *e = k.packed() << 32 | (y * w + x) as u128;
+                    }
+                }
+            });
+        entries.par_sort_unstable();
+        let burnable = entries.partition_point(|&e| e != u128::MAX);
+        let entries = &entries[..burnable];
+        // The distinct keys in key order, each with its first cell; then numbered in the order
+        // of those first cells, so that neighbouring cells' classes lie near each other in an
+        // update's tables.
+        let starts: Vec<usize> = (0..entries.len())
+            .filter(|&n| n == 0 || entries[n] >> 32 != entries[n - 1] >> 32)
             .collect();
-        pairs.par_sort_unstable_by_key(|&(k, _)| k);
+        let mut firsts: Vec<u64> = (starts.iter().enumerate())
+            .map(|(group, &n)| (entries[n] as u32 as u64) << 32 | group as u64)
+            .collect();
+        firsts.par_sort_unstable();
+        let mut class_of_group = vec![0u32; starts.len()];
+        let mut keys = Vec::with_capacity(starts.len());
+        for (class, &f) in firsts.iter().enumerate() {
+            let group = (f & u64::from(u32::MAX)) as usize;
+            class_of_group[group] = class as u32 + 1;
+            keys.push(ClassKey::unpacked(entries[starts[group]] >> 32));
+        }
         let mut cell_class = vec![0u32; cells];
-        let mut keys = Vec::new();
-        let mut last = None;
-        for (k, i) in pairs {
-            if last != Some(k) {
-                keys.push(ClassKey::unpacked(k));
-                last = Some(k);
+        for (group, &start) in starts.iter().enumerate() {
+            let end = starts.get(group + 1).copied().unwrap_or(entries.len());
+            for &e in &entries[start..end] {
+                cell_class[e as u32 as usize] = class_of_group[group];
             }
-            cell_class[i as usize] = keys.len() as u32;
         }
         Self { cell_class, keys }
     }
@@ -190,7 +214,13 @@ mod tests {
         let c = LandscapeClasses::of(&landscape, &terrain);
         let at = |x: u32, y: u32| c.class_of((y * w + x) as usize);
         assert_eq!(at(0, 0), None);
+        assert_eq!(
+            at(1, 0),
+            Some(0),
+            "numbered in the order of their first cells"
+        );
         assert_eq!(at(1, 0), at(2, 2));
+        assert_eq!(at(3, 0), Some(1));
         assert_ne!(at(1, 3), at(1, 0), "a canopy is its own class");
         assert_ne!(at(5, 1), at(1, 0), "a slope is its own class");
         let sloped = c.key(at(5, 1).expect("fuel"));
