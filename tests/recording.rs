@@ -121,18 +121,15 @@ fn a_recording_reads_back_with_every_step_and_route() {
 /// burn (surface, torching and crowning here), and the spot fires alight are points.
 #[test]
 fn a_recording_shows_how_the_cells_burn_and_the_spot_fires() {
-    let dir = scratch("fire-types");
+    let rrd = scratch("fire-types").join("run.rrd");
     // The default scene in dry fuels under a strong wind, the evacuee on foot.
-    let scenario =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios/crown_fire_spotting.toml");
-    let rrd = dir.join("run.rrd");
-    let out = Command::new(env!("CARGO_BIN_EXE_emberpath"))
-        .args(["simulate", "--scenario"])
-        .arg(&scenario)
-        .arg("--rrd")
-        .arg(&rrd)
-        .output()
-        .expect("run");
+    let out = emberpath(&[
+        "simulate",
+        "--scenario",
+        "assets/scenarios/crown_fire_spotting.toml",
+        "--rrd",
+        rrd.to_str().expect("a UTF-8 temporary path"),
+    ]);
     assert!(out.status.success(), "{}", stderr(&out));
     let Some(py) = python() else { return };
     let v = read_back(&py, &rrd);

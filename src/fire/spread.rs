@@ -7,7 +7,7 @@
 //! stencils (see [`Stencil`]) add more directions. A long move is refused when any cell it
 //! passes over cannot burn, so a road or river breaks the fire as it should.
 
-use crate::grid::{Cell, Grid};
+use crate::grid::{BitGrid, Cell, Grid};
 use crate::queue::RadixHeap;
 
 /// Which moves fire may make from a cell: every primitive (dx, dy) with |dx|, |dy| ≤ `reach`.
@@ -327,8 +327,7 @@ pub fn arrival_in<F: SpreadField>(
     let (width, height) = (w as usize, h as usize);
     let n = width * height;
     let mut nodes = Nodes::new(n);
-    let mut done = vec![0u64; n.div_ceil(64)];
-    let is_done = |done: &[u64], i: usize| done[i / 64] >> (i % 64) & 1 == 1;
+    let mut done = BitGrid::new(w, h);
     // Cells given a time, for the output.
     let mut reached: Vec<u32> = Vec::new();
     let mut heap = RadixHeap::default();
@@ -381,10 +380,10 @@ pub fn arrival_in<F: SpreadField>(
     while let Some((key, i)) = heap.pop() {
         floor = floor.max(key);
         let i = i as usize;
-        if is_done(&done, i) {
+        if done.get_index(i) {
             continue;
         }
-        done[i / 64] |= 1 << (i % 64);
+        done.set_index(i, true);
         let t = nodes.t(i);
         let ri = nodes.rate(field, i);
         if !ri.burns() {
@@ -414,7 +413,7 @@ pub fn arrival_in<F: SpreadField>(
             }
             let j = (i as isize + m.step) as usize;
             // A cell taken out is final (each comes out once, in order of time).
-            if is_done(&done, j) {
+            if done.get_index(j) {
                 continue;
             }
             let rj = nodes.rate(field, j);
@@ -487,7 +486,7 @@ pub fn arrival_in<F: SpreadField>(
         field.embers(i, ri.class, t, &mut spots);
         for &(j, t_spot) in &spots {
             if j < n
-                && !is_done(&done, j)
+                && !done.get_index(j)
                 && t_spot < nodes.t(j)
                 && t_spot <= until_s
                 && nodes.rate(field, j).burns()
