@@ -8,12 +8,12 @@
 //! behave and FlamMap do).
 
 use crate::fire::crown::{
-    CanopyFuel, FireType, SurfaceInput, critical_open_wind_ft_per_min, crown_fire_given,
+    CanopyFuel, CrownStand, FireType, SurfaceInput, critical_open_wind_ft_per_min,
     crown_ros_ft_per_min,
 };
 use crate::fire::fuel::FuelModel;
 use crate::fire::landscape::CanopyCell;
-use crate::fire::rothermel::{Bed, Moisture, prepare_bed, surface_fire_on};
+use crate::fire::rothermel::{Bed, Moisture, prepare_bed, surface_fire_with};
 use crate::fire::wind::wind_adjustment_factor;
 use crate::units::{KJ_PER_M2_PER_BTU_PER_FT2, KW_PER_M_PER_BTU_PER_FT_S, M_PER_FT};
 
@@ -50,8 +50,8 @@ impl CellFire {
 }
 
 /// What every cell's fire shares in one update: the moisture, the 20-ft wind, each fuel's bed
-/// (prepared once), the active crown fire's rate (one fuel model 10 fire) and, per bulk
-/// density, the critical open wind.
+/// (prepared once), the active crown fire's rate (one fuel model 10 fire), per bulk density
+/// the critical open wind, and per fuel and canopy a [`Stand`].
 #[derive(Clone, Debug)]
 pub struct FireContext {
     pub moisture: Moisture,
@@ -60,6 +60,20 @@ pub struct FireContext {
     beds: Vec<Option<Bed>>,
     crown_ros_ft_per_min: f64,
     open_winds: Vec<(u16, f64)>,
+    stands: Vec<(u8, CanopyCell, Stand)>,
+}
+
+/// What every cell of one fuel under one canopy shares under the update's wind, so that a cell
+/// costs only what its slope and aspect decide.
+#[derive(Clone, Copy, Debug)]
+struct Stand {
+    bed: Bed,
+    waf: f64,
+    /// The bed's wind factor at the midflame wind.
+    phi_w: f64,
+    /// Where crowns are: the crown fire's shares, and the wind factor at the midflame wind of
+    /// O'_active (the 20-ft wind that makes the crown fire active).
+    crown: Option<(CrownStand, f64)>,
 }
 
 impl FireContext {
@@ -71,12 +85,48 @@ impl FireContext {
             wind20_ft_per_min,
             beds: vec![None; 256],
             open_winds: Vec::new(),
+            stands: Vec::new(),
         }
     }
 
     fn bed(&mut self, fuel: &FuelModel) -> Bed {
         let slot = &mut self.beds[usize::from(fuel.number)];
         *slot.get_or_insert_with(|| prepare_bed(fuel, &self.moisture))
+    }
+
+    fn stand(&mut self, fuel: &FuelModel, canopy: CanopyCell) -> Stand {
+        if let Some((_, _, s)) =
+            (self.stands.iter()).find(|(f, c, _)| *f == fuel.number && *c == canopy)
+        {
+            return *s;
+        }
+        let bed = self.bed(fuel);
+        let waf = wind_adjustment_factor(fuel.depth_ft, canopy.wind_canopy());
+        let crown = canopy.has_crowns().then(|| {
+            let canopy_fuel = CanopyFuel {
+                base_height_ft: canopy.base_height_ft(),
+                height_ft: canopy.height_ft(),
+                bulk_density_kg_per_m3: canopy.bulk_density_kg_per_m3(),
+                foliar_moisture: self.foliar_moisture,
+            };
+            let o_active = self.open_wind(canopy.bulk_density_cg_per_m3);
+            let stand = CrownStand::new(
+                &canopy_fuel,
+                bed.heat_per_area_btu_per_ft2(),
+                self.wind20_ft_per_min,
+                self.crown_ros_ft_per_min,
+                o_active,
+            );
+            (stand, bed.wind_factor(o_active * waf))
+        });
+        let stand = Stand {
+            bed,
+            waf,
+            phi_w: bed.wind_factor(self.wind20_ft_per_min * waf),
+            crown,
+        };
+        self.stands.push((fuel.number, canopy, stand));
+        stand
     }
 
     /// O'_active for a bulk density in LANDFIRE's units (kg/m³ × 100).
@@ -119,15 +169,9 @@ pub fn cell_fire_in(
     wind_from_upslope_rad: f64,
     slope_fraction: f64,
 ) -> CellFire {
-    let bed = context.bed(fuel);
-    let wind20_ft_per_min = context.wind20_ft_per_min;
-    let waf = wind_adjustment_factor(fuel.depth_ft, canopy.wind_canopy());
-    let surface = surface_fire_on(
-        &bed,
-        wind20_ft_per_min * waf,
-        wind_from_upslope_rad,
-        slope_fraction,
-    );
+    let stand = context.stand(fuel, canopy);
+    let bed = &stand.bed;
+    let surface = surface_fire_with(bed, stand.phi_w, wind_from_upslope_rad, slope_fraction);
     let surface_only = CellFire {
         head_ros_mps: surface.head_ros_m_per_min() / 60.0,
         head_from_upslope_rad: surface.head_from_upslope_rad,
@@ -136,20 +180,16 @@ pub fn cell_fire_in(
         fireline_kw_per_m: surface.fireline_intensity_btu_per_ft_s * KW_PER_M_PER_BTU_PER_FT_S,
         heat_per_area_kj_per_m2: surface.heat_per_unit_area_btu_per_ft2 * KJ_PER_M2_PER_BTU_PER_FT2,
         flame_length_m: surface.flame_length_ft * M_PER_FT,
-        waf,
+        waf: stand.waf,
     };
-    if !canopy.has_crowns() || surface.head_ros_ft_per_min <= 0.0 {
+    let Some((crown_stand, phi_w_at_o)) = stand.crown else {
+        return surface_only;
+    };
+    if surface.head_ros_ft_per_min <= 0.0 {
         return surface_only;
     }
-    let canopy_fuel = CanopyFuel {
-        base_height_ft: canopy.base_height_ft(),
-        height_ft: canopy.height_ft(),
-        bulk_density_kg_per_m3: canopy.bulk_density_kg_per_m3(),
-        foliar_moisture: context.foliar_moisture,
-    };
     // R'_SA: the surface fire at the 20-ft wind that makes the crown fire active (O'_active).
-    let o_active = context.open_wind(canopy.bulk_density_cg_per_m3);
-    let ros_at_o = bed.head_ros_ft_per_min(o_active * waf, wind_from_upslope_rad, slope_fraction);
+    let ros_at_o = bed.head_ros_with_ft_per_min(phi_w_at_o, wind_from_upslope_rad, slope_fraction);
     let input = SurfaceInput {
         ros_ft_per_min: surface.head_ros_ft_per_min,
         fireline_btu_per_ft_s: surface.fireline_intensity_btu_per_ft_s,
@@ -157,13 +197,7 @@ pub fn cell_fire_in(
         heat_per_unit_area_btu_per_ft2: surface.heat_per_unit_area_btu_per_ft2,
         ros_at_critical_open_wind_ft_per_min: ros_at_o,
     };
-    let crown = crown_fire_given(
-        &input,
-        &canopy_fuel,
-        wind20_ft_per_min,
-        context.crown_ros_ft_per_min,
-        o_active,
-    );
+    let crown = crown_stand.fire(&input);
     let length_to_width = match crown.fire_type {
         FireType::Crowning => crown.crown_length_to_width,
         _ => surface.length_to_width,
@@ -190,7 +224,7 @@ pub fn cell_fire_in(
         fireline_kw_per_m: fireline_btu * KW_PER_M_PER_BTU_PER_FT_S,
         heat_per_area_kj_per_m2: hpua_btu * KJ_PER_M2_PER_BTU_PER_FT2,
         flame_length_m: crown.sr_final_flame_length_ft * M_PER_FT,
-        waf,
+        waf: stand.waf,
     }
 }
 

@@ -201,61 +201,116 @@ pub fn crown_fire_given(
     crown_ros: f64,
     critical_open_wind: f64,
 ) -> CrownFire {
-    let critical_i =
-        critical_surface_intensity_btu_per_ft_s(canopy.base_height_ft, canopy.foliar_moisture);
-    let transition = surface.fireline_btu_per_ft_s / critical_i;
-    let critical_ros = critical_crown_ros_ft_per_min(canopy.bulk_density_kg_per_m3);
-    let active = crown_ros / critical_ros;
-    let fire_type = FireType::from_ratios(transition, active);
-    let crowning = fire_type == FireType::Crowning;
-    let final_ros = if crowning {
-        crown_ros
-    } else {
-        surface.ros_ft_per_min
-    };
-    let crown_i =
-        crown_fireline_btu_per_ft_s(crown_ros, surface.heat_per_unit_area_btu_per_ft2, canopy);
-    // R'_init: the surface ROS at which I_s = I'_0 (I = H_A R / 60).
-    let initiation_ros = 60.0 * critical_i / surface.heat_per_unit_area_btu_per_ft2;
-    let cfb = crown_fraction_burned(
-        surface.ros_ft_per_min,
-        initiation_ros,
-        surface.ros_at_critical_open_wind_ft_per_min,
-    );
-    let (sr_ros, sr_i, sr_flame) = match fire_type {
-        FireType::Surface | FireType::ConditionalCrown => (
-            surface.ros_ft_per_min,
-            surface.fireline_btu_per_ft_s,
-            surface.flame_length_ft,
-        ),
-        FireType::Torching | FireType::Crowning => {
-            let ros = if crowning {
-                crown_ros
-            } else {
-                surface.ros_ft_per_min + cfb * (crown_ros - surface.ros_ft_per_min)
-            };
-            let load = canopy_load_lb_per_ft2(canopy) * cfb;
-            let i = ros * (surface.heat_per_unit_area_btu_per_ft2 + load * CANOPY_HEAT_BTU_PER_LB)
-                / 60.0;
-            (ros, i, crown_flame_length_ft(i))
+    CrownStand::new(
+        canopy,
+        surface.heat_per_unit_area_btu_per_ft2,
+        wind20_ft_per_min,
+        crown_ros,
+        critical_open_wind,
+    )
+    .fire(surface)
+}
+
+/// What every crown fire of one canopy over one surface fuel shares under one wind: all of
+/// [`CrownFire`] but what the surface fire's rate decides (the fire type, the crown fraction
+/// burned and the final fire). A map computes it once per fuel and canopy.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CrownStand {
+    canopy: CanopyFuel,
+    heat_per_unit_area_btu_per_ft2: f64,
+    critical_surface_intensity_btu_per_ft_s: f64,
+    critical_crown_ros_ft_per_min: f64,
+    crown_ros_ft_per_min: f64,
+    active_ratio: f64,
+    crown_fireline_btu_per_ft_s: f64,
+    crown_flame_length_ft: f64,
+    crown_length_to_width: f64,
+    /// R'_init: the surface ROS at which I_s = I'_0 (I = H_A R / 60), ft/min.
+    initiation_ros_ft_per_min: f64,
+    critical_open_wind_ft_per_min: f64,
+}
+
+impl CrownStand {
+    /// The canopy over a surface fuel releasing `surface_hpua` (BTU/ft²), under a 20-ft wind,
+    /// with the active crown ROS and O'_active known (ft/min).
+    pub fn new(
+        canopy: &CanopyFuel,
+        surface_hpua: f64,
+        wind20_ft_per_min: f64,
+        crown_ros: f64,
+        critical_open_wind: f64,
+    ) -> Self {
+        let critical_i =
+            critical_surface_intensity_btu_per_ft_s(canopy.base_height_ft, canopy.foliar_moisture);
+        let critical_ros = critical_crown_ros_ft_per_min(canopy.bulk_density_kg_per_m3);
+        let crown_i = crown_fireline_btu_per_ft_s(crown_ros, surface_hpua, canopy);
+        CrownStand {
+            canopy: *canopy,
+            heat_per_unit_area_btu_per_ft2: surface_hpua,
+            critical_surface_intensity_btu_per_ft_s: critical_i,
+            critical_crown_ros_ft_per_min: critical_ros,
+            crown_ros_ft_per_min: crown_ros,
+            active_ratio: crown_ros / critical_ros,
+            crown_fireline_btu_per_ft_s: crown_i,
+            crown_flame_length_ft: crown_flame_length_ft(crown_i),
+            crown_length_to_width: crown_length_to_width(wind20_ft_per_min / FT_PER_MIN_PER_MPH),
+            initiation_ros_ft_per_min: 60.0 * critical_i / surface_hpua,
+            critical_open_wind_ft_per_min: critical_open_wind,
         }
-    };
-    CrownFire {
-        critical_surface_intensity_btu_per_ft_s: critical_i,
-        transition_ratio: transition,
-        crown_ros_ft_per_min: crown_ros,
-        critical_crown_ros_ft_per_min: critical_ros,
-        active_ratio: active,
-        fire_type,
-        final_ros_ft_per_min: final_ros,
-        crown_fireline_btu_per_ft_s: crown_i,
-        crown_flame_length_ft: crown_flame_length_ft(crown_i),
-        crown_length_to_width: crown_length_to_width(wind20_ft_per_min / FT_PER_MIN_PER_MPH),
-        crown_fraction_burned: cfb,
-        sr_final_ros_ft_per_min: sr_ros,
-        sr_final_fireline_btu_per_ft_s: sr_i,
-        sr_final_flame_length_ft: sr_flame,
-        critical_open_wind_ft_per_min: critical_open_wind,
+    }
+
+    /// The crown fire over `surface` (whose heat per unit area is this stand's).
+    pub fn fire(&self, surface: &SurfaceInput) -> CrownFire {
+        let crown_ros = self.crown_ros_ft_per_min;
+        let transition =
+            surface.fireline_btu_per_ft_s / self.critical_surface_intensity_btu_per_ft_s;
+        let fire_type = FireType::from_ratios(transition, self.active_ratio);
+        let crowning = fire_type == FireType::Crowning;
+        let final_ros = if crowning {
+            crown_ros
+        } else {
+            surface.ros_ft_per_min
+        };
+        let cfb = crown_fraction_burned(
+            surface.ros_ft_per_min,
+            self.initiation_ros_ft_per_min,
+            surface.ros_at_critical_open_wind_ft_per_min,
+        );
+        let (sr_ros, sr_i, sr_flame) = match fire_type {
+            FireType::Surface | FireType::ConditionalCrown => (
+                surface.ros_ft_per_min,
+                surface.fireline_btu_per_ft_s,
+                surface.flame_length_ft,
+            ),
+            FireType::Torching | FireType::Crowning => {
+                let ros = if crowning {
+                    crown_ros
+                } else {
+                    surface.ros_ft_per_min + cfb * (crown_ros - surface.ros_ft_per_min)
+                };
+                let load = canopy_load_lb_per_ft2(&self.canopy) * cfb;
+                let i = ros * (self.heat_per_unit_area_btu_per_ft2 + load * CANOPY_HEAT_BTU_PER_LB)
+                    / 60.0;
+                (ros, i, crown_flame_length_ft(i))
+            }
+        };
+        CrownFire {
+            critical_surface_intensity_btu_per_ft_s: self.critical_surface_intensity_btu_per_ft_s,
+            transition_ratio: transition,
+            crown_ros_ft_per_min: crown_ros,
+            critical_crown_ros_ft_per_min: self.critical_crown_ros_ft_per_min,
+            active_ratio: self.active_ratio,
+            fire_type,
+            final_ros_ft_per_min: final_ros,
+            crown_fireline_btu_per_ft_s: self.crown_fireline_btu_per_ft_s,
+            crown_flame_length_ft: self.crown_flame_length_ft,
+            crown_length_to_width: self.crown_length_to_width,
+            crown_fraction_burned: cfb,
+            sr_final_ros_ft_per_min: sr_ros,
+            sr_final_fireline_btu_per_ft_s: sr_i,
+            sr_final_flame_length_ft: sr_flame,
+            critical_open_wind_ft_per_min: self.critical_open_wind_ft_per_min,
+        }
     }
 }
 

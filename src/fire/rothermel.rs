@@ -318,37 +318,45 @@ pub struct Bed {
 
 impl Bed {
     /// The combined wind and slope factor `φ_e` and the head's direction (radians clockwise
-    /// from upslope): wind and slope add as vectors, the slope along upslope (angle 0), the
-    /// wind along its heading (Rothermel 1983; behave's direction of maximum spread).
+    /// from upslope) for the wind factor `phi_w` (the same for every cell of one fuel and
+    /// canopy under one wind): wind and slope add as vectors, the slope along upslope (angle
+    /// 0), the wind along its heading (Rothermel 1983; behave's direction of maximum spread).
     #[inline]
-    fn combined_factor(
+    fn combined_factor_with(
         &self,
-        midflame_wind_ft_per_min: f64,
+        phi_w: f64,
         wind_heading_from_upslope_rad: f64,
         slope_fraction: f64,
     ) -> (f64, f64) {
-        let (px, py) = self.factor_vector(
-            midflame_wind_ft_per_min,
-            wind_heading_from_upslope_rad,
-            slope_fraction,
-        );
+        let (px, py) = self.factor_vector(phi_w, wind_heading_from_upslope_rad, slope_fraction);
         let phi_e = px.hypot(py);
         (phi_e, if phi_e > 0.0 { py.atan2(px) } else { 0.0 })
     }
 
-    /// The sum of the wind and slope factors as a vector (along upslope, across it).
+    /// Heat per unit area `H_A`, BTU/ft²: the same for every fire on this bed.
+    pub fn heat_per_area_btu_per_ft2(&self) -> f64 {
+        self.heat_per_unit_area_btu_per_ft2
+    }
+
+    /// The wind factor `φ_w = C (β/β_op)^−E U^B` at a midflame wind, ft/min (R72 eq 47).
     #[inline]
-    fn factor_vector(
-        &self,
-        midflame_wind_ft_per_min: f64,
-        wind_heading_from_upslope_rad: f64,
-        slope_fraction: f64,
-    ) -> (f64, f64) {
-        let phi_w = if midflame_wind_ft_per_min > 0.0 {
+    pub fn wind_factor(&self, midflame_wind_ft_per_min: f64) -> f64 {
+        if midflame_wind_ft_per_min > 0.0 {
             self.wind_k * midflame_wind_ft_per_min.powf(self.wind_b)
         } else {
             0.0
-        };
+        }
+    }
+
+    /// The sum of the wind factor `phi_w` and the slope factor as a vector (along upslope,
+    /// across it).
+    #[inline]
+    fn factor_vector(
+        &self,
+        phi_w: f64,
+        wind_heading_from_upslope_rad: f64,
+        slope_fraction: f64,
+    ) -> (f64, f64) {
         let phi_s = self.slope_k * slope_fraction * slope_fraction;
         let (sin, cos) = wind_heading_from_upslope_rad.sin_cos();
         (phi_s + phi_w * cos, phi_w * sin)
@@ -364,20 +372,16 @@ impl Bed {
         (phi_e / self.wind_k).powf(1.0 / self.wind_b)
     }
 
-    /// The head fire's rate alone, ft/min: what [`surface_fire_on`] gives as
-    /// `head_ros_ft_per_min`, for when nothing else is wanted.
+    /// The head fire's rate alone, ft/min, with the wind factor `phi_w` known: what
+    /// [`surface_fire_with`] gives as `head_ros_ft_per_min`, for when nothing else is wanted.
     #[inline]
-    pub fn head_ros_ft_per_min(
+    pub fn head_ros_with_ft_per_min(
         &self,
-        midflame_wind_ft_per_min: f64,
+        phi_w: f64,
         wind_heading_from_upslope_rad: f64,
         slope_fraction: f64,
     ) -> f64 {
-        let (px, py) = self.factor_vector(
-            midflame_wind_ft_per_min,
-            wind_heading_from_upslope_rad,
-            slope_fraction,
-        );
+        let (px, py) = self.factor_vector(phi_w, wind_heading_from_upslope_rad, slope_fraction);
         self.no_wind_ros_ft_per_min * (1.0 + px.hypot(py))
     }
 }
@@ -499,12 +503,24 @@ pub fn surface_fire_on(
     wind_heading_from_upslope_rad: f64,
     slope_fraction: f64,
 ) -> SurfaceFire {
-    debug_assert!(bed.bulk_density_lb_per_ft3 > 0.0);
-    let (phi_e, head_from_upslope_rad) = bed.combined_factor(
-        midflame_wind_ft_per_min,
+    surface_fire_with(
+        bed,
+        bed.wind_factor(midflame_wind_ft_per_min),
         wind_heading_from_upslope_rad,
         slope_fraction,
-    );
+    )
+}
+
+/// [`surface_fire_on`] with the bed's wind factor at the midflame wind, `phi_w`, known.
+pub fn surface_fire_with(
+    bed: &Bed,
+    phi_w: f64,
+    wind_heading_from_upslope_rad: f64,
+    slope_fraction: f64,
+) -> SurfaceFire {
+    debug_assert!(bed.bulk_density_lb_per_ft3 > 0.0);
+    let (phi_e, head_from_upslope_rad) =
+        bed.combined_factor_with(phi_w, wind_heading_from_upslope_rad, slope_fraction);
     // R = R_0 (1 + φ_e) (R72 eq 52).
     let no_wind_ros = bed.no_wind_ros_ft_per_min;
     let head_ros = no_wind_ros * (1.0 + phi_e);
@@ -552,7 +568,7 @@ mod tests {
         let rp = bed.packing_ratio / optimum_packing_ratio(bed.sav_per_ft);
         let phi = wind_factor(bed.sav_per_ft, rp, 300.0);
         assert!((bed.effective_wind_ft_per_min(phi) - 300.0).abs() < 1e-9);
-        let (phi_e, head) = bed.combined_factor(300.0, 0.0, 0.2);
+        let (phi_e, head) = bed.combined_factor_with(bed.wind_factor(300.0), 0.0, 0.2);
         let phi_s = slope_factor(bed.packing_ratio, 0.2);
         assert!((phi_e - (phi + phi_s)).abs() < 1e-12 * phi_e && head == 0.0);
         assert_eq!(slope_factor(0.01, 0.0), 0.0);
