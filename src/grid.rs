@@ -296,6 +296,20 @@ impl BitGrid {
         }
     }
 
+    /// The indices of the set bits, ascending.
+    pub fn ones(&self) -> impl Iterator<Item = usize> + '_ {
+        self.words.iter().enumerate().flat_map(|(i, &w)| {
+            let mut rest = w;
+            std::iter::from_fn(move || {
+                (rest != 0).then(|| {
+                    let bit = rest.trailing_zeros() as usize;
+                    rest &= rest - 1;
+                    i * 64 + bit
+                })
+            })
+        })
+    }
+
     /// Number of set bits.
     pub fn count_ones(&self) -> usize {
         self.words.iter().map(|w| w.count_ones() as usize).sum()
@@ -305,6 +319,16 @@ impl BitGrid {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_bit_grid_lists_its_set_bits_in_order() {
+        let mut bits = BitGrid::new(70, 3);
+        for i in [209, 0, 63, 64, 130] {
+            bits.set_index(i, true);
+        }
+        assert_eq!(bits.ones().collect::<Vec<_>>(), vec![0, 63, 64, 130, 209]);
+        assert_eq!(BitGrid::new(5, 5).ones().count(), 0);
+    }
 
     #[test]
     fn index_is_row_major_with_x_as_column() {

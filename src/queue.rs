@@ -1,7 +1,8 @@
 //! Priority queues of the searches: [`Smallest`], a heap entry for the plain Dijkstra searches
 //! (the time-aware planner, road routing in the scene generator), so that
-//! `BinaryHeap<Smallest>` pops the smallest key first; and [`RadixHeap`], the monotone queue of
-//! the A* planners, the landmark tables and the fire's arrival times.
+//! `BinaryHeap<Smallest>` pops the smallest key first; [`RadixHeap`], the monotone queue of
+//! the A* planners and the landmark tables; and [`BucketQueue`], the fire's arrival times over
+//! a known horizon.
 
 use std::cmp::Ordering;
 
@@ -90,5 +91,148 @@ impl RadixHeap {
         let (k, n) = self.buckets[0].pop()?;
         self.len -= 1;
         Some((f64::from_bits(k), n))
+    }
+}
+
+/// The monotone queue of the fire's arrival-time search: keys (times from the search's start)
+/// fall into fixed-width buckets over the horizon, so narrow that a cell's move (tens of
+/// seconds) almost always lands in a later bucket than the one being taken out. A push is a
+/// division and a `Vec::push`; a bucket is sorted once when its turn comes (a dozen entries),
+/// and a pop takes the last of it. The rare key that falls in the current bucket (or below it:
+/// such keys come out next) is put in its sorted place.
+#[derive(Debug)]
+pub(crate) struct BucketQueue {
+    /// Key width of one bucket (infinite: one bucket, sorted as it fills).
+    width: f64,
+    /// The buckets after the current one.
+    buckets: Vec<Vec<(u64, u32)>>,
+    current: usize,
+    /// The current bucket's entries, keys (as bits: they are not negative) descending.
+    sorted: Vec<(u64, u32)>,
+    /// Emptied buffers of buckets taken out, for buckets yet to fill (no regrowing each).
+    spare: Vec<Vec<(u64, u32)>>,
+}
+
+impl BucketQueue {
+    /// Buckets across a horizon.
+    const BUCKETS: usize = 8192;
+
+    /// A queue for keys in 0–`horizon` (larger keys share the last bucket).
+    pub(crate) fn new(horizon: f64) -> Self {
+        let width = if horizon.is_finite() && horizon > 0.0 {
+            horizon / Self::BUCKETS as f64
+        } else {
+            f64::INFINITY
+        };
+        Self {
+            width,
+            buckets: std::iter::repeat_with(Vec::new)
+                .take(Self::BUCKETS)
+                .collect(),
+            current: 0,
+            sorted: Vec::new(),
+            spare: Vec::new(),
+        }
+    }
+
+    /// `key` must not be negative.
+    #[inline]
+    pub(crate) fn push(&mut self, key: f64, node: u32) {
+        debug_assert!(key >= 0.0, "bucket queue keys must not be negative");
+        // NaN goes to the first bucket, as `as` saturates.
+        let b = ((key / self.width) as usize).min(Self::BUCKETS - 1);
+        let bits = key.to_bits();
+        if b <= self.current {
+            let at = self.sorted.partition_point(|&(k, _)| k > bits);
+            self.sorted.insert(at, (bits, node));
+        } else {
+            let bucket = &mut self.buckets[b];
+            if bucket.capacity() == 0
+                && let Some(buffer) = self.spare.pop()
+            {
+                *bucket = buffer;
+            }
+            bucket.push((bits, node));
+        }
+    }
+
+    /// Moves on to the next bucket with entries; false when there is none.
+    fn advance(&mut self) -> bool {
+        while self.sorted.is_empty() {
+            if self.current + 1 >= Self::BUCKETS {
+                return false;
+            }
+            self.current += 1;
+            let next = std::mem::take(&mut self.buckets[self.current]);
+            let emptied = std::mem::replace(&mut self.sorted, next);
+            if emptied.capacity() > 0 {
+                self.spare.push(emptied);
+            }
+            self.sorted
+                .sort_unstable_by_key(|&(k, _)| std::cmp::Reverse(k));
+        }
+        true
+    }
+
+    /// The entry of smallest key, with its key.
+    pub(crate) fn pop(&mut self) -> Option<(f64, u32)> {
+        if !self.advance() {
+            return None;
+        }
+        self.sorted.pop().map(|(k, n)| (f64::from_bits(k), n))
+    }
+
+    /// The smallest key, leaving it in.
+    pub(crate) fn min_key(&mut self) -> Option<f64> {
+        if !self.advance() {
+            return None;
+        }
+        self.sorted.last().map(|&(k, _)| f64::from_bits(k))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Keys come out in order, whether they land in later buckets, in the current one, below
+    /// it (they come out next) or past the horizon (in the last bucket).
+    #[test]
+    fn a_bucket_queue_gives_its_keys_in_order() {
+        let mut q = BucketQueue::new(100.0);
+        assert_eq!(q.pop(), None);
+        for (k, key) in [50.0, 3.0, 99.99, 0.0, 3.0001, 250.0, 42.0]
+            .into_iter()
+            .enumerate()
+        {
+            q.push(key, k as u32);
+        }
+        assert_eq!(q.min_key(), Some(0.0));
+        assert_eq!(q.pop(), Some((0.0, 3)));
+        assert_eq!(q.pop(), Some((3.0, 1)));
+        // Into the bucket being taken out, and below what came out last.
+        q.push(3.00005, 10);
+        q.push(1.0, 11);
+        let rest: Vec<(f64, u32)> = std::iter::from_fn(|| q.pop()).collect();
+        assert_eq!(
+            rest,
+            vec![
+                (1.0, 11),
+                (3.00005, 10),
+                (3.0001, 4),
+                (42.0, 6),
+                (50.0, 0),
+                (99.99, 2),
+                (250.0, 5)
+            ]
+        );
+        assert_eq!(q.min_key(), None);
+        // An unbounded horizon is one bucket.
+        let mut one = BucketQueue::new(f64::INFINITY);
+        for (k, key) in [5.0, 1e12, 2.0].into_iter().enumerate() {
+            one.push(key, k as u32);
+        }
+        let keys: Vec<f64> = std::iter::from_fn(|| one.pop()).map(|(k, _)| k).collect();
+        assert_eq!(keys, vec![2.0, 5.0, 1e12]);
     }
 }

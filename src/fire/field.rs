@@ -11,12 +11,11 @@
 
 use crate::fire::behavior::{CellFire, FireContext, cell_fire_in};
 use crate::fire::classes::{ClassKey, LandscapeClasses};
-use crate::fire::firebrands::{Firebrands, Jumps, Lofting};
+use crate::fire::firebrands::{EmberSampler, Firebrands, Lofted, Lofting};
 use crate::fire::fuel_models;
 use crate::fire::landscape::Landscape;
 use crate::fire::rothermel::Moisture;
 use crate::fire::spread::{CellRate, CellSpread, SpreadField};
-use crate::grid::Cell;
 use crate::terrain::Heightfield;
 use crate::units::{FT_PER_MIN_PER_MPS, M_PER_FT};
 
@@ -24,15 +23,6 @@ use crate::units::{FT_PER_MIN_PER_MPS, M_PER_FT};
 const BARE: u32 = 1;
 /// Slot of the first class.
 const FIRST_CLASS: u32 = 2;
-
-/// One class's fire (what the search reads of it, its rate and whether it lofts firebrands,
-/// is kept apart in small columns that stay in cache).
-#[derive(Clone, Debug)]
-struct Class {
-    fire: CellFire,
-    /// The firebrands it lofts (computed when it first lofts): `Some(None)` for none.
-    jumps: Option<Option<Jumps>>,
-}
 
 /// Firebrands, when the run spots.
 #[derive(Clone, Copy, Debug)]
@@ -54,19 +44,17 @@ pub struct RothermelField<'a> {
     ros_factor: f64,
     /// The cells whose fire was computed (the search asks once per cell), with their class.
     computed: Vec<(u32, u32)>,
-    classes: Vec<Class>,
+    classes: Vec<CellFire>,
     /// Each class's rate, with the class's slot as the search's class.
     rates: Vec<CellRate>,
-    /// Whether each class lofts firebrands (its crowns burn, or surface fires spot).
-    lofts: Vec<bool>,
+    /// What each class lofts, where it lofts firebrands (its crowns burn, or surface fires spot).
+    lofting: Vec<Option<Lofting>>,
     /// The landscape's classes, and this update's rate for each (its class the slot): all
     /// zero until reached, so the table comes zeroed from the allocator and one read serves a
     /// cell.
     landscape_classes: &'a LandscapeClasses,
     class_rates: Vec<[u32; 4]>,
     spotting: Option<Spotting>,
-    landings: Vec<(f64, f64, f64)>,
-    landed: usize,
 }
 
 impl<'a> RothermelField<'a> {
@@ -96,12 +84,10 @@ impl<'a> RothermelField<'a> {
             computed: Vec::new(),
             classes: Vec::new(),
             rates: Vec::new(),
-            lofts: Vec::new(),
+            lofting: Vec::new(),
             landscape_classes,
             class_rates: vec![[0; 4]; landscape_classes.len()],
             spotting,
-            landings: Vec::new(),
-            landed: 0,
         }
     }
 
@@ -130,12 +116,22 @@ impl<'a> RothermelField<'a> {
             },
             id,
         );
-        self.classes.push(Class { fire, jumps: None });
+        self.classes.push(fire);
         self.rates.push(rate);
-        self.lofts.push(
-            self.spotting
-                .is_some_and(|s| fire.crowns_burn() || s.brands.params.surface_fire_spotting),
-        );
+        let lofts = self
+            .spotting
+            .is_some_and(|s| fire.crowns_burn() || s.brands.params.surface_fire_spotting);
+        self.lofting.push(lofts.then(|| Lofting {
+            fireline_kw_per_m: fire.fireline_kw_per_m,
+            heat_per_area_kj_per_m2: fire.heat_per_area_kj_per_m2,
+            flame_length_m: fire.flame_length_m,
+            // The cover downwind: the canopy, or the fuel bed.
+            cover_height_m: if key.canopy.height_dm > 0 {
+                f64::from(key.canopy.height_dm) / 10.0
+            } else {
+                fuel.depth_ft * M_PER_FT
+            },
+        }));
         id
     }
 
@@ -143,17 +139,12 @@ impl<'a> RothermelField<'a> {
     pub fn reached(&self) -> impl Iterator<Item = (usize, &CellFire)> {
         self.computed
             .iter()
-            .map(|&(i, s)| (i as usize, &self.classes[(s - FIRST_CLASS) as usize].fire))
+            .map(|&(i, s)| (i as usize, &self.classes[(s - FIRST_CLASS) as usize]))
     }
 
     /// Fire classes computed (each one Rothermel, and crown fire where crowns are).
     pub fn classes(&self) -> usize {
         self.classes.len()
-    }
-
-    /// Firebrands that landed on the map and lit (whether or not the fire had got there first).
-    pub fn landed(&self) -> usize {
-        self.landed
     }
 }
 
@@ -210,61 +201,28 @@ impl SpreadField for RothermelField<'_> {
         (east_m.hypot(south_m) - along_e) * f64::from(r.inv_s_per_m)
     }
 
-    fn embers(&mut self, i: usize, c: u32, t_s: f64, out: &mut Vec<(usize, f64)>) {
-        let Some(spotting) = self.spotting else {
-            return;
-        };
-        if t_s < spotting.emit_after_s {
-            return;
+    fn ember_sampler(&self) -> Option<EmberSampler> {
+        let spotting = self.spotting?;
+        let (width, height) = self.size();
+        Some(EmberSampler {
+            brands: spotting.brands,
+            width,
+            height,
+            cell_size_m: self.terrain.cell_size_m(),
+            not_before_s: spotting.not_before_s,
+        })
+    }
+
+    fn lofted(&mut self, i: usize, c: u32, t_s: f64) -> Option<Lofted> {
+        if t_s < self.spotting?.emit_after_s {
+            return None;
         }
-        if c < FIRST_CLASS || !self.lofts[(c - FIRST_CLASS) as usize] {
-            return;
-        }
-        let cell = self.landscape.fuel.cell_at(i);
-        let k = (c - FIRST_CLASS) as usize;
-        let fire = self.classes[k].fire;
-        let jumps = match self.classes[k].jumps {
-            Some(j) => j,
-            None => {
-                let canopy = self.landscape.canopy_at(cell);
-                let cover_height_m = if canopy.height_dm > 0 {
-                    f64::from(canopy.height_dm) / 10.0
-                } else {
-                    fuel_models::by_number(self.landscape.fuel.as_slice()[i])
-                        .map_or(0.0, |f| f.depth_ft * M_PER_FT)
-                };
-                let j = spotting.brands.jumps(&Lofting {
-                    fireline_kw_per_m: fire.fireline_kw_per_m,
-                    heat_per_area_kj_per_m2: fire.heat_per_area_kj_per_m2,
-                    flame_length_m: fire.flame_length_m,
-                    cover_height_m,
-                });
-                self.classes[k].jumps = Some(j);
-                j
-            }
-        };
-        let Some(jumps) = jumps else {
-            return;
-        };
-        self.landings.clear();
-        let mut landings = std::mem::take(&mut self.landings);
-        spotting.brands.landings_from(i, &jumps, &mut landings);
-        let cell_m = self.terrain.cell_size_m();
-        let (w, h) = self.size();
-        for &(east, south, delay) in &landings {
-            let x = (f64::from(cell.x) + 0.5 + east / cell_m).floor();
-            let y = (f64::from(cell.y) + 0.5 + south / cell_m).floor();
-            if x < 0.0 || y < 0.0 || x >= f64::from(w) || y >= f64::from(h) {
-                continue;
-            }
-            let j = Cell::new(x as u32, y as u32);
-            let j = self.landscape.fuel.index(j);
-            if j == i {
-                continue;
-            }
-            self.landed += 1;
-            out.push((j, (t_s + delay).max(spotting.not_before_s)));
-        }
-        self.landings = landings;
+        let k = c.checked_sub(FIRST_CLASS)?;
+        Some(Lofted {
+            cell: i as u32,
+            t_s,
+            class: k,
+            lofting: self.lofting[k as usize]?,
+        })
     }
 }

@@ -216,6 +216,85 @@ impl Firebrands {
     }
 }
 
+/// A burning cell's firebrands, to be drawn on any thread: the cell (row-major index), when it
+/// caught fire, its fire class (cells of one class loft alike) and how that class lofts.
+#[derive(Clone, Copy, Debug)]
+pub struct Lofted {
+    pub cell: u32,
+    pub t_s: f64,
+    pub class: u32,
+    pub lofting: Lofting,
+}
+
+/// Each fire class's [`Jumps`], found when one of its cells first lofts (`Some(None)`: it
+/// lights none), kept by whoever draws the firebrands.
+#[derive(Clone, Debug, Default)]
+pub struct JumpsByClass(Vec<Option<Option<Jumps>>>);
+
+/// Where the firebrands of one search land on its map: what a thread beside the search needs to
+/// turn [`Lofted`] cells into spot fires (each cell's draws are its own, so any thread gives the
+/// same ones).
+#[derive(Clone, Copy, Debug)]
+pub struct EmberSampler {
+    pub brands: Firebrands,
+    pub width: u32,
+    pub height: u32,
+    pub cell_size_m: f64,
+    /// No spot fire is lit before this time (the search's start).
+    pub not_before_s: f64,
+}
+
+impl EmberSampler {
+    /// The least time from a cell's ignition to a spot fire it lights: every firebrand flies,
+    /// then waits the ignition delay. A search may sample a cell's firebrands this much later.
+    pub fn min_delay_s(&self) -> f64 {
+        self.brands.params.ignition_delay_s.max(0.0)
+    }
+
+    /// The spot fires `job` lights, pushed onto `out` as (cell index, ignition time s); the
+    /// number of firebrands that landed on the map and lit, whether or not the fire had got
+    /// there first. `scratch` holds the landings meanwhile.
+    pub fn land(
+        &self,
+        job: &Lofted,
+        jumps: &mut JumpsByClass,
+        scratch: &mut Vec<(f64, f64, f64)>,
+        out: &mut Vec<(u32, f64)>,
+    ) -> usize {
+        let k = job.class as usize;
+        if jumps.0.len() <= k {
+            jumps.0.resize(k + 1, None);
+        }
+        let Some(class_jumps) = *jumps.0[k].get_or_insert_with(|| self.brands.jumps(&job.lofting))
+        else {
+            return 0;
+        };
+        scratch.clear();
+        let i = job.cell as usize;
+        self.brands.landings_from(i, &class_jumps, scratch);
+        let (w, h) = (f64::from(self.width), f64::from(self.height));
+        let (cx, cy) = (
+            (i % self.width as usize) as f64,
+            (i / self.width as usize) as f64,
+        );
+        let mut landed = 0;
+        for &(east, south, delay) in scratch.iter() {
+            let x = (cx + 0.5 + east / self.cell_size_m).floor();
+            let y = (cy + 0.5 + south / self.cell_size_m).floor();
+            if x < 0.0 || y < 0.0 || x >= w || y >= h {
+                continue;
+            }
+            let j = y as u32 * self.width + x as u32;
+            if j == job.cell {
+                continue;
+            }
+            landed += 1;
+            out.push((j, (job.t_s + delay).max(self.not_before_s)));
+        }
+        landed
+    }
+}
+
 /// The distributions one fire class's firebrands are drawn from.
 #[derive(Clone, Copy, Debug)]
 pub struct Jumps {

@@ -7,6 +7,7 @@
 pub mod behavior;
 pub mod classes;
 pub mod crown;
+pub mod ember_queue;
 pub mod field;
 pub mod firebrands;
 pub mod fuel;

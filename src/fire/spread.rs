@@ -7,8 +7,10 @@
 //! stencils (see [`Stencil`]) add more directions. A long move is refused when any cell it
 //! passes over cannot burn, so a road or river breaks the fire as it should.
 
+use crate::fire::ember_queue::EmberQueue;
+use crate::fire::firebrands::{EmberSampler, Lofted};
 use crate::grid::{BitGrid, Cell, Grid};
-use crate::queue::RadixHeap;
+use crate::queue::BucketQueue;
 
 /// Which moves fire may make from a cell: every primitive (dx, dy) with |dx|, |dy| ≤ `reach`.
 /// Reach 1 is the 8 neighbours, 2 gives 16, 3 gives 32, 5 gives 80. The contour error against
@@ -163,9 +165,14 @@ pub trait SpreadField {
     fn size(&self) -> (u32, u32);
     /// The spread in cell `i` (a row-major index).
     fn rate(&mut self, i: usize) -> CellRate;
-    /// Spot fires lit by firebrands from cell `i` (of fire class `class`), burning since
-    /// `t_s`: pushed onto `out` as (cell index, ignition time). None by default.
-    fn embers(&mut self, _i: usize, _class: u32, _t_s: f64, _out: &mut Vec<(usize, f64)>) {}
+    /// Where this search's firebrands land, for a field that spots (none by default).
+    fn ember_sampler(&self) -> Option<EmberSampler> {
+        None
+    }
+    /// The firebrands cell `i` (of fire class `class`, burning since `t_s`) lofts, if any.
+    fn lofted(&mut self, _i: usize, _class: u32, _t_s: f64) -> Option<Lofted> {
+        None
+    }
     /// Time (s) for fire in `class` to cover (east_m, south_m) in a straight line.
     fn straight_time_s(&mut self, _class: u32, _east_m: f64, _south_m: f64) -> f64 {
         f64::INFINITY
@@ -292,7 +299,7 @@ impl Nodes {
 /// from the anchor to them lies within a cell of the fire's own path, which crossed that class
 /// alone.
 ///
-/// The queue is a radix heap: cells come out in order of time, each once, final. A straight run
+/// The queue is a bucket queue over the horizon: cells come out in order of time, each once, final. A straight run
 /// may give a cell a time below the last one taken out; it is then queued at that last time,
 /// so it comes out next.
 pub fn arrival_times_in<F: SpreadField>(
@@ -313,6 +320,8 @@ pub struct Arrival {
     /// The cells whose time is a spot fire's: a firebrand lit them before the front came
     /// (row-major indices, ascending).
     pub spot_fires: Vec<u32>,
+    /// Firebrands that landed on the map and lit, whether or not the fire got there first.
+    pub firebrands_landed: usize,
 }
 
 /// [`arrival_times_in`] with the spot fires among the cells reached.
@@ -330,13 +339,13 @@ pub fn arrival_in<F: SpreadField>(
     let mut done = BitGrid::new(w, h);
     // Cells given a time, for the output.
     let mut reached: Vec<u32> = Vec::new();
-    let mut heap = RadixHeap::default();
-    // Radix keys are offsets from the earliest source, so never negative.
+    // Keys are offsets from the earliest source, so never negative.
     let t0 = sources
         .iter()
         .map(|&(_, t)| t)
         .filter(|t| t.is_finite())
         .fold(f64::INFINITY, f64::min);
+    let mut heap = BucketQueue::new(until_s - t0);
     let mut anchoring = false;
     for &(cell, t) in sources {
         if cell.x >= w || cell.y >= h || !t.is_finite() {
@@ -377,140 +386,169 @@ pub fn arrival_in<F: SpreadField>(
     let mut own_slowness = vec![0.0f32; moves.len()];
     let mut spots = Vec::new();
     let mut floor = 0.0f64;
-    while let Some((key, i)) = heap.pop() {
-        floor = floor.max(key);
-        let i = i as usize;
-        if done.get_index(i) {
-            continue;
-        }
-        done.set_index(i, true);
-        let t = nodes.t(i);
-        let ri = nodes.rate(field, i);
-        if !ri.burns() {
-            continue; // an ignition on bare ground does not spread
-        }
-        let (cx, cy) = ((i % width) as i64, (i / width) as i64);
-        let interior = cx >= reach && cy >= reach && cx + reach < w as i64 && cy + reach < h as i64;
-        for (s, m) in own_slowness.iter_mut().zip(&moves) {
-            *s = ri.slowness(m.east, m.south);
-        }
-        // The line from the anchor: its cell, class, time and the offset to this cell.
-        let a = nodes.anchor(i);
-        let class_a = if anchoring {
-            nodes.rate(field, a).class
-        } else {
-            0
-        };
-        let (ax, ay) = ((a % width) as i64, (a / width) as i64);
-        let (ux, uy) = (cx - ax, cy - ay);
-        let t_a = nodes.t(a);
-        for (m, &s_i) in moves.iter().zip(&own_slowness) {
-            if !interior {
-                let (nx, ny) = (cx + i64::from(m.dx), cy + i64::from(m.dy));
-                if nx < 0 || ny < 0 || nx >= w as i64 || ny >= h as i64 {
+    let sampler = field.ember_sampler();
+    let landed = std::thread::scope(|scope| {
+        // Made in here, so that its end closes the channel the thread beside waits on.
+        let mut embers = sampler.map(EmberQueue::new);
+        loop {
+            // Spot fires drawn beside are queued before any cell that may come after them.
+            if let Some(q) = embers.as_mut()
+                && q.due(heap.min_key().map(|k| k + t0))
+            {
+                q.drain(&mut spots);
+                for &(j, t_spot) in &spots {
+                    let j = j as usize;
+                    if j < n
+                        && !done.get_index(j)
+                        && t_spot < nodes.t(j)
+                        && t_spot <= until_s
+                        && nodes.rate(field, j).burns()
+                    {
+                        if nodes.t(j).is_infinite() {
+                            reached.push(j as u32);
+                        }
+                        nodes.set_t(j, t_spot);
+                        nodes.set_spot_lit(j);
+                        heap.push((t_spot - t0).max(floor), j as u32);
+                    }
+                }
+            }
+            let Some((key, i)) = heap.pop() else {
+                break;
+            };
+            floor = floor.max(key);
+            let i = i as usize;
+            if done.get_index(i) {
+                continue;
+            }
+            done.set_index(i, true);
+            let t = nodes.t(i);
+            let ri = nodes.rate(field, i);
+            if !ri.burns() {
+                continue; // an ignition on bare ground does not spread
+            }
+            let (cx, cy) = ((i % width) as i64, (i / width) as i64);
+            let interior =
+                cx >= reach && cy >= reach && cx + reach < w as i64 && cy + reach < h as i64;
+            for (s, m) in own_slowness.iter_mut().zip(&moves) {
+                *s = ri.slowness(m.east, m.south);
+            }
+            // The line from the anchor: its cell, class, time and the offset to this cell.
+            let a = nodes.anchor(i);
+            let class_a = if anchoring {
+                nodes.rate(field, a).class
+            } else {
+                0
+            };
+            let (ax, ay) = ((a % width) as i64, (a / width) as i64);
+            let (ux, uy) = (cx - ax, cy - ay);
+            let t_a = nodes.t(a);
+            for (m, &s_i) in moves.iter().zip(&own_slowness) {
+                if !interior {
+                    let (nx, ny) = (cx + i64::from(m.dx), cy + i64::from(m.dy));
+                    if nx < 0 || ny < 0 || nx >= w as i64 || ny >= h as i64 {
+                        continue;
+                    }
+                }
+                let j = (i as isize + m.step) as usize;
+                // A cell taken out is final (each comes out once, in order of time).
+                if done.get_index(j) {
                     continue;
                 }
-            }
-            let j = (i as isize + m.step) as usize;
-            // A cell taken out is final (each comes out once, in order of time).
-            if done.get_index(j) {
-                continue;
-            }
-            let rj = nodes.rate(field, j);
-            if !rj.burns() {
-                continue;
-            }
-            let blocked = m.over.iter().any(|&o| {
-                let o = (i as isize + o) as usize;
-                !nodes.rate(field, o).burns()
-            });
-            if blocked {
-                continue;
-            }
-            let slowness = 0.5 * (f64::from(s_i) + f64::from(rj.slowness(m.east, m.south)));
-            let mut t_new = t + m.length_m * slowness;
-            let mut via = None;
-            if class_a != 0 && rj.class == class_a {
-                // From the far cell back to the anchor.
-                let (vx, vy) = (-ux - i64::from(m.dx), -uy - i64::from(m.dy));
-                // Two ways the straight line from the anchor may be taken: from a neighbour on
-                // the line back towards the anchor (the fire's own chain of cells then follows
-                // that line, all of one class), or by any move that continues the line from
-                // the anchor through this cell (so a long move keeps the anchor). The first:
-                // the line's direction, rounded to one of the 8, is this move's (a component
-                // rounds to ±1 where it is at least half the length: 3v² ≥ the other's²).
-                let round = |v: i64, other: i64| {
-                    if 3 * v * v >= other * other {
-                        v.signum()
-                    } else {
-                        0
-                    }
-                };
-                let on_line = m.neighbour
-                    && (round(vx, vy), round(vy, vx)) == (-i64::from(m.dx), -i64::from(m.dy));
-                let collinear = ux * i64::from(m.dy) - uy * i64::from(m.dx) == 0
-                    && ux * i64::from(m.dx) + uy * i64::from(m.dy) >= 0;
-                if (on_line || collinear) && (vx, vy) != (0, 0) {
-                    let straight = t_a
-                        + field.straight_time_s(
-                            class_a,
-                            -vx as f64 * cell_size_m,
-                            -vy as f64 * cell_size_m,
-                        );
-                    // Along the line itself the move and the line are equal within the f32
-                    // slownesses' precision: take the line, keeping the anchor.
-                    if straight < t_new || collinear {
-                        (t_new, via) = (straight.min(t_new), Some(a));
+                let rj = nodes.rate(field, j);
+                if !rj.burns() {
+                    continue;
+                }
+                let blocked = m.over.iter().any(|&o| {
+                    let o = (i as isize + o) as usize;
+                    !nodes.rate(field, o).burns()
+                });
+                if blocked {
+                    continue;
+                }
+                let slowness = 0.5 * (f64::from(s_i) + f64::from(rj.slowness(m.east, m.south)));
+                let mut t_new = t + m.length_m * slowness;
+                let mut via = None;
+                if class_a != 0 && rj.class == class_a {
+                    // From the far cell back to the anchor.
+                    let (vx, vy) = (-ux - i64::from(m.dx), -uy - i64::from(m.dy));
+                    // Two ways the straight line from the anchor may be taken: from a neighbour on
+                    // the line back towards the anchor (the fire's own chain of cells then follows
+                    // that line, all of one class), or by any move that continues the line from
+                    // the anchor through this cell (so a long move keeps the anchor). The first:
+                    // the line's direction, rounded to one of the 8, is this move's (a component
+                    // rounds to ±1 where it is at least half the length: 3v² ≥ the other's²).
+                    let round = |v: i64, other: i64| {
+                        if 3 * v * v >= other * other {
+                            v.signum()
+                        } else {
+                            0
+                        }
+                    };
+                    let on_line = m.neighbour
+                        && (round(vx, vy), round(vy, vx)) == (-i64::from(m.dx), -i64::from(m.dy));
+                    let collinear = ux * i64::from(m.dy) - uy * i64::from(m.dx) == 0
+                        && ux * i64::from(m.dx) + uy * i64::from(m.dy) >= 0;
+                    if (on_line || collinear) && (vx, vy) != (0, 0) {
+                        let straight = t_a
+                            + field.straight_time_s(
+                                class_a,
+                                -vx as f64 * cell_size_m,
+                                -vy as f64 * cell_size_m,
+                            );
+                        // Along the line itself the move and the line are equal within the f32
+                        // slownesses' precision: take the line, keeping the anchor.
+                        if straight < t_new || collinear {
+                            (t_new, via) = (straight.min(t_new), Some(a));
+                        }
                     }
                 }
-            }
-            let t_j = nodes.t(j);
-            if t_new < t_j && t_new <= until_s {
-                if t_j.is_infinite() {
-                    reached.push(j as u32);
-                }
-                nodes.set_t(j, t_new);
-                // A cell entered from another class, or by a long move, starts a new line.
-                let anchor = match via {
-                    Some(a) => Some(a),
-                    None if anchoring && m.neighbour && ri.class != 0 && ri.class == rj.class => {
-                        Some(i)
+                let t_j = nodes.t(j);
+                if t_new < t_j && t_new <= until_s {
+                    if t_j.is_infinite() {
+                        reached.push(j as u32);
                     }
-                    None => None,
-                };
-                nodes.set_anchor(j, anchor);
-                heap.push((t_new - t0).max(floor), j as u32);
+                    nodes.set_t(j, t_new);
+                    // A cell entered from another class, or by a long move, starts a new line.
+                    let anchor = match via {
+                        Some(a) => Some(a),
+                        None if anchoring
+                            && m.neighbour
+                            && ri.class != 0
+                            && ri.class == rj.class =>
+                        {
+                            Some(i)
+                        }
+                        None => None,
+                    };
+                    nodes.set_anchor(j, anchor);
+                    heap.push((t_new - t0).max(floor), j as u32);
+                }
             }
-        }
-        spots.clear();
-        field.embers(i, ri.class, t, &mut spots);
-        for &(j, t_spot) in &spots {
-            if j < n
-                && !done.get_index(j)
-                && t_spot < nodes.t(j)
-                && t_spot <= until_s
-                && nodes.rate(field, j).burns()
+            if let Some(q) = embers.as_mut()
+                && let Some(job) = field.lofted(i, ri.class, t)
             {
-                if nodes.t(j).is_infinite() {
-                    reached.push(j as u32);
-                }
-                nodes.set_t(j, t_spot);
-                nodes.set_spot_lit(j);
-                heap.push((t_spot - t0).max(floor), j as u32);
+                q.push(scope, job);
             }
         }
-    }
+        embers.as_ref().map_or(0, EmberQueue::landed)
+    });
     let mut time_s = Grid::new(w, h, f64::INFINITY);
     let cells = time_s.as_mut_slice();
     for &j in &reached {
         cells[j as usize] = nodes.t(j as usize);
     }
-    let mut spot_fires: Vec<u32> = reached
-        .into_iter()
-        .filter(|&j| nodes.spot_lit(j as usize))
-        .collect();
-    spot_fires.sort_unstable();
-    Arrival { time_s, spot_fires }
+    // In ascending order without a sort: marked, then read off in order.
+    let mut lit = BitGrid::new(w, h);
+    for &j in reached.iter().filter(|&&j| nodes.spot_lit(j as usize)) {
+        lit.set_index(j as usize, true);
+    }
+    let spot_fires: Vec<u32> = lit.ones().map(|j| j as u32).collect();
+    Arrival {
+        time_s,
+        spot_fires,
+        firebrands_landed: landed,
+    }
 }
 
 /// The cells strictly between (0,0) and (dx,dy) that a straight move passes over (the cells its

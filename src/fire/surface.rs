@@ -160,13 +160,11 @@ impl RothermelModel {
         let arrival = arrival_in(&mut field, cell_m, burning, STENCIL, self.horizon_s);
         // Spot fires already burning stay so; what had not caught fire is forecast anew.
         let before = std::mem::take(&mut self.spot_fires);
-        self.spot_fires = before
+        let alight: Vec<u32> = before
             .into_iter()
             .filter(|&i| self.arrival_s.as_slice()[i as usize] <= now_s)
-            .chain(arrival.spot_fires)
             .collect();
-        self.spot_fires.sort_unstable();
-        self.spot_fires.dedup();
+        self.spot_fires = merge_ascending(&alight, &arrival.spot_fires);
         self.arrival_s = arrival.time_s;
         self.intensity_kw_per_m.as_mut_slice().fill(0.0);
         self.fire_type.as_mut_slice().fill(0);
@@ -179,7 +177,7 @@ impl RothermelModel {
         self.stats = UpdateStats {
             reached,
             classes: field.classes(),
-            firebrands_landed: field.landed(),
+            firebrands_landed: arrival.firebrands_landed,
         };
     }
 
@@ -218,6 +216,27 @@ impl RothermelModel {
         self.wind = wind;
         self.spread_from(&burning, now_s);
     }
+}
+
+/// The union of two ascending lists, ascending, each index once.
+fn merge_ascending(a: &[u32], b: &[u32]) -> Vec<u32> {
+    let mut out = Vec::with_capacity(a.len() + b.len());
+    let (mut i, mut j) = (0, 0);
+    while i < a.len() || j < b.len() {
+        let next = match (a.get(i), b.get(j)) {
+            (Some(&x), Some(&y)) if x <= y => x,
+            (Some(_), Some(&y)) => y,
+            (Some(&x), None) => x,
+            (None, Some(&y)) => y,
+            (None, None) => break,
+        };
+        i += usize::from(a.get(i) == Some(&next));
+        j += usize::from(b.get(j) == Some(&next));
+        if out.last() != Some(&next) {
+            out.push(next);
+        }
+    }
+    out
 }
 
 impl FireModel for RothermelModel {
@@ -295,6 +314,16 @@ impl FireModel for RothermelModel {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn merging_keeps_each_index_once_in_order() {
+        assert_eq!(
+            merge_ascending(&[1, 4, 9], &[2, 4, 10, 11]),
+            vec![1, 2, 4, 9, 10, 11]
+        );
+        assert_eq!(merge_ascending(&[], &[3]), vec![3]);
+        assert_eq!(merge_ascending(&[5, 6], &[]), vec![5, 6]);
+    }
     use crate::fire::fuel_models;
     use crate::fire::rothermel::{Moisture, surface_fire};
     use crate::fire::wind::wind_adjustment_factor;
