@@ -97,8 +97,8 @@ impl RadixHeap {
 /// The monotone queue of the fire's arrival-time search: keys (times from the search's start)
 /// fall into fixed-width buckets over the horizon, so narrow that a cell's move (tens of
 /// seconds) almost always lands in a later bucket than the one being taken out. A push is a
-/// division and a `Vec::push`; a bucket is sorted once when its turn comes (a dozen entries),
-/// and a pop takes the last of it. The rare key that falls in the current bucket (or below it:
+/// division and a `Vec::push`; a bucket is sorted once when its turn comes (about a hundred
+/// entries on a large fire, in cache), and a pop takes the last of it. The rare key that falls in the current bucket (or below it:
 /// such keys come out next) is put in its sorted place.
 #[derive(Debug)]
 pub(crate) struct BucketQueue {
