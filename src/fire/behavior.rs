@@ -7,6 +7,8 @@
 //! other at the surface rate. The head keeps the surface fire's direction of maximum spread (as
 //! behave and FlamMap do).
 
+use std::collections::HashMap;
+
 use crate::fire::crown::{
     CanopyFuel, CrownStand, FireType, SurfaceInput, critical_open_wind_ft_per_min,
     crown_ros_ft_per_min,
@@ -60,7 +62,8 @@ pub struct FireContext {
     beds: Vec<Option<Bed>>,
     crown_ros_ft_per_min: f64,
     open_winds: Vec<(u16, f64)>,
-    stands: Vec<(u8, CanopyCell, Stand)>,
+    /// By fuel number and canopy: a LANDFIRE landscape may hold thousands of both together.
+    stands: HashMap<(u8, CanopyCell), Stand>,
 }
 
 /// What every cell of one fuel under one canopy shares under the update's wind, so that a cell
@@ -85,7 +88,7 @@ impl FireContext {
             wind20_ft_per_min,
             beds: vec![None; 256],
             open_winds: Vec::new(),
-            stands: Vec::new(),
+            stands: HashMap::new(),
         }
     }
 
@@ -95,9 +98,7 @@ impl FireContext {
     }
 
     fn stand(&mut self, fuel: &FuelModel, canopy: CanopyCell) -> Stand {
-        if let Some((_, _, s)) =
-            (self.stands.iter()).find(|(f, c, _)| *f == fuel.number && *c == canopy)
-        {
+        if let Some(s) = self.stands.get(&(fuel.number, canopy)) {
             return *s;
         }
         let bed = self.bed(fuel);
@@ -125,7 +126,7 @@ impl FireContext {
             phi_w: bed.wind_factor(self.wind20_ft_per_min * waf),
             crown,
         };
-        self.stands.push((fuel.number, canopy, stand));
+        self.stands.insert((fuel.number, canopy), stand);
         stand
     }
 
@@ -267,6 +268,53 @@ mod tests {
         assert!(strong.heat_per_area_kj_per_m2 > surface.heat_per_area_kj_per_m2);
         // The canopy shelters the surface fire from the wind.
         assert!(strong.waf < surface.waf);
+    }
+
+    /// One context shared by many cells gives each the fire a fresh one gives it: what it keeps
+    /// per fuel and canopy is kept for that fuel and canopy only.
+    #[test]
+    fn a_shared_context_gives_each_cell_its_own_fire() {
+        let m = Moisture {
+            one_hour: 0.03,
+            ten_hour: 0.04,
+            hundred_hour: 0.05,
+            live_herb: 0.3,
+            live_woody: 0.6,
+        };
+        let wind = 25.0 * FT_PER_MIN_PER_MPH;
+        let mut context = FireContext::new(m, 1.0, wind);
+        let canopies = [
+            CanopyCell::NONE,
+            timber(),
+            CanopyCell {
+                bulk_density_cg_per_m3: 5,
+                ..timber()
+            },
+            CanopyCell {
+                base_height_dm: 40,
+                ..timber()
+            },
+            CanopyCell {
+                bulk_density_cg_per_m3: 35,
+                ..timber()
+            },
+        ];
+        let mut types = std::collections::HashSet::new();
+        for round in 0..2 {
+            for number in [2, 8, 10, 165] {
+                let fuel = fuel_models::by_number(number).expect("fuel");
+                for canopy in canopies {
+                    for (k, slope) in [0.0, 0.2, 0.6].into_iter().enumerate() {
+                        let heading = 0.7 * k as f64 + f64::from(round);
+                        let shared = cell_fire_in(&mut context, fuel, canopy, heading, slope);
+                        let fresh = cell_fire(fuel, canopy, &m, 1.0, wind, heading, slope);
+                        assert_eq!(shared, fresh, "fuel {number}, {canopy:?}, slope {slope}");
+                        types.insert(fresh.fire_type.name());
+                    }
+                }
+            }
+        }
+        assert!(types.len() >= 3, "{types:?}");
     }
 
     /// Between the surface and the active crown fire lies the torching cell: faster than its
