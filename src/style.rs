@@ -36,6 +36,18 @@ pub const TORCHING_RGB: [u8; 3] = [255, 110, 0];
 pub const CONDITIONAL_CROWN_RGB: [u8; 3] = [200, 140, 255];
 pub const CROWNING_RGB: [u8; 3] = [200, 0, 40];
 pub const SPOT_FIRE_RGB: [u8; 3] = [255, 0, 200];
+
+/// A burning cell's colour by how it burns: a spot fire's cell, torching or crowning (by the
+/// Rothermel model's fire-type codes: 2 torching, 4 crowning), else the plain burning colour
+/// (surface fire, or a model that tells no fire types).
+pub fn burning_rgb(spot_fire: bool, fire_type: Option<u8>) -> [u8; 3] {
+    match (spot_fire, fire_type) {
+        (true, _) => SPOT_FIRE_RGB,
+        (false, Some(2)) => TORCHING_RGB,
+        (false, Some(4)) => CROWNING_RGB,
+        _ => BURNING_RGB,
+    }
+}
 /// The paper model's fire circles.
 pub const CIRCLE_RGB: [u8; 3] = [255, 170, 40];
 pub const WIND_RGB: [u8; 3] = [90, 200, 255];
@@ -147,6 +159,15 @@ pub fn departure_rgb(minutes: f32) -> [u8; 3] {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn burning_cells_take_the_colour_of_how_they_burn() {
+        assert_eq!(burning_rgb(true, Some(4)), SPOT_FIRE_RGB);
+        assert_eq!(burning_rgb(false, Some(2)), TORCHING_RGB);
+        assert_eq!(burning_rgb(false, Some(4)), CROWNING_RGB);
+        assert_eq!(burning_rgb(false, Some(1)), BURNING_RGB);
+        assert_eq!(burning_rgb(false, None), BURNING_RGB);
+    }
 
     #[test]
     fn the_natural_ground_runs_from_green_valleys_to_white_peaks() {

@@ -93,6 +93,33 @@ fn out_draws_the_route_in_the_paper_colours() {
     assert!(red > 300, "route drawn red ({red} px)");
 }
 
+/// `simulate --out` colours burning cells by how they burn where the model tells: in a dry,
+/// windy Rothermel run some crown and some were lit by spot fires, each in its own colour.
+#[test]
+fn simulate_out_shows_how_the_cells_burn() {
+    use emberpath::style;
+    let dir = scratch("out-how-it-burns");
+    let out = dir.join("end.png");
+    let o = emberpath(&[
+        "simulate",
+        "--scenario",
+        "assets/scenarios/crown_fire_spotting.toml",
+        "--out",
+        out.to_str().expect("utf8"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = image::open(&out).expect("PNG").into_rgb8();
+    let count = |rgb: [u8; 3]| img.pixels().filter(|p| p.0 == rgb).count();
+    let (spots, crowning, plain) = (
+        count(style::SPOT_FIRE_RGB),
+        count(style::CROWNING_RGB),
+        count(style::BURNING_RGB),
+    );
+    assert!(spots > 100, "spot fires drawn ({spots} px)");
+    assert!(crowning > 100, "crowning cells drawn ({crowning} px)");
+    assert!(plain > 100, "surface fire drawn ({plain} px)");
+}
+
 #[test]
 fn snap_moves_off_road_endpoints() {
     // (20,200) is background three cells east of the west ring road (x = 16, 17).

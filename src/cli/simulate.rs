@@ -57,8 +57,9 @@ pub struct SimulateArgs {
     #[arg(long)]
     fire_geojson: Option<PathBuf>,
     /// Draw the end of the run as a PNG: the map in the paper's colours, burned ground dark red,
-    /// cells still burning orange, smoke-blocked cells grey, the route travelled red, start
-    /// blue, goal yellow.
+    /// cells still burning orange (with the Rothermel model: torching orange-red, crowning deep
+    /// red, lit by a spot fire magenta), smoke-blocked cells grey, the route travelled red,
+    /// start blue, goal yellow.
     #[arg(long)]
     out: Option<PathBuf>,
     /// Write the fire's arrival (burn time, seconds since the start) as a single-band Float32
@@ -344,10 +345,17 @@ fn draw_end(world: &World) -> image::RgbImage {
     use emberpath::sim::FireState;
     use emberpath::style;
     let smoke = world.smoke().map(|s| s.blocked());
+    // Burning cells by how they burn, where the model tells (as the app's "how it burns").
+    let model = world.fire_model();
+    let map = &world.scenario().map;
     emberpath::roads::mask::draw_route_over(
-        &world.scenario().map,
+        map,
         |c| match world.fire_state(c) {
-            FireState::Burning => Some(style::BURNING_RGB),
+            FireState::Burning => {
+                let (spot_fire, fire_type) =
+                    model.how_it_burns(c.y as usize * map.width() as usize + c.x as usize);
+                Some(style::burning_rgb(spot_fire, fire_type))
+            }
             FireState::Burned => Some(style::BURNED_RGB),
             FireState::Unburned => smoke.is_some_and(|b| b.get(c)).then_some(style::SMOKE_RGB),
         },

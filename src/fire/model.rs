@@ -89,6 +89,15 @@ pub trait FireModel: Debug + Send + Sync {
         &[]
     }
 
+    /// How cell `i` (row-major) burns, for its colour: whether a spot fire lit it, and its
+    /// fire-type code where the model tells.
+    fn how_it_burns(&self, i: usize) -> (bool, Option<u8>) {
+        (
+            self.spot_fires().binary_search(&(i as u32)).is_ok(),
+            self.fire_types().and_then(|t| t.as_slice().get(i).copied()),
+        )
+    }
+
     /// A copy of the model in its present state with a forecast member's randomness and spread
     /// factor: the fire as it might go on from here.
     fn forecast_member(&self, member: &MemberSpec) -> Box<dyn FireModel>;

@@ -21,21 +21,12 @@ pub fn fill_cell_colours(out: &mut Vec<u8>, world: &World, palette: Palette, lay
         .risk_on_arrival()
         .filter(|_| layers.risk && departure.is_none());
     let model = world.fire_model();
-    let types = model.fire_types().filter(|_| layers.fire_types);
-    let spots = if layers.fire_types {
-        model.spot_fires()
-    } else {
-        &[]
-    };
     let burning_rgb = |i: usize| {
-        if spots.binary_search(&(i as u32)).is_ok() {
-            return style::SPOT_FIRE_RGB;
+        if !layers.fire_types {
+            return style::BURNING_RGB;
         }
-        match types.and_then(|t| t.as_slice().get(i)) {
-            Some(2) => style::TORCHING_RGB,
-            Some(4) => style::CROWNING_RGB,
-            _ => style::BURNING_RGB,
-        }
+        let (spot_fire, fire_type) = model.how_it_burns(i);
+        style::burning_rgb(spot_fire, fire_type)
     };
     let now_s = world.time_s();
     let scenario = world.scenario();
