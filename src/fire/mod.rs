@@ -20,5 +20,6 @@ pub mod sb40;
 pub mod source;
 pub mod spot;
 pub mod spread;
+pub mod stencil;
 pub mod surface;
 pub mod wind;
