@@ -8,6 +8,7 @@
 //! behave and FlamMap do).
 
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
 
 use crate::fire::crown::{
     CanopyFuel, CrownStand, FireType, SurfaceInput, critical_open_wind_ft_per_min,
@@ -62,8 +63,42 @@ pub struct FireContext {
     beds: Vec<Option<Bed>>,
     crown_ros_ft_per_min: f64,
     open_winds: Vec<(u16, f64)>,
-    /// By fuel number and canopy: a LANDFIRE landscape may hold thousands of both together.
-    stands: HashMap<(u8, CanopyCell), Stand>,
+    /// By fuel number and canopy ([`stand_key`]): a LANDFIRE landscape may hold thousands of
+    /// both together.
+    stands: HashMap<u64, Stand, BuildHasherDefault<KeyMixer>>,
+}
+
+/// A fuel number and canopy in one integer (8 + 8 + 3 × 16 bits: nothing is lost).
+fn stand_key(fuel: u8, c: CanopyCell) -> u64 {
+    u64::from(fuel)
+        | u64::from(c.cover_pct) << 8
+        | u64::from(c.height_dm) << 16
+        | u64::from(c.base_height_dm) << 32
+        | u64::from(c.bulk_density_cg_per_m3) << 48
+}
+
+/// The stands' hasher: the keys are not chosen by anyone hostile (they come from the fuel and
+/// canopy of the map's cells), so one multiply and shift mixing the 64 bits is enough; SipHash
+/// cost a tenth of a class's fire.
+#[derive(Default)]
+struct KeyMixer(u64);
+
+impl Hasher for KeyMixer {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(u64::from(b));
+        }
+    }
+
+    fn write_u64(&mut self, k: u64) {
+        // An odd constant near 2⁶⁴/φ spreads every input bit into the high bits, folded down.
+        let m = (self.0 ^ k).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+        self.0 = m ^ (m >> 29);
+    }
 }
 
 /// What every cell of one fuel under one canopy shares under the update's wind, so that a cell
@@ -88,7 +123,7 @@ impl FireContext {
             wind20_ft_per_min,
             beds: vec![None; 256],
             open_winds: Vec::new(),
-            stands: HashMap::new(),
+            stands: HashMap::default(),
         }
     }
 
@@ -98,7 +133,8 @@ impl FireContext {
     }
 
     fn stand(&mut self, fuel: &FuelModel, canopy: CanopyCell) -> Stand {
-        if let Some(s) = self.stands.get(&(fuel.number, canopy)) {
+        let key = stand_key(fuel.number, canopy);
+        if let Some(s) = self.stands.get(&key) {
             return *s;
         }
         let bed = self.bed(fuel);
@@ -126,7 +162,7 @@ impl FireContext {
             phi_w: bed.wind_factor(self.wind20_ft_per_min * waf),
             crown,
         };
-        self.stands.insert((fuel.number, canopy), stand);
+        self.stands.insert(key, stand);
         stand
     }
 
