@@ -9,8 +9,9 @@
 //! search and the firebrands read at every cell (rate, whether it lofts) are kept apart from
 //! the rest of a class's fire, so that they stay in cache.
 
-use crate::fire::behavior::{CellFire, FireContext, cell_fire_in};
+use crate::fire::behavior::{FireContext, cell_fire_in};
 use crate::fire::classes::{ClassKey, LandscapeClasses};
+use crate::fire::crown::FireType;
 use crate::fire::firebrands::{EmberSampler, Firebrands, Lofted, Lofting};
 use crate::fire::fuel_models;
 use crate::fire::landscape::Landscape;
@@ -23,6 +24,14 @@ use crate::units::{FT_PER_MIN_PER_MPS, M_PER_FT};
 const BARE: u32 = 1;
 /// Slot of the first class.
 const FIRST_CLASS: u32 = 2;
+
+/// What an update reports of the cells of one class.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ClassOutcome {
+    /// The head fire's intensity (the crown fire's where crowns burn), kW/m.
+    pub fireline_kw_per_m: f32,
+    pub fire_type: FireType,
+}
 
 /// Firebrands, when the run spots.
 #[derive(Clone, Copy, Debug)]
@@ -42,9 +51,9 @@ pub struct RothermelField<'a> {
     context: FireContext,
     wind_heading_rad: f64,
     ros_factor: f64,
-    /// The cells whose fire was computed (the search asks once per cell), with their class.
-    computed: Vec<(u32, u32)>,
-    classes: Vec<CellFire>,
+    /// Per class, what the update reports of its cells (all of a class's fire it keeps: a
+    /// landscape may hold a class for nearly every cell, so 8 bytes here, not a [`crate::fire::behavior::CellFire`]'s 64).
+    outcomes: Vec<ClassOutcome>,
     /// Each class's rate, with the class's slot as the search's class.
     rates: Vec<CellRate>,
     /// What each class lofts, where it lofts firebrands (its crowns burn, or surface fires spot).
@@ -81,8 +90,7 @@ impl<'a> RothermelField<'a> {
             ),
             wind_heading_rad,
             ros_factor,
-            computed: Vec::new(),
-            classes: Vec::new(),
+            outcomes: Vec::new(),
             rates: Vec::new(),
             lofting: Vec::new(),
             landscape_classes,
@@ -107,7 +115,7 @@ impl<'a> RothermelField<'a> {
         let head = upslope + fire.head_from_upslope_rad;
         let ros = fire.head_ros_mps * self.ros_factor;
         let e = fire.eccentricity();
-        let id = self.classes.len() as u32 + FIRST_CLASS;
+        let id = self.outcomes.len() as u32 + FIRST_CLASS;
         let rate = CellRate::of(
             &CellSpread {
                 head_ros_mps: ros,
@@ -116,7 +124,10 @@ impl<'a> RothermelField<'a> {
             },
             id,
         );
-        self.classes.push(fire);
+        self.outcomes.push(ClassOutcome {
+            fireline_kw_per_m: fire.fireline_kw_per_m as f32,
+            fire_type: fire.fire_type,
+        });
         self.rates.push(rate);
         let lofts = self
             .spotting
@@ -135,16 +146,17 @@ impl<'a> RothermelField<'a> {
         id
     }
 
-    /// The fire of every cell the search reached, by cell index.
-    pub fn reached(&self) -> impl Iterator<Item = (usize, &CellFire)> {
-        self.computed
-            .iter()
-            .map(|&(i, s)| (i as usize, &self.classes[(s - FIRST_CLASS) as usize]))
+    /// What the update reports of cell `i`, if the search asked for its spread (every cell it
+    /// reached) and it burns.
+    pub fn outcome(&self, i: usize) -> Option<ClassOutcome> {
+        let k = self.landscape_classes.class_of(i)?;
+        let slot = self.class_rates.get(k)?[3].checked_sub(FIRST_CLASS)?;
+        self.outcomes.get(slot as usize).copied()
     }
 
     /// Fire classes computed (each one Rothermel, and crown fire where crowns are).
     pub fn classes(&self) -> usize {
-        self.classes.len()
+        self.outcomes.len()
     }
 }
 
@@ -157,7 +169,7 @@ impl SpreadField for RothermelField<'_> {
         let Some(k) = self.landscape_classes.class_of(i) else {
             return CellRate::BARE;
         };
-        let rate = match self.class_rates[k] {
+        match self.class_rates[k] {
             [0, ..] => {
                 let c = self.add_class(self.landscape_classes.key(k));
                 let r = match c.checked_sub(FIRST_CLASS) {
@@ -178,12 +190,7 @@ impl SpreadField for RothermelField<'_> {
                 e_south: f32::from_bits(south),
                 class,
             },
-        };
-        // A class with nothing to burn has the bare rate (class 0).
-        if rate.class >= FIRST_CLASS {
-            self.computed.push((i as u32, rate.class));
         }
-        rate
     }
 
     fn straight_time_s(&mut self, class: u32, east_m: f64, south_m: f64) -> f64 {

@@ -281,6 +281,8 @@ pub struct Arrival {
     pub spot_fires: Vec<u32>,
     /// Firebrands that landed on the map and lit, whether or not the fire got there first.
     pub firebrands_landed: usize,
+    /// The cells given a time (row-major indices, in the order they were first reached).
+    pub reached: Vec<u32>,
 }
 
 /// [`arrival_times_in`] with the spot fires among the cells reached.
@@ -507,6 +509,7 @@ pub fn arrival_in<F: SpreadField>(
         time_s,
         spot_fires,
         firebrands_landed: landed,
+        reached,
     }
 }
 

@@ -27,7 +27,7 @@ const EMBER_WINDOW_S: f64 = 120.0;
 /// What one update of the arrival map did.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct UpdateStats {
-    /// Cells whose fire was computed (those the search reached).
+    /// Cells the search gave an arrival time (within the horizon).
     pub reached: usize,
     /// Distinct fire classes among them (one Rothermel and crown computation each).
     pub classes: usize,
@@ -168,14 +168,14 @@ impl RothermelModel {
         self.arrival_s = arrival.time_s;
         self.intensity_kw_per_m.as_mut_slice().fill(0.0);
         self.fire_type.as_mut_slice().fill(0);
-        let mut reached = 0;
-        for (i, fire) in field.reached() {
-            reached += 1;
-            self.intensity_kw_per_m.as_mut_slice()[i] = fire.fireline_kw_per_m as f32;
-            self.fire_type.as_mut_slice()[i] = fire_type_code(fire.fire_type);
+        for &i in &arrival.reached {
+            if let Some(fire) = field.outcome(i as usize) {
+                self.intensity_kw_per_m.as_mut_slice()[i as usize] = fire.fireline_kw_per_m;
+                self.fire_type.as_mut_slice()[i as usize] = fire_type_code(fire.fire_type);
+            }
         }
         self.stats = UpdateStats {
-            reached,
+            reached: arrival.reached.len(),
             classes: field.classes(),
             firebrands_landed: arrival.firebrands_landed,
         };
