@@ -90,6 +90,15 @@ impl EmberQueue {
     pub(crate) fn drain(&mut self, out: &mut Vec<(u32, f64)>) {
         out.clear();
         if let Some(worker) = &mut self.worker {
+            // The part batch goes beside too, last (so the spot fires come in the same order),
+            // so that only that thread keeps the classes' jumps.
+            if !self.batch.is_empty() {
+                let jobs = std::mem::take(&mut self.batch);
+                match worker.jobs.send(jobs) {
+                    Ok(()) => worker.in_flight += 1,
+                    Err(back) => self.batch = back.0,
+                }
+            }
             while worker.in_flight > 0 {
                 let Ok((spots, landed)) = worker.drawn.recv() else {
                     break;

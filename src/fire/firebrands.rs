@@ -176,8 +176,10 @@ impl Firebrands {
             return None;
         }
         let (mu, sigma) = lognormal_from_moments(mean, p.jump_variance_to_mean_m * mean);
+        // Refused here, once, if the count cannot be drawn from.
+        Poisson::new(lambda).ok()?;
         Some(Jumps {
-            count: Poisson::new(lambda).ok()?,
+            firebrands_mean: lambda,
             along: LogNormal::new(mu, sigma.max(1e-9)).ok()?,
             across: Normal::new(0.0, (p.crosswind_sd_fraction * mean).max(0.0)).ok()?,
             max_m,
@@ -198,7 +200,12 @@ impl Firebrands {
         // One generator per cell, its seed mixed from the run's and the cell's number.
         let mut rng =
             rng::seeded(self.seed ^ (cell_index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
-        let count = jumps.count.sample(&mut rng) as u64;
+        // Made per cell: a Poisson distribution holds a dozen precomputed numbers, too many to
+        // keep for each of a landscape's hundreds of thousands of classes (`jumps` checked it).
+        let Ok(poisson) = Poisson::new(jumps.firebrands_mean) else {
+            return;
+        };
+        let count = poisson.sample(&mut rng) as u64;
         let (sin_h, cos_h) = self.wind_heading_rad.sin_cos();
         for _ in 0..count.min(10_000) {
             let along: f64 = jumps.along.sample(&mut rng);
@@ -298,7 +305,8 @@ impl EmberSampler {
 /// The distributions one fire class's firebrands are drawn from.
 #[derive(Clone, Copy, Debug)]
 pub struct Jumps {
-    count: Poisson<f64>,
+    /// Mean firebrands lofted (the Poisson count's λ).
+    firebrands_mean: f64,
     along: LogNormal<f64>,
     across: Normal<f64>,
     /// Albini's maximum spotting distance, m.
