@@ -68,6 +68,10 @@ pub struct FireContext {
     stands: HashMap<u64, Stand, BuildHasherDefault<KeyMixer>>,
 }
 
+/// Stands kept at most by one context (each some 240 bytes): a few thousand make a LANDFIRE
+/// landscape's, and the bound holds the cache to a few megabytes whatever the canopy.
+const MAX_STANDS: usize = 1 << 14;
+
 /// A fuel number and canopy in one integer (8 + 8 + 3 × 16 bits: nothing is lost).
 fn stand_key(fuel: u8, c: CanopyCell) -> u64 {
     u64::from(fuel)
@@ -162,7 +166,11 @@ impl FireContext {
             phi_w: bed.wind_factor(self.wind20_ft_per_min * waf),
             crown,
         };
-        self.stands.insert(key, stand);
+        // A landscape whose every cell has a canopy of its own would make the cache as large
+        // as the map and save nothing; past this many it computes the rest as it meets them.
+        if self.stands.len() < MAX_STANDS {
+            self.stands.insert(key, stand);
+        }
         stand
     }
 
