@@ -349,13 +349,18 @@ fn check_smoke(file: &ScenarioFile) -> Result<(), Refusal> {
     Ok(())
 }
 
-/// What a running World holds per cell, bytes, by fire model (peak resident memory of a
-/// 10000×10000 run divided by its cells, measured 2026-12-17: paper 9.9, rothermel 48.8;
-/// rounded up): the arrival times, spread rates and their queue dominate Rothermel's.
+/// What a running World holds per cell at most, bytes, by fire model (peak resident memory
+/// divided by the map's cells, rounded up). Paper: 9.9, measured on a 10000² map. Rothermel's
+/// depends on how much of the map its search reaches and how many fire classes it holds, so
+/// the worst measured (2026-12-18) is taken: a landscape with a class for every cell (timber
+/// under a canopy of its own, rough terrain) in dry fuels under a 9 m/s wind, reached whole
+/// with 20 firebrands per cell, peaked at 271 bytes per cell in the fire model (1024²; 228 at
+/// 2048² with 92 % reached), beside 52 for the rest of a World (a 2048² run whose fire stayed
+/// small). The generated scene, dry, a day under the same wind, peaked at 84 (4096²).
 fn world_bytes_per_cell(model: FireModelKind) -> u64 {
     match model {
         FireModelKind::Paper => 12,
-        FireModelKind::Rothermel => 56,
+        FireModelKind::Rothermel => 328,
     }
 }
 
