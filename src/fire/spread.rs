@@ -268,7 +268,15 @@ pub fn arrival_times_in<F: SpreadField>(
     stencil: Stencil,
     until_s: f64,
 ) -> Grid<f64> {
-    arrival_in(field, cell_size_m, sources, stencil, until_s).time_s
+    arrival_in(
+        field,
+        cell_size_m,
+        sources,
+        f64::NEG_INFINITY,
+        stencil,
+        until_s,
+    )
+    .time_s
 }
 
 /// What a search over a [`SpreadField`] finds.
@@ -285,11 +293,19 @@ pub struct Arrival {
     pub reached: Vec<u32>,
 }
 
-/// [`arrival_times_in`] with the spot fires among the cells reached.
+/// [`arrival_times_in`] with the spot fires among the cells reached, the fire spreading from
+/// `restart_s` on: the sources are what burns at that time (since their own times), and a
+/// source lit before it spreads from it, not from its own time. The wind this search spreads
+/// under blows from `restart_s`; before then the fire spread under another, and a cell that had
+/// not caught fire by then did not catch it earlier. (Spreading from the sources' own times
+/// would replay the fire's past under the new wind: a flank burning since long before turned
+/// into a head would leap at once as far as the new wind could have carried it meanwhile, and
+/// the sources' own times would be rewritten.) `f64::NEG_INFINITY`: from the sources' times.
 pub fn arrival_in<F: SpreadField>(
     field: &mut F,
     cell_size_m: f64,
     sources: &[(Cell, f64)],
+    restart_s: f64,
     stencil: Stencil,
     until_s: f64,
 ) -> Arrival {
@@ -384,6 +400,8 @@ pub fn arrival_in<F: SpreadField>(
             }
             done.set_index(i, true);
             let t = nodes.t(i);
+            // When this cell's fire starts to spread under this search's wind.
+            let t_from = t.max(restart_s);
             let ri = nodes.rate(field, i);
             if !ri.burns() {
                 continue; // an ignition on bare ground does not spread
@@ -403,7 +421,7 @@ pub fn arrival_in<F: SpreadField>(
             };
             let (ax, ay) = ((a % width) as i64, (a / width) as i64);
             let (ux, uy) = (cx - ax, cy - ay);
-            let t_a = nodes.t(a);
+            let t_a = nodes.t(a).max(restart_s);
             for (m, &s_i) in moves.iter().zip(&own_slowness) {
                 if !interior {
                     let (nx, ny) = (cx + i64::from(m.dx), cy + i64::from(m.dy));
@@ -428,7 +446,7 @@ pub fn arrival_in<F: SpreadField>(
                     continue;
                 }
                 let slowness = 0.5 * (f64::from(s_i) + f64::from(rj.slowness(m.east, m.south)));
-                let mut t_new = t + m.length_m * slowness;
+                let mut t_new = t_from + m.length_m * slowness;
                 let mut via = None;
                 if class_a != 0 && rj.class == class_a {
                     // From the far cell back to the anchor.

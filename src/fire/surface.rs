@@ -157,7 +157,7 @@ impl RothermelModel {
             self.ros_factor,
             spotting,
         );
-        let arrival = arrival_in(&mut field, cell_m, burning, STENCIL, self.horizon_s);
+        let arrival = arrival_in(&mut field, cell_m, burning, now_s, STENCIL, self.horizon_s);
         // Spot fires already burning stay so; what had not caught fire is forecast anew.
         let before = std::mem::take(&mut self.spot_fires);
         let alight: Vec<u32> = before

@@ -359,3 +359,74 @@ fn straight_runs_go_round_a_break() {
         );
     }
 }
+
+/// A wind change spreads the fire on from what burns then: the cells burning keep the times
+/// they caught fire, and none of the rest catches fire before the change. A fire backing
+/// slowly north under a north wind, turned into a head by a south wind after an hour, does not
+/// leap north as far as the south wind could have carried it since the ignition: its new head
+/// leaves the old backing front at the new wind's rate.
+#[test]
+fn a_wind_change_spreads_on_from_the_perimeter_and_keeps_the_past() {
+    let (w, h, cell_m) = (81u32, 121u32, 30.0);
+    let ignition = Cell::new(40, 60);
+    let landscape = Landscape {
+        moisture: case_01_moisture(),
+        ..Landscape::surface(Grid::new(w, h, 102u8))
+    };
+    let north = Wind {
+        speed_mps: 4.5,
+        from_deg: 0.0,
+    };
+    let south = Wind {
+        from_deg: 180.0,
+        ..north
+    };
+    let mut model = RothermelModel::on(
+        landscape,
+        Heightfield::flat(w, h, cell_m),
+        &[(ignition, 0.0)],
+        north,
+        3.0 * 3600.0,
+        None,
+    );
+    let now_s = 3600.0;
+    let before = model.arrival_s().clone();
+    // The backing front's northmost burning row at the change.
+    let backing_row = (0..ignition.y)
+        .find(|&y| before[Cell::new(ignition.x, y)] <= now_s)
+        .expect("the fire backs north");
+    assert!(backing_row < ignition.y - 1, "it backed some cells");
+    model.respread(now_s, south);
+    let after = model.arrival_s();
+    for (cell, &t) in before.iter_cells() {
+        if t <= now_s {
+            assert_eq!(after[cell], t, "{cell:?} burned at {t} s and must keep it");
+        } else {
+            assert!(
+                after[cell] > now_s,
+                "{cell:?} caught fire at {} s, before the change",
+                after[cell]
+            );
+        }
+    }
+    // The new head leaves the backing front at the south wind's head rate (GR2 on flat ground).
+    let head_mps = emberpath::fire::behavior::cell_fire(
+        fuel_models::by_number(102).expect("GR2"),
+        CanopyCell::NONE,
+        &case_01_moisture(),
+        1.0,
+        south.speed_mps * emberpath::units::FT_PER_MIN_PER_MPS,
+        std::f64::consts::PI,
+        0.0,
+    )
+    .head_ros_mps;
+    for cells_on in [1u32, 5, 10] {
+        let y = backing_row - cells_on;
+        let t = after[Cell::new(ignition.x, y)];
+        let expected = now_s + f64::from(cells_on) * cell_m / head_mps;
+        assert!(
+            (t - expected).abs() <= cell_m / head_mps + 1.0,
+            "{cells_on} cells on from the backing front: {t} s, the head's rate gives {expected} s"
+        );
+    }
+}
