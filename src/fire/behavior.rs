@@ -361,6 +361,31 @@ mod tests {
         assert!(types.len() >= 3, "{types:?}");
     }
 
+    /// A landscape with a canopy of its own in every cell keeps the context's stands bounded,
+    /// and the cells met past the bound get the fire a fresh context gives them.
+    #[test]
+    fn the_stands_kept_stay_bounded_and_the_rest_are_computed_alike() {
+        let m = Moisture::REFERENCE;
+        let wind = 15.0 * FT_PER_MIN_PER_MPH;
+        let mut context = FireContext::new(m, 1.0, wind);
+        let fuel = fuel_models::by_number(10).expect("FM10");
+        let canopy = |k: u16| CanopyCell {
+            height_dm: 150 + k % 200,
+            base_height_dm: 20 + k / 200,
+            ..timber()
+        };
+        let count = u16::try_from(MAX_STANDS + 2_000).expect("fits");
+        for k in 0..count {
+            cell_fire_in(&mut context, fuel, canopy(k), 0.3, 0.2);
+        }
+        assert_eq!(context.stands.len(), MAX_STANDS);
+        for k in [0, count / 2, count - 1] {
+            let shared = cell_fire_in(&mut context, fuel, canopy(k), 0.3, 0.2);
+            let fresh = cell_fire(fuel, canopy(k), &m, 1.0, wind, 0.3, 0.2);
+            assert_eq!(shared, fresh, "canopy {k}");
+        }
+    }
+
     /// Between the surface and the active crown fire lies the torching cell: faster than its
     /// surface fire (crown fraction burned above zero) and slower than the crown fire.
     #[test]
