@@ -108,6 +108,20 @@ pub trait FireModel: Debug + Send + Sync {
     /// Bytes a copy of the model holds on the heap, apart from what copies share (a timeline's
     /// memory budget).
     fn heap_bytes(&self) -> usize;
+
+    /// What the memory budget charges this model per map cell.
+    fn memory_per_cell(&self) -> MemoryPerCell;
+}
+
+/// What the memory budget charges a fire model, bytes per map cell, at most (peak resident
+/// memory measured, rounded up; each model's constant says how).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MemoryPerCell {
+    /// A running World of this model.
+    pub world: u64,
+    /// One forecast member at its peak: its copy of the model and of the burn times, and its
+    /// own updates.
+    pub member: u64,
 }
 
 impl Clone for Box<dyn FireModel> {

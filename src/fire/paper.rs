@@ -10,7 +10,7 @@
 
 pub use crate::fire::source::Source;
 
-use crate::fire::model::{FireModel, Ignition, MemberSpec, paper_smoke_weight};
+use crate::fire::model::{FireModel, Ignition, MemberSpec, MemoryPerCell, paper_smoke_weight};
 use crate::grid::{BitGrid, Cell, Grid};
 use crate::rng::{Rng as _, SimRng, seeded};
 use crate::weather::Wind;
@@ -426,7 +426,18 @@ impl FireModel for PaperModel {
     fn heap_bytes(&self) -> usize {
         self.fire.burned.heap_bytes() + std::mem::size_of_val(self.fire.sources.as_slice())
     }
+
+    fn memory_per_cell(&self) -> MemoryPerCell {
+        PAPER_MEMORY
+    }
 }
+
+/// The paper model's charge: a World peaked at 9.9 bytes per cell on a 10000² map; a member
+/// holds a copy of the model (at most that) and of the burn times (8).
+pub const PAPER_MEMORY: MemoryPerCell = MemoryPerCell {
+    world: 12,
+    member: 20,
+};
 
 #[cfg(test)]
 mod tests {

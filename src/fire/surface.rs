@@ -11,7 +11,7 @@ use crate::fire::field::{RothermelField, Spotting};
 use crate::fire::firebrands::{Firebrands, SpotParams};
 use crate::fire::landscape::Landscape;
 use crate::fire::model::{
-    FireModel, Ignition, MemberSpec, REFERENCE_INTENSITY_KW_PER_M, clamp_weight,
+    FireModel, Ignition, MemberSpec, MemoryPerCell, REFERENCE_INTENSITY_KW_PER_M, clamp_weight,
 };
 use crate::fire::spread::{Stencil, arrival_in};
 use crate::grid::{Cell, Grid};
@@ -23,6 +23,19 @@ const STENCIL: Stencil = Stencil::THIRTY_TWO;
 /// A cell lofts firebrands for this long after it catches fire (the time a cell counts as
 /// burning, [`crate::sim`]'s rule); after a wind change only those still burning loft again.
 const EMBER_WINDOW_S: f64 = 120.0;
+
+/// Rothermel's charge. Its updates' memory depends on how much of the map they reach and how
+/// many fire classes they hold, so the worst measured (2026-12-18) is taken: a landscape with a
+/// class for every cell (timber under a canopy of its own, rough terrain) in dry fuels under a
+/// 9 m/s wind, reached whole with 20 firebrands per cell, peaked at 271 bytes per cell for the
+/// model and its update (1024²; 228 at 2048² with 92 % reached), beside 52 for the rest of a
+/// World (a 2048² run whose fire stayed small). A member is the model and its update, and a
+/// copy of the burn times (8). The generated scene, dry, a day under the same wind, peaked at 84
+/// for the whole World (4096²).
+pub const ROTHERMEL_MEMORY: MemoryPerCell = MemoryPerCell {
+    world: 328,
+    member: 280,
+};
 
 /// What one update of the arrival map did.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -308,6 +321,10 @@ impl FireModel for RothermelModel {
             + self.intensity_kw_per_m.heap_bytes()
             + self.fire_type.heap_bytes()
             + self.spot_fires.capacity() * size_of::<u32>()
+    }
+
+    fn memory_per_cell(&self) -> MemoryPerCell {
+        ROTHERMEL_MEMORY
     }
 }
 

@@ -13,14 +13,15 @@
 //! Smoke in a member is carried as expected counts ([`puffs`]). Times are kept as `u16` ticks of
 //! [`TICK_S`] after the forecast's start, rounded down (a cell is never thought usable later
 //! than the member says), so 32 members of a 1024² map take 64 MiB. Members run in parallel
-//! (rayon); each seeds from (run seed, step, member), so the result is the same for any number of
-//! threads.
+//! (rayon), as many at once as the memory budget leaves room for ([`waves`]); each seeds from
+//! (run seed, step, member), so the result is the same for any number of threads.
 
 mod member;
 pub mod params;
 pub mod puffs;
 pub mod start;
 pub mod truth;
+mod waves;
 
 use rayon::prelude::*;
 
@@ -61,10 +62,7 @@ impl Ensemble {
             .check()
             .map_err(|(field, message)| ForecastError::Invalid { field, message })?;
         let base = substream(substream(start.run_seed, FORECAST_STREAM), start.step);
-        let rows: Vec<Vec<u16>> = (0..u64::from(params.members))
-            .into_par_iter()
-            .map(|k| member::run_member(start, params, substream(base, k)))
-            .collect();
+        let rows = waves::run_members(start, params, base);
         Ok(Self {
             width: start.burn_time_s.width(),
             height: start.burn_time_s.height(),
@@ -400,6 +398,7 @@ mod tests {
     }
 
     #[test]
+    /// (One thread runs the members one at a time, two in waves of two.)
     fn the_forecast_is_the_same_with_one_and_two_threads() {
         let params = ForecastParams {
             members: 6,

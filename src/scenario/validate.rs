@@ -4,6 +4,9 @@
 
 use super::file::{FireModelKind, MapSource, ScenarioFile};
 use super::generate;
+use crate::fire::model::MemoryPerCell;
+use crate::fire::paper::PAPER_MEMORY;
+use crate::fire::surface::ROTHERMEL_MEMORY;
 
 /// A refused field and why.
 pub(super) type Refusal = (String, String);
@@ -349,28 +352,24 @@ fn check_smoke(file: &ScenarioFile) -> Result<(), Refusal> {
     Ok(())
 }
 
-/// What a running World holds per cell at most, bytes, by fire model (peak resident memory
-/// divided by the map's cells, rounded up). Paper: 9.9, measured on a 10000² map. Rothermel's
-/// depends on how much of the map its search reaches and how many fire classes it holds, so
-/// the worst measured (2026-12-18) is taken: a landscape with a class for every cell (timber
-/// under a canopy of its own, rough terrain) in dry fuels under a 9 m/s wind, reached whole
-/// with 20 firebrands per cell, peaked at 271 bytes per cell in the fire model (1024²; 228 at
-/// 2048² with 92 % reached), beside 52 for the rest of a World (a 2048² run whose fire stayed
-/// small). The generated scene, dry, a day under the same wind, peaked at 84 (4096²).
-fn world_bytes_per_cell(model: FireModelKind) -> u64 {
+/// What the budget charges a fire model per cell ([`crate::fire::model::MemoryPerCell`]; each
+/// model's constant says how it was measured).
+fn memory_per_cell(model: FireModelKind) -> MemoryPerCell {
     match model {
-        FireModelKind::Paper => 12,
-        FireModelKind::Rothermel => 328,
+        FireModelKind::Paper => PAPER_MEMORY,
+        FireModelKind::Rothermel => ROTHERMEL_MEMORY,
     }
 }
 
-/// The memory a World of this file on `map` takes, bytes: the estimate per cell, and the
-/// forecast ensemble a robust planner would hold (any run of `compare` may use one).
+/// The memory a World of this file on `map` takes, bytes: the World, the forecast ensemble's
+/// times a robust planner would hold (any run of `compare` may use one), and one member running
+/// (the ensemble runs as many at once as the budget leaves room for, at least one).
 pub(super) fn world_bytes(file: &ScenarioFile, map: &crate::roads::RoadMap) -> u64 {
     let cells = u64::from(map.width()) * u64::from(map.height());
     let ensemble = file.forecast.bytes_for(cells as usize);
+    let memory = memory_per_cell(file.fire.model);
     cells
-        .saturating_mul(world_bytes_per_cell(file.fire.model))
+        .saturating_mul(memory.world.saturating_add(memory.member))
         .saturating_add(ensemble)
 }
 

@@ -225,13 +225,13 @@ fn declared_sizes_over_the_budget_are_refused_before_allocation() {
     }
     // A map within the cells' budget can still be too big to simulate: the World's memory is
     // estimated per fire model (and its forecast ensemble) before it is built (a tiny budget here
-    // stands in for 100 M cells): 64 cells × (328 + 32 members × 2) bytes.
+    // stands in for 100 M cells): 64 cells × (328 + one member's 280 + 32 members × 2) bytes.
     files::scenario_on_mask(&dir, "world.toml", "roads", "[fire]\nmodel = \"rothermel\"");
     refused(
         &dir,
         &["simulate", "--scenario", "world.toml"],
         &[("EMBERPATH_MAX_WORLD_BYTES", "1000")],
-        &["world.toml", "rothermel run on the 8×8 map", "25088 bytes"],
+        &["world.toml", "rothermel run on the 8×8 map", "43008 bytes"],
     );
     std::fs::remove_file(dir.join("world.toml")).expect("rm");
     for tif in ["huge.tif", "square.tif"] {
