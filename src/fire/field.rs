@@ -52,7 +52,8 @@ pub struct RothermelField<'a> {
     wind_heading_rad: f64,
     ros_factor: f64,
     /// Per class, what the update reports of its cells (all of a class's fire it keeps: a
-    /// landscape may hold a class for nearly every cell, so 8 bytes here, not a [`crate::fire::behavior::CellFire`]'s 64).
+    /// landscape may hold a class for nearly every cell, so 8 bytes here, not a
+    /// [`crate::fire::behavior::CellFire`]'s 64).
     outcomes: Vec<ClassOutcome>,
     /// Each class's rate, with the class's slot as the search's class.
     rates: Vec<CellRate>,
