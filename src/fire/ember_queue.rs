@@ -82,8 +82,14 @@ impl EmberQueue {
     /// Whether spot fires may be due before (or at) `next_s`, the time of the next cell the
     /// search would take out (`None`: there is none).
     pub(crate) fn due(&self, next_s: Option<f64>) -> bool {
-        self.oldest_s.is_finite()
-            && next_s.is_none_or(|t| t >= self.oldest_s + self.sampler.min_delay_s() - SLACK_S)
+        self.due_from(self.oldest_s, next_s)
+    }
+
+    /// Whether a cell that caught fire at `oldest_s` may light spot fires due before (or at)
+    /// `next_s` (as [`Self::due`], for cells not yet handed over).
+    pub(crate) fn due_from(&self, oldest_s: f64, next_s: Option<f64>) -> bool {
+        oldest_s.is_finite()
+            && next_s.is_none_or(|t| t >= oldest_s + self.sampler.min_delay_s() - SLACK_S)
     }
 
     /// Every spot fire of the cells handed over, onto `out` (cleared first).

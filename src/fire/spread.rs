@@ -180,6 +180,9 @@ pub fn arrival_times(
 /// spot fire's.
 struct Nodes(Vec<[u64; 4]>);
 
+/// Cells taken out before their firebrands are looked up together.
+const LOFT_BATCH: usize = 64;
+
 const INF_BITS: u64 = 0x7ff0_0000_0000_0000;
 /// Word 3's flag of a cell whose time is a spot fire's.
 const SPOT_LIT: u64 = 1 << 63;
@@ -364,29 +367,47 @@ pub fn arrival_in<F: SpreadField>(
     let mut spots = Vec::new();
     let mut floor = 0.0f64;
     let sampler = field.ember_sampler();
+    // Cells taken out whose firebrands are not yet handed over, and the earliest one's time.
+    let mut burnt: Vec<(u32, u32, f64)> = Vec::with_capacity(LOFT_BATCH);
+    let mut burnt_oldest_s = f64::INFINITY;
     let landed = std::thread::scope(|scope| {
         // Made in here, so that its end closes the channel the thread beside waits on.
         let mut embers = sampler.map(EmberQueue::new);
         loop {
             // Spot fires drawn beside are queued before any cell that may come after them.
-            if let Some(q) = embers.as_mut()
-                && q.due(heap.min_key().map(|k| k + t0))
-            {
-                q.drain(&mut spots);
-                for &(j, t_spot) in &spots {
-                    let j = j as usize;
-                    if j < n
-                        && !done.get_index(j)
-                        && t_spot < nodes.t(j)
-                        && t_spot <= until_s
-                        && nodes.rate(field, j).burns()
-                    {
-                        if nodes.t(j).is_infinite() {
-                            reached.push(j as u32);
+            if let Some(q) = embers.as_mut() {
+                let next_s = heap.min_key().map(|k| k + t0);
+                if !burnt.is_empty()
+                    && (burnt.len() >= LOFT_BATCH || q.due_from(burnt_oldest_s, next_s))
+                {
+                    // Looked up together rather than one per cell taken out, so that the
+                    // memory fetches the classes' lofting in parallel (a tenth of a dry
+                    // update's time).
+                    for &(j, class, t_j) in &burnt {
+                        if let Some(job) = field.lofted(j as usize, class, t_j) {
+                            q.push(scope, job);
                         }
-                        nodes.set_t(j, t_spot);
-                        nodes.set_spot_lit(j);
-                        heap.push((t_spot - t0).max(floor), j as u32);
+                    }
+                    burnt.clear();
+                    burnt_oldest_s = f64::INFINITY;
+                }
+                if q.due(next_s) {
+                    q.drain(&mut spots);
+                    for &(j, t_spot) in &spots {
+                        let j = j as usize;
+                        if j < n
+                            && !done.get_index(j)
+                            && t_spot < nodes.t(j)
+                            && t_spot <= until_s
+                            && nodes.rate(field, j).burns()
+                        {
+                            if nodes.t(j).is_infinite() {
+                                reached.push(j as u32);
+                            }
+                            nodes.set_t(j, t_spot);
+                            nodes.set_spot_lit(j);
+                            heap.push((t_spot - t0).max(floor), j as u32);
+                        }
                     }
                 }
             }
@@ -504,10 +525,9 @@ pub fn arrival_in<F: SpreadField>(
                     heap.push((t_new - t0).max(floor), j as u32);
                 }
             }
-            if let Some(q) = embers.as_mut()
-                && let Some(job) = field.lofted(i, ri.class, t)
-            {
-                q.push(scope, job);
+            if embers.is_some() {
+                burnt.push((i as u32, ri.class, t));
+                burnt_oldest_s = burnt_oldest_s.min(t);
             }
         }
         embers.as_ref().map_or(0, EmberQueue::landed)
