@@ -194,19 +194,13 @@ impl SpreadField for RothermelField<'_> {
         }
     }
 
-    fn straight_time_s(&mut self, class: u32, east_m: f64, south_m: f64) -> f64 {
-        let Some(c) = class
-            .checked_sub(FIRST_CLASS)
-            .and_then(|k| self.rates.get(k as usize))
-        else {
-            return f64::INFINITY;
-        };
-        let r = *c;
-        if !r.burns() {
+    fn straight_time_s(&mut self, rate: &CellRate, east_m: f64, south_m: f64) -> f64 {
+        // A cell's rate is its class's, so the line needs no look-up in the classes' table.
+        if !rate.burns() {
             return f64::INFINITY;
         }
-        let along_e = east_m * f64::from(r.e_east) + south_m * f64::from(r.e_south);
-        (east_m.hypot(south_m) - along_e) * f64::from(r.inv_s_per_m)
+        let along_e = east_m * f64::from(rate.e_east) + south_m * f64::from(rate.e_south);
+        (east_m.hypot(south_m) - along_e) * f64::from(rate.inv_s_per_m)
     }
 
     fn ember_sampler(&self) -> Option<EmberSampler> {

@@ -132,8 +132,9 @@ pub trait SpreadField {
     fn lofted(&mut self, _i: usize, _class: u32, _t_s: f64) -> Option<Lofted> {
         None
     }
-    /// Time (s) for fire in `class` to cover (east_m, south_m) in a straight line.
-    fn straight_time_s(&mut self, _class: u32, _east_m: f64, _south_m: f64) -> f64 {
+    /// Time (s) for fire in the class of `rate` (a cell's of it) to cover (east_m, south_m) in
+    /// a straight line.
+    fn straight_time_s(&mut self, _rate: &CellRate, _east_m: f64, _south_m: f64) -> f64 {
         f64::INFINITY
     }
 }
@@ -393,14 +394,15 @@ pub fn arrival_in<F: SpreadField>(
                 }
                 if q.due(next_s) {
                     q.drain(&mut spots);
+                    // The landings are scattered over the map: first the cells they could light
+                    // (a loop of reads alone, so that their fetches overlap), then those lit.
+                    spots.retain(|&(j, t_spot)| {
+                        let j = j as usize;
+                        j < n && t_spot <= until_s && !done.get_index(j) && t_spot < nodes.t(j)
+                    });
                     for &(j, t_spot) in &spots {
                         let j = j as usize;
-                        if j < n
-                            && !done.get_index(j)
-                            && t_spot < nodes.t(j)
-                            && t_spot <= until_s
-                            && nodes.rate(field, j).burns()
-                        {
+                        if t_spot < nodes.t(j) && nodes.rate(field, j).burns() {
                             if nodes.t(j).is_infinite() {
                                 reached.push(j as u32);
                             }
@@ -435,11 +437,12 @@ pub fn arrival_in<F: SpreadField>(
             }
             // The line from the anchor: its cell, class, time and the offset to this cell.
             let a = nodes.anchor(i);
-            let class_a = if anchoring {
-                nodes.rate(field, a).class
+            let rate_a = if anchoring {
+                nodes.rate(field, a)
             } else {
-                0
+                CellRate::BARE
             };
+            let class_a = rate_a.class;
             let (ax, ay) = ((a % width) as i64, (a / width) as i64);
             let (ux, uy) = (cx - ax, cy - ay);
             let t_a = nodes.t(a).max(restart_s);
@@ -492,7 +495,7 @@ pub fn arrival_in<F: SpreadField>(
                     if (on_line || collinear) && (vx, vy) != (0, 0) {
                         let straight = t_a
                             + field.straight_time_s(
-                                class_a,
+                                &rate_a,
                                 -vx as f64 * cell_size_m,
                                 -vy as f64 * cell_size_m,
                             );

@@ -161,7 +161,7 @@ impl SpreadField for Uniform {
     fn rate(&mut self, _: usize) -> CellRate {
         CellRate::of(&self.spread, 1)
     }
-    fn straight_time_s(&mut self, _: u32, east_m: f64, south_m: f64) -> f64 {
+    fn straight_time_s(&mut self, _: &CellRate, east_m: f64, south_m: f64) -> f64 {
         east_m.hypot(south_m) / self.spread.ros_towards(east_m.atan2(-south_m))
     }
 }
