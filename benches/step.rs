@@ -5,7 +5,10 @@
 //! thread, so a longer step never holds up a frame, but playing at 60 steps a second needs steps
 //! that fit one); then the time slider: each of those runs kept on a timeline
 //! ([`emberpath::sim::timeline`]) and every step gone to in a shuffled order, with the
-//! timeline's memory. `cargo bench --bench step` (`EMBERPATH_BENCH_TIMELINE_ONLY=1`: that part).
+//! timeline's memory; and a `robust` run of the default scene gone back in the same way, with
+//! its budget (room for its forecasts) and with the keyframes' alone, where the same seeks are
+//! also replayed making their forecasts again, as before the timeline held them.
+//! `cargo bench --bench step` (`EMBERPATH_BENCH_TIMELINE_ONLY=1`: that part).
 
 use std::path::Path;
 use std::time::Instant;
@@ -81,7 +84,8 @@ fn shipped_scenarios(scrub: bool) {
         let (w, h) = (scenario.map.width(), scenario.map.height());
         let mut world = World::new(scenario).expect("first route");
         if scrub {
-            scrub_timeline(&name, world);
+            let budget = emberpath::sim::timeline::budget_for(&world);
+            scrub_timeline(&name, world, budget, false);
             continue;
         }
         let mut times_ms = Vec::new();
@@ -99,17 +103,35 @@ fn shipped_scenarios(scrub: bool) {
             times_ms[times_ms.len() - 1],
         );
     }
+    if scrub {
+        scrub_robust();
+    }
+}
+
+/// The default scene under the `robust` planner on a timeline, gone back in (every step once):
+/// with its budget, then with the keyframes' alone beside the replays making their forecasts
+/// again.
+fn scrub_robust() {
+    use emberpath::sim::timeline::{DEFAULT_BUDGET_BYTES, budget_for};
+    let mut s = Scenario::default_scene().expect("default scene");
+    s.file.planner.kind = emberpath::plan::PlannerKind::Robust;
+    let world = World::new(s).expect("first route");
+    let budget = budget_for(&world);
+    scrub_timeline("default.toml, robust", world.clone(), budget, false);
+    let name = "default.toml, robust, the keyframes' budget";
+    scrub_timeline(name, world, DEFAULT_BUDGET_BYTES, true);
 }
 
 /// The run on a timeline with the app's budget for its size, then every step gone to once, in an order
-/// shuffled by a fixed permutation (each seek starts from the state the last one left).
-fn scrub_timeline(name: &str, mut world: World) {
-    use emberpath::sim::timeline::{Timeline, budget_for};
-    let budget = budget_for(&world);
+/// shuffled by a fixed permutation (each seek starts from the state the last one left), within
+/// `budget` bytes. `remake`:
+/// also each step replayed from its keyframe without the forecasts the timeline holds.
+fn scrub_timeline(name: &str, mut world: World, budget: usize, remake: bool) {
+    use emberpath::sim::timeline::Timeline;
     let mut timeline = Timeline::new(&world, budget);
     let mut peak_bytes = 0;
     while !world.is_finished() {
-        world.step();
+        timeline.step_on(&mut world);
         timeline.record(&world);
         peak_bytes = peak_bytes.max(timeline.heap_bytes());
     }
@@ -119,6 +141,7 @@ fn scrub_timeline(name: &str, mut world: World) {
     while gcd(mult, n) != 1 {
         mult += 2;
     }
+    let mut remade_ms = Vec::new();
     let mut times_ms: Vec<f64> = (0..n)
         .map(|k| {
             let step = (k * mult + 7) % n;
@@ -126,10 +149,28 @@ fn scrub_timeline(name: &str, mut world: World) {
             let w = timeline.world_at(step).expect("a keyframe");
             let ms = t.elapsed().as_secs_f64() * 1e3;
             assert_eq!(w.steps(), step.min(timeline.last_step()));
+            if remake {
+                // From the keyframe at or before the step (keyframes lie on multiples of the
+                // interval), each step as a World steps on its own.
+                let every = timeline.every_steps();
+                let mut plain = timeline.world_at(step / every * every).expect("a keyframe");
+                let t = Instant::now();
+                while plain.steps() < w.steps() && !plain.is_finished() {
+                    plain.step();
+                }
+                remade_ms.push(t.elapsed().as_secs_f64() * 1e3);
+                assert_eq!(plain.summary(), w.summary(), "step {step}: the same state");
+            }
             ms
         })
         .collect();
     times_ms.sort_by(f64::total_cmp);
+    remade_ms.sort_by(f64::total_cmp);
+    if let (Some(median), Some(max)) = (remade_ms.get(remade_ms.len() / 2), remade_ms.last()) {
+        println!(
+            "{name}: the same seeks making their forecasts again: median {median:.1} ms, max {max:.1} ms"
+        );
+    }
     println!(
         "{name}: timeline of {n} steps, {} keyframes every {} steps, {:.0} MB (peak {:.0} MB, budget {:.0} MB); going to a step: median {:.1} ms, max {:.1} ms (target ≤ 100 ms median)",
         timeline.keyframes(),

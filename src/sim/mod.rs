@@ -104,6 +104,9 @@ pub struct World {
     first_route: Option<Vec<Cell>>,
     /// The robust planner's forecast (shared with snapshots: it is large and never changes).
     outlook: Option<Arc<crate::forecast::Outlook>>,
+    /// A forecast this run already made at the step being replayed, offered by the timeline
+    /// for the step alone ([`timeline::Timeline::step_on`]), so that replaying makes none anew.
+    offered_forecast: Option<Arc<crate::forecast::Outlook>>,
     p_safe: Option<f64>,
     p_safe_at_departure: Option<f64>,
     /// The run's true future (clairvoyant runs).
@@ -201,6 +204,7 @@ impl World {
             initial_cost: None,
             first_route: None,
             outlook: None,
+            offered_forecast: None,
             p_safe: None,
             p_safe_at_departure: None,
             truth: None,

@@ -196,7 +196,14 @@ impl World {
     /// Makes a new forecast for the robust planner (its settings were checked when the scenario
     /// loaded; a failure keeps the old one and is logged).
     pub fn refresh_forecast(&mut self) {
-        match self.run_forecast() {
+        // The same state makes the same forecast (each member seeds itself from the run's seed
+        // and step): one the run made at this very step is taken as it is.
+        let offered = (self.offered_forecast.take()).filter(|o| o.ensemble.t0_s() == self.time_s);
+        let made = match offered {
+            Some(o) => Ok(o),
+            None => self.run_forecast().map(Arc::new),
+        };
+        match made {
             Ok(o) => {
                 self.log(format!(
                     "forecast: {} members over {:.0} s in {:.0} ms",
@@ -204,10 +211,16 @@ impl World {
                     o.ensemble.horizon_s(),
                     o.took_ms
                 ));
-                self.outlook = Some(Arc::new(o));
+                self.outlook = Some(o);
             }
             Err(e) => self.log(format!("no new forecast: {e}")),
         }
+    }
+
+    /// Offers the forecast the run made at the step about to be replayed ([`Self::step`] takes
+    /// it if a forecast is due then); `None` withdraws the offer.
+    pub(super) fn offer_forecast(&mut self, outlook: Option<Arc<Outlook>>) {
+        self.offered_forecast = outlook;
     }
 
     /// Times the evacuee reaches each cell of `cells` from now, at the scenario's speeds.

@@ -8,12 +8,17 @@
 //! wind, a new goal or exits) is not in the keyframes before it: [`Timeline::rebase`] drops what
 //! came after and keeps the changed World as a keyframe that is never thinned away.
 //!
+//! A robust run's forecasts are remembered by the step they were made at (weakly: memory stays
+//! the keyframes' and the live World's), and a replayed step is offered the one its run made
+//! there ([`Timeline::step_on`]), so scrubbing makes no forecast again while one is held.
+//!
 //! Memory is held under a budget by thinning: when the keyframes pass it, every other one goes
 //! and the interval doubles (so scrubbing steps on at most `every_steps - 1` steps).
 
-use std::sync::Arc;
+use std::sync::{Arc, Weak};
 
 use super::{Event, EventKind, Outcome, World};
+use crate::forecast::Outlook;
 use crate::grid::Cell;
 use crate::smoke::Smoke;
 
@@ -29,14 +34,29 @@ const KEYFRAMES_FOR_LARGE_MAPS: usize = 24;
 /// The budget for a run of `world`'s size: [`DEFAULT_BUDGET_BYTES`] where it holds
 /// [`KEYFRAMES_IN_DEFAULT`] keyframes (the default 1024² scene's World starts at 13 MB); a
 /// larger map gets room for [`KEYFRAMES_FOR_LARGE_MAPS`], up to [`MAX_BUDGET_BYTES`] (the
-/// 6.4-million-cell Andorra map's World starts at about 35 MB).
+/// 6.4-million-cell Andorra map's World starts at about 35 MB). A `robust` run gets room for
+/// the forecasts it makes besides, up to the same cap: each takes a second or more to make
+/// again (the default scene's 32 members: 85 MB, 0.7 s), a replayed step a few milliseconds.
 pub fn budget_for(world: &World) -> usize {
     let bytes = world.heap_bytes();
-    if KEYFRAMES_IN_DEFAULT * bytes <= DEFAULT_BUDGET_BYTES {
+    let keyframes = if KEYFRAMES_IN_DEFAULT * bytes <= DEFAULT_BUDGET_BYTES {
         DEFAULT_BUDGET_BYTES
     } else {
         (KEYFRAMES_FOR_LARGE_MAPS * bytes).min(MAX_BUDGET_BYTES)
-    }
+    };
+    let Some(o) = world.shared_forecast() else {
+        return keyframes;
+    };
+    let file = &world.scenario.file;
+    // One when the run starts and one every `every_s` of its duration.
+    let made = (file.run.duration_s / file.forecast.every_s)
+        .ceil()
+        .min(1e6) as usize
+        + 1;
+    keyframes
+        .saturating_add(made.saturating_mul(o.heap_bytes()))
+        .min(MAX_BUDGET_BYTES)
+        .max(keyframes)
 }
 
 /// The first keyframe interval, steps (thinning doubles it as the run grows).
@@ -132,6 +152,9 @@ pub struct Timeline {
     marks: Vec<Mark>,
     /// Events of the furthest World already turned into marks.
     events_seen: usize,
+    /// The forecasts made on this timeline, by the step they were made at (ascending); held
+    /// while a keyframe or the live World holds them.
+    forecasts: Vec<(u64, Weak<Outlook>)>,
 }
 
 impl Timeline {
@@ -144,6 +167,7 @@ impl Timeline {
             frames: Vec::new(),
             marks: Vec::new(),
             events_seen: 0,
+            forecasts: Vec::new(),
         };
         t.rebase(world);
         t
@@ -215,6 +239,7 @@ impl Timeline {
         }
         self.frames.push(Frame::of(world));
         self.take_marks(world);
+        self.note_forecast(world);
         if world.steps().is_multiple_of(self.every_steps) || world.is_finished() {
             self.keyframes.push(Keyframe {
                 world: world.clone(),
@@ -233,6 +258,9 @@ impl Timeline {
             self.frames.clear();
         }
         self.keyframes.retain(|k| k.world.steps() < step);
+        // Those made at the step or after were made before the change.
+        self.forecasts.retain(|(s, _)| *s < step);
+        self.note_forecast(world);
         let keep = self
             .frames
             .iter()
@@ -260,9 +288,40 @@ impl Timeline {
             .checked_sub(1)?;
         let mut world = self.keyframes[k].world.clone();
         while world.steps() < step && !world.is_finished() {
-            world.step();
+            self.step_on(&mut world);
         }
         Some(world)
+    }
+
+    /// Steps `world` (a World of this timeline) one step, with the forecast its run made at
+    /// that step if the timeline holds it.
+    pub fn step_on(&self, world: &mut World) {
+        world.offer_forecast(self.forecast_made_at(world.steps() + 1));
+        world.step();
+        world.offer_forecast(None);
+    }
+
+    /// The forecast made at `step`, if one was and it is still held.
+    pub fn forecast_made_at(&self, step: u64) -> Option<Arc<Outlook>> {
+        let k = self
+            .forecasts
+            .binary_search_by_key(&step, |(s, _)| *s)
+            .ok()?;
+        self.forecasts[k].1.upgrade()
+    }
+
+    /// Remembers the forecast `world` made at its present step, if it made one.
+    fn note_forecast(&mut self, world: &World) {
+        let Some(o) = world.shared_forecast() else {
+            return;
+        };
+        if o.ensemble.t0_s() != world.time_s() || self.forecast_made_at(world.steps()).is_some() {
+            return;
+        }
+        self.forecasts.retain(|(_, w)| w.strong_count() > 0);
+        let step = world.steps();
+        let at = self.forecasts.partition_point(|(s, _)| *s < step);
+        self.forecasts.insert(at, (step, Arc::downgrade(o)));
     }
 
     fn take_marks(&mut self, world: &World) {
@@ -361,6 +420,86 @@ mod tests {
                     .any(|e| e.text == m.text)
             );
         }
+    }
+
+    /// A robust run replayed from its keyframes takes the very forecasts its run made (none is
+    /// made again) and reaches the same states; after a change, the forecasts the run made
+    /// before it at later steps are not taken.
+    #[test]
+    fn scrubbing_a_robust_run_makes_no_forecast_again() {
+        let mut s = Scenario::default_scene().expect("default scene");
+        s.file.planner.kind = crate::plan::PlannerKind::Robust;
+        s.file.forecast.members = 4;
+        // Every third step, and keyframes every second: replays cross forecast steps.
+        s.file.forecast.every_s = 3.0 * s.file.run.step_s;
+        let mut world = World::new(s.clone()).expect("world");
+        // Room for the forecasts besides the keyframes (none on the default planner).
+        let budget = budget_for(&world);
+        assert!(
+            budget > DEFAULT_BUDGET_BYTES && budget <= MAX_BUDGET_BYTES,
+            "{budget}"
+        );
+        s.file.planner.kind = crate::plan::PlannerKind::Optimal;
+        let optimal = World::new(s).expect("world");
+        assert_eq!(budget_for(&optimal), DEFAULT_BUDGET_BYTES);
+        let mut timeline = Timeline::new(&world, budget);
+        let mut fresh: Vec<World> = vec![world.clone()];
+        for _ in 0..13 {
+            timeline.step_on(&mut world);
+            timeline.record(&world);
+            fresh.push(world.clone());
+        }
+        assert!(!world.is_finished(), "the run lasts the test");
+        assert_eq!(timeline.every_steps(), FIRST_INTERVAL_STEPS);
+        let same_forecast = |a: &World, b: &World| match (a.shared_forecast(), b.shared_forecast())
+        {
+            (Some(x), Some(y)) => Arc::ptr_eq(x, y),
+            _ => false,
+        };
+        for step in [9u64, 13, 3, 7, 6, 0] {
+            let want = &fresh[step as usize];
+            let got = timeline.world_at(step).expect("a keyframe");
+            assert_same_state(&got, want, &format!("step {step}"));
+            assert!(same_forecast(&got, want), "step {step}: the run's forecast");
+        }
+        // Steps 3 and 9 are replayed from the keyframes at 2 and 8, each making a forecast.
+        let made: Vec<u64> = (0..=13)
+            .filter(|&k| timeline.forecast_made_at(k).is_some())
+            .collect();
+        assert_eq!(made, [0, 3, 6, 9, 12]);
+
+        // A new wind at step 9 (and with it a new forecast there): from then on the run's own,
+        // its forecast at step 12 too, not the one made there before the change.
+        let mut changed = timeline.world_at(9).expect("step 9");
+        changed.set_wind(crate::weather::Wind {
+            speed_mps: 7.0,
+            from_deg: 90.0,
+        });
+        timeline.rebase(&changed);
+        let mut own = vec![changed.clone()];
+        for _ in 0..3 {
+            let mut next = own[own.len() - 1].clone();
+            timeline.step_on(&mut next);
+            timeline.record(&next);
+            own.push(next);
+        }
+        let at_12 = &own[3];
+        assert_eq!(at_12.steps(), 12);
+        assert_eq!(
+            at_12.outlook().map(|o| o.ensemble.t0_s()),
+            Some(at_12.time_s())
+        );
+        assert!(
+            !same_forecast(at_12, &fresh[12]),
+            "made anew after the change"
+        );
+        let got = timeline.world_at(12).expect("step 12");
+        assert_same_state(&got, at_12, "after the change");
+        assert!(same_forecast(&got, at_12));
+        // Before it, the run as it was.
+        let got = timeline.world_at(8).expect("step 8");
+        assert_same_state(&got, &fresh[8], "before the change");
+        assert!(same_forecast(&got, &fresh[8]));
     }
 
     /// A what-if wind at step 10 is in every state after it, and scrubbing before it gives

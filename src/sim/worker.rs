@@ -310,7 +310,7 @@ impl Loop {
             return;
         }
         let timer = Instant::now();
-        self.world.step();
+        self.timeline.step_on(&mut self.world);
         self.timeline.record(&self.world);
         if !self.options.extra_step_delay.is_zero() {
             std::thread::sleep(self.options.extra_step_delay);
