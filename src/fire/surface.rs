@@ -31,8 +31,8 @@ const EMBER_WINDOW_S: f64 = 120.0;
 /// model and its update (1024²; 228 at 2048² with 92 % reached), beside 52 for the rest of a
 /// World (a 2048² run whose fire stayed small). A member is the model and its update, and a
 /// copy of the burn times (8). The generated scene, dry, a day under the same wind, peaked at 84
-/// for the whole World (4096²). `tests/memory.rs` spreads that worst case and holds its peak
-/// within the World's charge.
+/// for the whole World (4096²). `tests/memory.rs` spreads that worst case as a run's model and
+/// as a forecast member (257 on 2026-12-21), and holds each peak within its charge.
 pub const ROTHERMEL_MEMORY: MemoryPerCell = MemoryPerCell {
     world: 328,
     member: 280,
