@@ -235,6 +235,11 @@ impl Timeline {
     /// a replayed step (after going back) is already there, the same.
     pub fn record(&mut self, world: &World) {
         if world.steps() != self.last_step() + 1 {
+            // A replayed step is the run's own state: a forecast it had to make again there
+            // (the one made first was let go with its keyframes) serves the next seeks.
+            if (self.first_step()..=self.last_step()).contains(&world.steps()) {
+                self.note_forecast(world);
+            }
             return;
         }
         self.frames.push(Frame::of(world));
@@ -500,6 +505,40 @@ mod tests {
         let got = timeline.world_at(8).expect("step 8");
         assert_same_state(&got, &fresh[8], "before the change");
         assert!(same_forecast(&got, &fresh[8]));
+    }
+
+    /// A forecast a replay had to make again (the run's own was let go with its keyframes) is
+    /// kept for the next seeks once the replayed World is recorded, as the worker does.
+    #[test]
+    fn a_forecast_made_again_in_a_replay_serves_the_next_seek() {
+        let mut s = Scenario::default_scene().expect("default scene");
+        s.file.planner.kind = crate::plan::PlannerKind::Robust;
+        s.file.forecast.members = 4;
+        s.file.forecast.every_s = 3.0 * s.file.run.step_s;
+        let mut world = World::new(s).expect("world");
+        let forecast = world.shared_forecast().map_or(0, |o| o.heap_bytes());
+        // Room for about two keyframes with their forecasts: thinning lets the others go.
+        let mut timeline = Timeline::new(&world, 2 * (world.heap_bytes() + forecast));
+        for _ in 0..13 {
+            timeline.step_on(&mut world);
+            timeline.record(&world);
+        }
+        let step = [3u64, 6, 9]
+            .into_iter()
+            .find(|&k| timeline.forecast_made_at(k).is_none())
+            .expect("a forecast let go");
+        let replayed = timeline.world_at(step).expect("a keyframe");
+        let made = replayed.shared_forecast().expect("a forecast").clone();
+        assert_eq!(made.ensemble.t0_s(), replayed.time_s(), "made at the step");
+        timeline.record(&replayed);
+        let kept = timeline.forecast_made_at(step).expect("kept");
+        assert!(Arc::ptr_eq(&kept, &made));
+        let again = timeline.world_at(step).expect("a keyframe");
+        assert!(
+            again
+                .shared_forecast()
+                .is_some_and(|o| Arc::ptr_eq(o, &made))
+        );
     }
 
     /// A what-if wind at step 10 is in every state after it, and scrubbing before it gives
