@@ -427,16 +427,22 @@ mod tests {
         }
     }
 
+    /// The default scene under the robust planner with 4 members, a forecast every third step
+    /// (keyframes start every second: replays cross forecast steps).
+    fn robust_scene() -> Scenario {
+        let mut s = Scenario::default_scene().expect("default scene");
+        s.file.planner.kind = crate::plan::PlannerKind::Robust;
+        s.file.forecast.members = 4;
+        s.file.forecast.every_s = 3.0 * s.file.run.step_s;
+        s
+    }
+
     /// A robust run replayed from its keyframes takes the very forecasts its run made (none is
     /// made again) and reaches the same states; after a change, the forecasts the run made
     /// before it at later steps are not taken.
     #[test]
     fn scrubbing_a_robust_run_makes_no_forecast_again() {
-        let mut s = Scenario::default_scene().expect("default scene");
-        s.file.planner.kind = crate::plan::PlannerKind::Robust;
-        s.file.forecast.members = 4;
-        // Every third step, and keyframes every second: replays cross forecast steps.
-        s.file.forecast.every_s = 3.0 * s.file.run.step_s;
+        let mut s = robust_scene();
         let mut world = World::new(s.clone()).expect("world");
         // Room for the forecasts besides the keyframes (none on the default planner).
         let budget = budget_for(&world);
@@ -511,11 +517,7 @@ mod tests {
     /// kept for the next seeks once the replayed World is recorded, as the worker does.
     #[test]
     fn a_forecast_made_again_in_a_replay_serves_the_next_seek() {
-        let mut s = Scenario::default_scene().expect("default scene");
-        s.file.planner.kind = crate::plan::PlannerKind::Robust;
-        s.file.forecast.members = 4;
-        s.file.forecast.every_s = 3.0 * s.file.run.step_s;
-        let mut world = World::new(s).expect("world");
+        let mut world = World::new(robust_scene()).expect("world");
         let forecast = world.shared_forecast().map_or(0, |o| o.heap_bytes());
         // Room for about two keyframes with their forecasts: thinning lets the others go.
         let mut timeline = Timeline::new(&world, 2 * (world.heap_bytes() + forecast));
