@@ -198,7 +198,10 @@ impl World {
     pub fn refresh_forecast(&mut self) {
         // The same state makes the same forecast (each member seeds itself from the run's seed
         // and step): one the run made at this very step is taken as it is.
-        let offered = (self.offered_forecast.take()).filter(|o| o.ensemble.t0_s() == self.time_s);
+        let offered = self
+            .offered_forecast
+            .take()
+            .filter(|o| o.ensemble.t0_s() == self.time_s);
         let made = match offered {
             Some(o) => Ok(o),
             None => self.run_forecast().map(Arc::new),

@@ -56,7 +56,6 @@ pub fn budget_for(world: &World) -> usize {
     keyframes
         .saturating_add(made.saturating_mul(o.heap_bytes()))
         .min(MAX_BUDGET_BYTES)
-        .max(keyframes)
 }
 
 /// The first keyframe interval, steps (thinning doubles it as the run grows).
@@ -460,6 +459,7 @@ mod tests {
             timeline.record(&world);
             fresh.push(world.clone());
         }
+        // Steps 3 and 9, replayed from the keyframes at 2 and 8, each cross a forecast step.
         assert!(!world.is_finished(), "the run lasts the test");
         assert_eq!(timeline.every_steps(), FIRST_INTERVAL_STEPS);
         let same_forecast = |a: &World, b: &World| match (a.shared_forecast(), b.shared_forecast())
@@ -473,7 +473,7 @@ mod tests {
             assert_same_state(&got, want, &format!("step {step}"));
             assert!(same_forecast(&got, want), "step {step}: the run's forecast");
         }
-        // Steps 3 and 9 are replayed from the keyframes at 2 and 8, each making a forecast.
+        // Every forecast the run made is held (by a keyframe or the live World).
         let made: Vec<u64> = (0..=13)
             .filter(|&k| timeline.forecast_made_at(k).is_some())
             .collect();
