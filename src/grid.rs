@@ -278,8 +278,23 @@ impl BitGrid {
     }
 
     /// The 64 bits of cells `64·i … 64·i + 63` (bit k is cell 64·i + k).
+    #[inline]
     pub fn word(&self, i: usize) -> u64 {
         self.words.get(i).copied().unwrap_or(0)
+    }
+
+    /// The `len` (1–57) bits from row-major index `start` on, bit k being cell `start + k`;
+    /// bits past the grid read as clear.
+    #[inline]
+    pub fn run(&self, start: usize, len: u32) -> u64 {
+        debug_assert!((1..=57).contains(&len));
+        let (i, shift) = (start >> 6, (start & 63) as u32);
+        let mut bits = self.word(i) >> shift;
+        // Any bits beyond the first word start the next one.
+        if shift + len > 64 {
+            bits |= self.word(i + 1) << (64 - shift);
+        }
+        bits & ((1u64 << len) - 1)
     }
 
     pub fn clear(&mut self) {
@@ -328,6 +343,11 @@ mod tests {
         }
         assert_eq!(bits.ones().collect::<Vec<_>>(), vec![0, 63, 64, 130, 209]);
         assert_eq!(BitGrid::new(5, 5).ones().count(), 0);
+        // Runs read across words, and past the grid as clear.
+        assert_eq!(bits.run(60, 7), 0b11000);
+        assert_eq!(bits.run(128, 3), 0b100);
+        assert_eq!(bits.run(205, 7), 0b10000);
+        assert_eq!(bits.run(0, 1), 1);
     }
 
     #[test]

@@ -131,6 +131,14 @@ impl FireContext {
         }
     }
 
+    /// Whether every cell of `fuel` burns in this context, whatever its slope, wind and canopy:
+    /// its surface fire spreads (wind and slope only multiply its rate) and, where a canopy
+    /// may torch, the crown fire it would pass to spreads too (a torching cell's rate is
+    /// `R_s (1 − CFB) + CFB R_active`, zero at CFB 1 if `R_active` is).
+    pub fn fuel_always_burns(&mut self, fuel: &FuelModel) -> bool {
+        self.bed(fuel).spreads() && self.crown_ros_ft_per_min > 0.0
+    }
+
     fn bed(&mut self, fuel: &FuelModel) -> Bed {
         let slot = &mut self.beds[usize::from(fuel.number)];
         *slot.get_or_insert_with(|| prepare_bed(fuel, &self.moisture))

@@ -14,7 +14,7 @@ use rayon::prelude::*;
 
 use crate::fire::fuel_models;
 use crate::fire::landscape::{CanopyCell, Landscape};
-use crate::grid::Cell;
+use crate::grid::{BitGrid, Cell};
 use crate::terrain::Heightfield;
 
 /// Slope class width, rise over run.
@@ -78,6 +78,11 @@ pub struct LandscapeClasses {
     /// Per cell, row-major: 0 where nothing burns (no fuel model), else 1 + the class's index.
     cell_class: Vec<u32>,
     keys: Vec<ClassKey>,
+    /// The cells with no fuel model (class 0), a bit each: the search tests a long move's path
+    /// with a few reads of these where every fuel burns ([`super::spread::SpreadField::bare_cells`]).
+    no_fuel: BitGrid,
+    /// The fuel numbers the classes hold, ascending, each once.
+    fuels: Vec<u8>,
 }
 
 impl LandscapeClasses {
@@ -129,7 +134,29 @@ impl LandscapeClasses {
                 cell_class[e as u32 as usize] = class_of_group[group];
             }
         }
-        Self { cell_class, keys }
+        let mut no_fuel = BitGrid::new(w as u32, h as u32);
+        for (i, _) in cell_class.iter().enumerate().filter(|(_, c)| **c == 0) {
+            no_fuel.set_index(i, true);
+        }
+        let mut fuels: Vec<u8> = keys.iter().map(|k| k.fuel).collect();
+        fuels.sort_unstable();
+        fuels.dedup();
+        Self {
+            cell_class,
+            keys,
+            no_fuel,
+            fuels,
+        }
+    }
+
+    /// The cells with no fuel model, a bit each.
+    pub fn no_fuel(&self) -> &BitGrid {
+        &self.no_fuel
+    }
+
+    /// The fuel numbers the classes hold, ascending, each once.
+    pub fn fuels(&self) -> &[u8] {
+        &self.fuels
     }
 
     /// The class of cell `i` (row-major index), as an index into [`Self::key`]; `None` where
@@ -156,7 +183,10 @@ impl LandscapeClasses {
     }
 
     pub fn heap_bytes(&self) -> usize {
-        self.cell_class.capacity() * size_of::<u32>() + self.keys.capacity() * size_of::<ClassKey>()
+        self.cell_class.capacity() * size_of::<u32>()
+            + self.keys.capacity() * size_of::<ClassKey>()
+            + self.no_fuel.heap_bytes()
+            + self.fuels.capacity()
     }
 }
 
@@ -214,6 +244,9 @@ mod tests {
         let c = LandscapeClasses::of(&landscape, &terrain);
         let at = |x: u32, y: u32| c.class_of((y * w + x) as usize);
         assert_eq!(at(0, 0), None);
+        let no_fuel: Vec<usize> = c.no_fuel().ones().collect();
+        assert_eq!(no_fuel, vec![0], "the one cell without fuel");
+        assert_eq!(c.fuels(), &[1]);
         assert_eq!(
             at(1, 0),
             Some(0),

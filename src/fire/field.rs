@@ -17,6 +17,7 @@ use crate::fire::fuel_models;
 use crate::fire::landscape::Landscape;
 use crate::fire::rothermel::Moisture;
 use crate::fire::spread::{CellRate, CellSpread, SpreadField};
+use crate::grid::BitGrid;
 use crate::terrain::Heightfield;
 use crate::units::{FT_PER_MIN_PER_MPS, M_PER_FT};
 
@@ -65,6 +66,8 @@ pub struct RothermelField<'a> {
     landscape_classes: &'a LandscapeClasses,
     class_rates: Vec<[u32; 4]>,
     spotting: Option<Spotting>,
+    /// Every cell with a fuel model burns in this update (see [`SpreadField::bare_cells`]).
+    fuel_always_burns: bool,
 }
 
 impl<'a> RothermelField<'a> {
@@ -81,14 +84,22 @@ impl<'a> RothermelField<'a> {
         ros_factor: f64,
         spotting: Option<Spotting>,
     ) -> Self {
+        let mut context = FireContext::new(
+            *moisture,
+            landscape.foliar_moisture,
+            wind20_mps.max(0.0) * FT_PER_MIN_PER_MPS,
+        );
+        // A rate is bare where nothing spreads: a cell's rate is its fuel's times positive
+        // factors, so whether it burns is its fuel's (checked on each fuel's bed, a few).
+        let fuel_always_burns = ros_factor > 0.0
+            && ros_factor.is_finite()
+            && landscape_classes.fuels().iter().all(|&f| {
+                fuel_models::by_number(f).is_some_and(|fuel| context.fuel_always_burns(fuel))
+            });
         Self {
             landscape,
             terrain,
-            context: FireContext::new(
-                *moisture,
-                landscape.foliar_moisture,
-                wind20_mps.max(0.0) * FT_PER_MIN_PER_MPS,
-            ),
+            context,
             wind_heading_rad,
             ros_factor,
             outcomes: Vec::new(),
@@ -97,6 +108,7 @@ impl<'a> RothermelField<'a> {
             landscape_classes,
             class_rates: vec![[0; 4]; landscape_classes.len()],
             spotting,
+            fuel_always_burns,
         }
     }
 
@@ -194,6 +206,11 @@ impl SpreadField for RothermelField<'_> {
         }
     }
 
+    fn bare_cells(&self) -> Option<&BitGrid> {
+        self.fuel_always_burns
+            .then(|| self.landscape_classes.no_fuel())
+    }
+
     fn straight_time_s(&mut self, rate: &CellRate, east_m: f64, south_m: f64) -> f64 {
         // A cell's rate is its class's, so the line needs no look-up in the classes' table.
         if !rate.burns() {
@@ -226,5 +243,69 @@ impl SpreadField for RothermelField<'_> {
             class: k,
             lofting: self.lofting[k as usize]?,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::{Cell, Grid};
+
+    /// The bare cells the field tells are exactly those whose rates are bare, at any moisture
+    /// (soaked fuel keeps a vanishing rate: Rothermel's damping only nears zero), and a
+    /// member whose rates are scaled to nothing tells none.
+    #[test]
+    fn bare_cells_told_are_the_bare_rates() {
+        let mut fuel = Grid::new(8, 8, 1u8);
+        fuel[Cell::new(3, 3)] = 0;
+        fuel[Cell::new(5, 5)] = 10;
+        fuel[Cell::new(6, 1)] = 165;
+        let landscape = Landscape::surface(fuel);
+        let terrain = Heightfield::flat(8, 8, 10.0);
+        let classes = LandscapeClasses::of(&landscape, &terrain);
+        for wet in [0.03, 0.08, 0.2, 0.6] {
+            let moisture = Moisture {
+                one_hour: wet,
+                ten_hour: wet,
+                hundred_hour: wet,
+                live_herb: 3.0 * wet,
+                live_woody: 3.0 * wet,
+            };
+            let mut field = RothermelField::new(
+                &landscape, &terrain, &classes, &moisture, 3.0, 0.0, 1.0, None,
+            );
+            if let Some(bare) = field.bare_cells().cloned() {
+                for i in 0..64 {
+                    assert_eq!(
+                        bare.get_index(i),
+                        !field.rate(i).burns(),
+                        "cell {i} at {wet}"
+                    );
+                }
+            }
+        }
+        let field = RothermelField::new(
+            &landscape,
+            &terrain,
+            &classes,
+            &Moisture::REFERENCE,
+            3.0,
+            0.0,
+            1.0,
+            None,
+        );
+        let told: Option<Vec<usize>> = field.bare_cells().map(|b| b.ones().collect());
+        assert_eq!(told, Some(vec![3 * 8 + 3]));
+        let none = RothermelField::new(
+            &landscape,
+            &terrain,
+            &classes,
+            &Moisture::REFERENCE,
+            3.0,
+            0.0,
+            0.0,
+            None,
+        );
+        assert!(none.bare_cells().is_none());
     }
 }

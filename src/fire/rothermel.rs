@@ -333,6 +333,11 @@ impl Bed {
         (phi_e, if phi_e > 0.0 { py.atan2(px) } else { 0.0 })
     }
 
+    /// Whether a fire on this bed spreads at all: wind and slope only multiply `R_0`.
+    pub fn spreads(&self) -> bool {
+        self.no_wind_ros_ft_per_min > 0.0
+    }
+
     /// Heat per unit area `H_A`, BTU/ft²: the same for every fire on this bed.
     pub fn heat_per_area_btu_per_ft2(&self) -> f64 {
         self.heat_per_unit_area_btu_per_ft2

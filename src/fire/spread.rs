@@ -9,8 +9,8 @@
 
 use crate::fire::ember_queue::EmberQueue;
 use crate::fire::firebrands::{EmberSampler, Lofted};
-pub use crate::fire::stencil::Stencil;
-use crate::fire::stencil::passed_cells;
+use crate::fire::stencil::{Move, Window};
+pub use crate::fire::stencil::{Stencil, heading_of, move_headings};
 use crate::grid::{BitGrid, Cell, Grid};
 use crate::queue::BucketQueue;
 
@@ -35,35 +35,6 @@ impl CellSpread {
         let e = self.eccentricity;
         self.head_ros_mps * (1.0 - e) / (1.0 - e * (heading_rad - self.head_heading_rad).cos())
     }
-}
-
-/// Heading of a grid move, radians clockwise from north, with y growing downwards (south).
-pub fn heading_of(dx: i32, dy: i32) -> f64 {
-    f64::from(dx).atan2(-f64::from(dy))
-}
-
-/// One stencil move as the search takes it: offset, index step, length, unit vector and the
-/// cells it passes over (as index steps: they lie between the two ends, so inside the map).
-struct Move {
-    dx: i32,
-    dy: i32,
-    /// One of the 8 neighbours.
-    neighbour: bool,
-    step: isize,
-    length_m: f64,
-    east: f32,
-    south: f32,
-    over: Vec<isize>,
-}
-
-/// The headings of a stencil's moves, in the order of [`Stencil::offsets`], radians clockwise
-/// from north.
-pub fn move_headings(stencil: Stencil) -> Vec<f64> {
-    stencil
-        .offsets()
-        .into_iter()
-        .map(|(dx, dy)| heading_of(dx, dy))
-        .collect()
 }
 
 /// A cell's spread as the search keeps it, compact because it reads its neighbours' at every
@@ -124,6 +95,12 @@ pub trait SpreadField {
     fn size(&self) -> (u32, u32);
     /// The spread in cell `i` (a row-major index).
     fn rate(&mut self, i: usize) -> CellRate;
+    /// The cells that cannot burn in this search, exactly (set: its rate is bare; clear: it
+    /// burns), where the field knows them without computing rates; then a long move's path is
+    /// tested with a few bit reads instead of the rates of the cells it passes over.
+    fn bare_cells(&self) -> Option<&BitGrid> {
+        None
+    }
     /// Where this search's firebrands land, for a field that spots (none by default).
     fn ember_sampler(&self) -> Option<EmberSampler> {
         None
@@ -344,27 +321,12 @@ pub fn arrival_in<F: SpreadField>(
         }
     }
     let reach = i64::from(stencil.reach.max(1));
-    let moves: Vec<Move> = stencil
-        .offsets()
-        .into_iter()
-        .map(|(dx, dy)| {
-            let length = f64::from(dx).hypot(f64::from(dy));
-            Move {
-                dx,
-                dy,
-                neighbour: dx.abs() <= 1 && dy.abs() <= 1,
-                step: dy as isize * width as isize + dx as isize,
-                length_m: length * cell_size_m,
-                east: (f64::from(dx) / length) as f32,
-                south: (f64::from(dy) / length) as f32,
-                over: passed_cells(dx, dy)
-                    .into_iter()
-                    .map(|(ox, oy)| oy as isize * width as isize + ox as isize)
-                    .collect(),
-            }
-        })
-        .collect();
-    let mut own_slowness = vec![0.0f32; moves.len()];
+    let window = Window::of(stencil);
+    let moves = Move::all(stencil, width, cell_size_m, window);
+    // With the field's bare cells, an interior cell's moves are sorted in one pass over two
+    // windows (bare, done) instead of the rates of every cell each move passes over.
+    let bare = field.bare_cells().cloned();
+    let windowed = window.zip(bare.as_ref());
     let mut spots = Vec::new();
     let mut floor = 0.0f64;
     let sampler = field.ember_sampler();
@@ -432,9 +394,6 @@ pub fn arrival_in<F: SpreadField>(
             let (cx, cy) = ((i % width) as i64, (i / width) as i64);
             let interior =
                 cx >= reach && cy >= reach && cx + reach < w as i64 && cy + reach < h as i64;
-            for (s, m) in own_slowness.iter_mut().zip(&moves) {
-                *s = ri.slowness(m.east, m.south);
-            }
             // The line from the anchor: its cell, class, time and the offset to this cell.
             let a = nodes.anchor(i);
             let rate_a = if anchoring {
@@ -446,29 +405,62 @@ pub fn arrival_in<F: SpreadField>(
             let (ax, ay) = ((a % width) as i64, (a / width) as i64);
             let (ux, uy) = (cx - ax, cy - ay);
             let t_a = nodes.t(a).max(restart_s);
-            for (m, &s_i) in moves.iter().zip(&own_slowness) {
-                if !interior {
+            // The moves still to try: in the windows, those whose far cell is neither taken out
+            // (final: each comes out once, in order of time) nor bare and whose path crosses
+            // no bare cell; otherwise all, tested one by one below.
+            let fast = windowed.filter(|_| interior);
+            let mut live = match fast {
+                Some((win, bare)) => {
+                    let (x, y) = (cx as usize, cy as usize);
+                    let bare_w = win.read(bare, width, x, y);
+                    let closed_w = bare_w | win.read(&done, width, x, y);
+                    moves.iter().enumerate().fold(0u64, |live, (k, m)| {
+                        let open = closed_w & m.target_bit == 0 && bare_w & m.over_bits == 0;
+                        live | u64::from(open) << k
+                    })
+                }
+                None => 0,
+            };
+            let mut next = 0;
+            loop {
+                let k = if fast.is_some() {
+                    if live == 0 {
+                        break;
+                    }
+                    let k = live.trailing_zeros() as usize;
+                    live &= live - 1;
+                    k
+                } else {
+                    if next == moves.len() {
+                        break;
+                    }
+                    next += 1;
+                    next - 1
+                };
+                let m = &moves[k];
+                if fast.is_none() && !interior {
                     let (nx, ny) = (cx + i64::from(m.dx), cy + i64::from(m.dy));
                     if nx < 0 || ny < 0 || nx >= w as i64 || ny >= h as i64 {
                         continue;
                     }
                 }
                 let j = (i as isize + m.step) as usize;
-                // A cell taken out is final (each comes out once, in order of time).
-                if done.get_index(j) {
+                if fast.is_none() && done.get_index(j) {
                     continue;
                 }
                 let rj = nodes.rate(field, j);
                 if !rj.burns() {
                     continue;
                 }
-                let blocked = m.over.iter().any(|&o| {
-                    let o = (i as isize + o) as usize;
-                    !nodes.rate(field, o).burns()
-                });
-                if blocked {
+                if fast.is_none()
+                    && m.over.iter().any(|&o| {
+                        let o = (i as isize + o) as usize;
+                        !nodes.rate(field, o).burns()
+                    })
+                {
                     continue;
                 }
+                let s_i = ri.slowness(m.east, m.south);
                 let slowness = 0.5 * (f64::from(s_i) + f64::from(rj.slowness(m.east, m.south)));
                 let mut t_new = t_from + m.length_m * slowness;
                 let mut via = None;

@@ -1,6 +1,8 @@
 //! The moves of the fire's arrival-time search ([`super::spread`]): which offsets a cell
 //! spreads to, and the cells a long move passes over.
 
+use crate::grid::BitGrid;
+
 /// Which moves fire may make from a cell: every primitive (dx, dy) with |dx|, |dy| ≤ `reach`.
 /// Reach 1 is the 8 neighbours, 2 gives 16, 3 gives 32, 5 gives 80. The contour error against
 /// the analytic ellipse grows with the largest angle between two moves (it is a polygon inscribed
@@ -60,4 +62,109 @@ pub(crate) fn passed_cells(dx: i32, dy: i32) -> Vec<(i32, i32)> {
         }
     }
     out
+}
+
+/// Heading of a grid move, radians clockwise from north, with y growing downwards (south).
+pub fn heading_of(dx: i32, dy: i32) -> f64 {
+    f64::from(dx).atan2(-f64::from(dy))
+}
+
+/// One stencil move as the search takes it: offset, index step, length, unit vector and the
+/// cells it passes over (as index steps: they lie between the two ends, so inside the map).
+pub(crate) struct Move {
+    pub(crate) dx: i32,
+    pub(crate) dy: i32,
+    /// One of the 8 neighbours.
+    pub(crate) neighbour: bool,
+    pub(crate) step: isize,
+    pub(crate) length_m: f64,
+    pub(crate) east: f32,
+    pub(crate) south: f32,
+    pub(crate) over: Vec<isize>,
+    /// In a [`Window`] around the cell: the far cell's bit, and those of the cells passed over.
+    pub(crate) target_bit: u64,
+    pub(crate) over_bits: u64,
+}
+
+/// The cells around a cell a stencil reaches, a bit each, read off a [`BitGrid`] a row at a
+/// time: bit `(dy + reach)·side + dx + reach` is the cell at offset (dx, dy). Stencils up to
+/// reach 3 fit a word (7 × 7 bits), so a move's path is tested with one AND.
+#[derive(Clone, Copy)]
+pub(crate) struct Window {
+    reach: usize,
+    side: usize,
+}
+
+impl Window {
+    pub(crate) fn of(stencil: Stencil) -> Option<Self> {
+        let reach = usize::from(stencil.reach.max(1));
+        let side = 2 * reach + 1;
+        (side * side <= 64 && stencil.offsets().len() <= 64).then_some(Window { reach, side })
+    }
+
+    fn bit(&self, dx: i32, dy: i32) -> u64 {
+        let (x, y) = (
+            dx as isize + self.reach as isize,
+            dy as isize + self.reach as isize,
+        );
+        1u64 << (y as usize * self.side + x as usize)
+    }
+
+    /// The bits of `grid` around (cx, cy), which must lie `reach` cells or more inside it.
+    #[inline(always)]
+    pub(crate) fn read(&self, grid: &BitGrid, width: usize, cx: usize, cy: usize) -> u64 {
+        let mut out = 0u64;
+        let mut start = (cy - self.reach) * width + cx - self.reach;
+        for row in 0..self.side {
+            out |= grid.run(start, self.side as u32) << (row * self.side);
+            start += width;
+        }
+        out
+    }
+}
+
+impl Move {
+    /// The moves of `stencil` on a map `width` cells wide of `cell_size_m` cells, with their
+    /// bits in `window` where there is one.
+    pub(crate) fn all(
+        stencil: Stencil,
+        width: usize,
+        cell_size_m: f64,
+        window: Option<Window>,
+    ) -> Vec<Move> {
+        stencil
+            .offsets()
+            .into_iter()
+            .map(|(dx, dy)| {
+                let length = f64::from(dx).hypot(f64::from(dy));
+                let over = passed_cells(dx, dy);
+                Move {
+                    dx,
+                    dy,
+                    neighbour: dx.abs() <= 1 && dy.abs() <= 1,
+                    step: dy as isize * width as isize + dx as isize,
+                    length_m: length * cell_size_m,
+                    east: (f64::from(dx) / length) as f32,
+                    south: (f64::from(dy) / length) as f32,
+                    over: (over.iter())
+                        .map(|&(ox, oy)| oy as isize * width as isize + ox as isize)
+                        .collect(),
+                    target_bit: window.map_or(0, |w| w.bit(dx, dy)),
+                    over_bits: window.map_or(0, |w| {
+                        over.iter().fold(0, |bits, &(ox, oy)| bits | w.bit(ox, oy))
+                    }),
+                }
+            })
+            .collect()
+    }
+}
+
+/// The headings of a stencil's moves, in the order of [`Stencil::offsets`], radians clockwise
+/// from north.
+pub fn move_headings(stencil: Stencil) -> Vec<f64> {
+    stencil
+        .offsets()
+        .into_iter()
+        .map(|(dx, dy)| heading_of(dx, dy))
+        .collect()
 }

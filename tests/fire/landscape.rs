@@ -430,3 +430,92 @@ fn a_wind_change_spreads_on_from_the_perimeter_and_keeps_the_past() {
         );
     }
 }
+
+/// A field of varied rates with broken fuel breaks (diagonal and straight, one cell wide, so
+/// that long moves meet them), which may tell the search its bare cells, and counts the rates
+/// asked of bare cells away from the edge.
+struct Breaks {
+    w: u32,
+    h: u32,
+    spread: Grid<CellSpread>,
+    bare: emberpath::grid::BitGrid,
+    tell_bare: bool,
+    bare_asked: usize,
+}
+
+impl Breaks {
+    fn new(tell_bare: bool) -> Self {
+        let (w, h) = (90u32, 70u32);
+        let mut spread = Grid::new(w, h, CellSpread::default());
+        let mut bare = emberpath::grid::BitGrid::new(w, h);
+        for c in (0..h).flat_map(|y| (0..w).map(move |x| Cell::new(x, y))) {
+            let wall = (c.x == 30 && c.y % 9 != 4)
+                || (c.x + c.y == 100 && c.x % 7 != 0)
+                || (c.y == 50 && c.x > 40 && c.x % 11 != 3);
+            if wall {
+                bare.set(c, true);
+                continue;
+            }
+            // Rates and headings that vary from cell to cell (no two neighbours alike).
+            let k = f64::from((c.x * 7 + c.y * 13) % 17);
+            spread[c] = CellSpread {
+                head_ros_mps: 0.2 + 0.05 * k,
+                head_heading_rad: 0.4 + 0.1 * k,
+                eccentricity: 0.03 * k,
+            };
+        }
+        Breaks {
+            w,
+            h,
+            spread,
+            bare,
+            tell_bare,
+            bare_asked: 0,
+        }
+    }
+}
+
+impl SpreadField for Breaks {
+    fn size(&self) -> (u32, u32) {
+        (self.w, self.h)
+    }
+    fn rate(&mut self, i: usize) -> CellRate {
+        let s = self.spread.as_slice()[i];
+        // Cells a pop near the edge asks of (up to twice the reach in) are not counted.
+        let (x, y) = ((i % self.w as usize) as u32, (i / self.w as usize) as u32);
+        let inner = x >= 7 && y >= 7 && x + 7 < self.w && y + 7 < self.h;
+        self.bare_asked += usize::from(!s.burns() && inner);
+        CellRate::of(&s, 0)
+    }
+    fn bare_cells(&self) -> Option<&emberpath::grid::BitGrid> {
+        self.tell_bare.then_some(&self.bare)
+    }
+}
+
+/// Told which cells are bare, the search tests a long move's path on them instead of asking
+/// the rates of the cells it passes over, and finds the very same times: through the gaps of
+/// the breaks, never across them.
+#[test]
+fn bare_cells_told_give_the_same_times() {
+    let sources = [(Cell::new(10, 10), 0.0), (Cell::new(70, 60), 30.0)];
+    let mut times = Vec::new();
+    let mut asked = Vec::new();
+    for tell in [false, true] {
+        let mut field = Breaks::new(tell);
+        let t = arrival_times_in(&mut field, 10.0, &sources, Stencil::THIRTY_TWO, 1e6);
+        asked.push(field.bare_asked);
+        times.push(t);
+    }
+    let reached = times[0].as_slice().iter().filter(|t| t.is_finite()).count();
+    assert!(reached > 5000, "the fire passes the gaps ({reached} cells)");
+    assert!(
+        times[0]
+            .as_slice()
+            .iter()
+            .zip(times[1].as_slice())
+            .all(|(a, b)| a.to_bits() == b.to_bits()),
+        "the same times either way"
+    );
+    assert!(asked[0] > 100, "read rates ask bare cells ({})", asked[0]);
+    assert_eq!(asked[1], 0, "told, the search asks no bare cell's rate");
+}
