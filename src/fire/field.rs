@@ -284,28 +284,20 @@ mod tests {
                 }
             }
         }
-        let field = RothermelField::new(
-            &landscape,
-            &terrain,
-            &classes,
-            &Moisture::REFERENCE,
-            3.0,
-            0.0,
-            1.0,
-            None,
-        );
-        let told: Option<Vec<usize>> = field.bare_cells().map(|b| b.ones().collect());
-        assert_eq!(told, Some(vec![3 * 8 + 3]));
-        let none = RothermelField::new(
-            &landscape,
-            &terrain,
-            &classes,
-            &Moisture::REFERENCE,
-            3.0,
-            0.0,
-            0.0,
-            None,
-        );
-        assert!(none.bare_cells().is_none());
+        let told = |ros_factor: f64| -> Option<Vec<usize>> {
+            let field = RothermelField::new(
+                &landscape,
+                &terrain,
+                &classes,
+                &Moisture::REFERENCE,
+                3.0,
+                0.0,
+                ros_factor,
+                None,
+            );
+            field.bare_cells().map(|b| b.ones().collect())
+        };
+        assert_eq!(told(1.0), Some(vec![3 * 8 + 3]));
+        assert_eq!(told(0.0), None, "rates scaled to nothing");
     }
 }
