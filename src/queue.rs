@@ -156,8 +156,11 @@ impl BucketQueue {
         }
     }
 
-    /// Moves on to the next bucket with entries; false when there is none.
-    fn advance(&mut self) -> bool {
+    /// Moves on to the next bucket with entries, keeping of a bucket it moves into only the
+    /// entries `live` keeps (given key and node); false when there is none. A search's queue
+    /// holds an entry for every time it gave a cell, most of them bettered before their turn:
+    /// dropped unsorted, they cost one test each instead of a place in the sort and a pop.
+    fn advance(&mut self, live: &impl Fn(f64, u32) -> bool) -> bool {
         while self.sorted.is_empty() {
             if self.current + 1 >= Self::BUCKETS {
                 return false;
@@ -168,23 +171,26 @@ impl BucketQueue {
             if emptied.capacity() > 0 {
                 self.spare.push(emptied);
             }
+            self.sorted.retain(|&(k, n)| live(f64::from_bits(k), n));
             self.sorted
                 .sort_unstable_by_key(|&(k, _)| std::cmp::Reverse(k));
         }
         true
     }
 
-    /// The entry of smallest key, with its key.
-    pub(crate) fn pop(&mut self) -> Option<(f64, u32)> {
-        if !self.advance() {
+    /// The entry of smallest key, with its key, among those `live` keeps (it is asked of an
+    /// entry when its bucket's turn comes, not of those pushed into the bucket being taken
+    /// out).
+    pub(crate) fn pop(&mut self, live: &impl Fn(f64, u32) -> bool) -> Option<(f64, u32)> {
+        if !self.advance(live) {
             return None;
         }
         self.sorted.pop().map(|(k, n)| (f64::from_bits(k), n))
     }
 
-    /// The smallest key, leaving it in.
-    pub(crate) fn min_key(&mut self) -> Option<f64> {
-        if !self.advance() {
+    /// The smallest key, leaving it in (`live` as for [`Self::pop`]).
+    pub(crate) fn min_key(&mut self, live: &impl Fn(f64, u32) -> bool) -> Option<f64> {
+        if !self.advance(live) {
             return None;
         }
         self.sorted.last().map(|&(k, _)| f64::from_bits(k))
@@ -195,25 +201,27 @@ impl BucketQueue {
 mod tests {
     use super::*;
 
+    const ALL: fn(f64, u32) -> bool = |_, _| true;
+
     /// Keys come out in order, whether they land in later buckets, in the current one, below
     /// it (they come out next) or past the horizon (in the last bucket).
     #[test]
     fn a_bucket_queue_gives_its_keys_in_order() {
         let mut q = BucketQueue::new(100.0);
-        assert_eq!(q.pop(), None);
+        assert_eq!(q.pop(&ALL), None);
         for (k, key) in [50.0, 3.0, 99.99, 0.0, 3.0001, 250.0, 42.0]
             .into_iter()
             .enumerate()
         {
             q.push(key, k as u32);
         }
-        assert_eq!(q.min_key(), Some(0.0));
-        assert_eq!(q.pop(), Some((0.0, 3)));
-        assert_eq!(q.pop(), Some((3.0, 1)));
+        assert_eq!(q.min_key(&ALL), Some(0.0));
+        assert_eq!(q.pop(&ALL), Some((0.0, 3)));
+        assert_eq!(q.pop(&ALL), Some((3.0, 1)));
         // Into the bucket being taken out, and below what came out last.
         q.push(3.00005, 10);
         q.push(1.0, 11);
-        let rest: Vec<(f64, u32)> = std::iter::from_fn(|| q.pop()).collect();
+        let rest: Vec<(f64, u32)> = std::iter::from_fn(|| q.pop(&ALL)).collect();
         assert_eq!(
             rest,
             vec![
@@ -226,13 +234,37 @@ mod tests {
                 (250.0, 5)
             ]
         );
-        assert_eq!(q.min_key(), None);
+        assert_eq!(q.min_key(&ALL), None);
         // An unbounded horizon is one bucket.
         let mut one = BucketQueue::new(f64::INFINITY);
         for (k, key) in [5.0, 1e12, 2.0].into_iter().enumerate() {
             one.push(key, k as u32);
         }
-        let keys: Vec<f64> = std::iter::from_fn(|| one.pop()).map(|(k, _)| k).collect();
+        let keys: Vec<f64> = std::iter::from_fn(|| one.pop(&ALL))
+            .map(|(k, _)| k)
+            .collect();
         assert_eq!(keys, vec![2.0, 5.0, 1e12]);
+    }
+
+    /// Entries the test drops never come out, even the smallest, and the test is asked only of
+    /// a bucket's entries when its turn comes: an entry pushed into the bucket being taken out
+    /// comes out whatever the test says.
+    #[test]
+    fn dropped_entries_do_not_come_out() {
+        let mut q = BucketQueue::new(100.0);
+        for (node, key) in [(0, 5.0), (1, 1.0), (2, 60.0), (3, 60.5), (4, 90.0)] {
+            q.push(key, node);
+        }
+        let odd = |_: f64, node: u32| node % 2 == 1;
+        assert_eq!(q.min_key(&odd), Some(1.0));
+        assert_eq!(q.pop(&odd), Some((1.0, 1)));
+        q.push(1.0, 6);
+        assert_eq!(
+            q.pop(&odd),
+            Some((1.0, 6)),
+            "pushed into the current bucket"
+        );
+        assert_eq!(q.pop(&odd), Some((60.5, 3)));
+        assert_eq!(q.pop(&odd), None);
     }
 }

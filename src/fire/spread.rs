@@ -9,7 +9,7 @@
 
 use crate::fire::ember_queue::EmberQueue;
 use crate::fire::firebrands::{EmberSampler, Lofted};
-use crate::fire::stencil::{Move, Window};
+use crate::fire::stencil::{Move, OpenMoves, Window};
 pub use crate::fire::stencil::{Stencil, heading_of, move_headings};
 use crate::grid::{BitGrid, Cell, Grid};
 use crate::queue::BucketQueue;
@@ -274,6 +274,16 @@ pub struct Arrival {
     pub reached: Vec<u32>,
 }
 
+/// Whether a queue entry (key, cell) still stands: the cell is not taken out and the entry
+/// holds its time (keys are times from `t0`; a key raised to the floor lies in the bucket being
+/// taken out, which this is not asked of). Each time given a cell is queued; most are bettered.
+fn queued<'a>(nodes: &'a Nodes, done: &'a BitGrid, t0: f64) -> impl Fn(f64, u32) -> bool + 'a {
+    move |key, i| {
+        let i = i as usize;
+        !done.get_index(i) && (nodes.t(i) - t0).to_bits() == key.to_bits()
+    }
+}
+
 /// [`arrival_times_in`] with the spot fires among the cells reached, the fire spreading from
 /// `restart_s` on: the sources are what burns at that time (since their own times), and a
 /// source lit before it spreads from it, not from its own time. The wind this search spreads
@@ -326,7 +336,8 @@ pub fn arrival_in<F: SpreadField>(
     // With the field's bare cells, an interior cell's moves are sorted in one pass over two
     // windows (bare, done) instead of the rates of every cell each move passes over.
     let bare = field.bare_cells().cloned();
-    let windowed = window.zip(bare.as_ref());
+    let open_moves = window.map(|w| OpenMoves::of(w, &moves));
+    let windowed = window.zip(bare.as_ref()).zip(open_moves.as_ref());
     let mut spots = Vec::new();
     let mut floor = 0.0f64;
     let sampler = field.ember_sampler();
@@ -339,7 +350,7 @@ pub fn arrival_in<F: SpreadField>(
         loop {
             // Spot fires drawn beside are queued before any cell that may come after them.
             if let Some(q) = embers.as_mut() {
-                let next_s = heap.min_key().map(|k| k + t0);
+                let next_s = heap.min_key(&queued(&nodes, &done, t0)).map(|k| k + t0);
                 if !burnt.is_empty()
                     && (burnt.len() >= LOFT_BATCH || q.due_from(burnt_oldest_s, next_s))
                 {
@@ -375,7 +386,7 @@ pub fn arrival_in<F: SpreadField>(
                     }
                 }
             }
-            let Some((key, i)) = heap.pop() else {
+            let Some((key, i)) = heap.pop(&queued(&nodes, &done, t0)) else {
                 break;
             };
             floor = floor.max(key);
@@ -410,14 +421,11 @@ pub fn arrival_in<F: SpreadField>(
             // no bare cell; otherwise all, tested one by one below.
             let fast = windowed.filter(|_| interior);
             let mut live = match fast {
-                Some((win, bare)) => {
+                Some(((win, bare), open_moves)) => {
                     let (x, y) = (cx as usize, cy as usize);
                     let bare_w = win.read(bare, width, x, y);
                     let closed_w = bare_w | win.read(&done, width, x, y);
-                    moves.iter().enumerate().fold(0u64, |live, (k, m)| {
-                        let open = closed_w & m.target_bit == 0 && bare_w & m.over_bits == 0;
-                        live | u64::from(open) << k
-                    })
+                    open_moves.open(closed_w, bare_w)
                 }
                 None => 0,
             };

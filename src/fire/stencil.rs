@@ -123,6 +123,69 @@ impl Window {
     }
 }
 
+/// Which of a stencil's moves a pair of [`Window`] reads leaves open, found a row at a time
+/// instead of move by move: per window row, the moves ending in it for each pattern of the
+/// row's closed cells; per bit, the moves passing over that cell.
+pub(crate) struct OpenMoves {
+    side: usize,
+    /// `side` tables of `2^side` masks (bit `k`: move `k`).
+    by_row: Vec<u64>,
+    /// Per window bit, the moves whose path crosses it.
+    crossing: [u64; 64],
+    /// Every bit some path crosses.
+    crossed: u64,
+}
+
+impl OpenMoves {
+    pub(crate) fn of(window: Window, moves: &[Move]) -> Self {
+        let side = window.side;
+        let row_mask = (1u64 << side) - 1;
+        let mut by_row = vec![0u64; side << side];
+        for row in 0..side {
+            for closed in 0..1u64 << side {
+                by_row[row << side | closed as usize] = (moves.iter().enumerate())
+                    .filter(|(_, m)| {
+                        let bits = m.target_bit >> (row * side) & row_mask;
+                        bits != 0 && bits & closed == 0
+                    })
+                    .fold(0, |open, (k, _)| open | 1 << k);
+            }
+        }
+        let mut crossing = [0u64; 64];
+        for (bit, c) in crossing.iter_mut().enumerate() {
+            *c = (moves.iter().enumerate())
+                .filter(|(_, m)| m.over_bits >> bit & 1 == 1)
+                .fold(0, |on, (k, _)| on | 1 << k);
+        }
+        let crossed = moves.iter().fold(0, |all, m| all | m.over_bits);
+        Self {
+            side,
+            by_row,
+            crossing,
+            crossed,
+        }
+    }
+
+    /// The moves (bit `k`: move `k`) whose far cell is not set in `closed` and whose path
+    /// crosses no cell set in `bare` (windows read around one cell).
+    #[inline]
+    pub(crate) fn open(&self, closed: u64, bare: u64) -> u64 {
+        let row_mask = (1u64 << self.side) - 1;
+        let mut open = 0;
+        for row in 0..self.side {
+            let bits = (closed >> (row * self.side) & row_mask) as usize;
+            open |= self.by_row[row << self.side | bits];
+        }
+        // Bare cells are few (roads, rivers, rock): most windows hold none.
+        let mut crossed = bare & self.crossed;
+        while crossed != 0 {
+            open &= !self.crossing[crossed.trailing_zeros() as usize];
+            crossed &= crossed - 1;
+        }
+        open
+    }
+}
+
 impl Move {
     /// The moves of `stencil` on a map `width` cells wide of `cell_size_m` cells, with their
     /// bits in `window` where there is one.
@@ -167,4 +230,41 @@ pub fn move_headings(stencil: Stencil) -> Vec<f64> {
         .into_iter()
         .map(|(dx, dy)| heading_of(dx, dy))
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::{Rng as _, SimRng, seeded};
+
+    /// The row tables open exactly the moves that testing each move's far cell and path on
+    /// the windows opens, whatever the windows hold (few bare cells or many).
+    #[test]
+    fn open_moves_are_those_each_move_tested_alone_leaves() {
+        let mut rng = seeded(11);
+        for stencil in [Stencil::EIGHT, Stencil::SIXTEEN, Stencil::THIRTY_TWO] {
+            let window = Window::of(stencil).expect("fits a word");
+            let moves = Move::all(stencil, 100, 1.0, Some(window));
+            let open_moves = OpenMoves::of(window, &moves);
+            let cells = window.side * window.side;
+            for round in 0..4000 {
+                let bits = |rng: &mut SimRng, one_in: u32| {
+                    (0..cells).fold(0u64, |w, b| {
+                        w | u64::from(rng.random_range(0..one_in) == 0) << b
+                    })
+                };
+                let bare = bits(&mut rng, [2, 8, 40, 1000][round % 4]);
+                let closed = bare | bits(&mut rng, 2);
+                let alone = moves.iter().enumerate().fold(0u64, |open, (k, m)| {
+                    let free = closed & m.target_bit == 0 && bare & m.over_bits == 0;
+                    open | u64::from(free) << k
+                });
+                assert_eq!(
+                    open_moves.open(closed, bare),
+                    alone,
+                    "{stencil:?} round {round}"
+                );
+            }
+        }
+    }
 }
