@@ -297,6 +297,44 @@ impl BitGrid {
         bits & ((1u64 << len) - 1)
     }
 
+    /// Every cell within `r` cells (Chebyshev distance, `r` < 64) of a set one set, and at the
+    /// ends of rows perhaps a few more: the bits are spread along the row-major stream, so
+    /// spreading past a row's end spills onto the next row's start. For a test that only needs
+    /// "no set cell nearby" where this is clear.
+    pub fn spread_at_least(&self, r: u32) -> BitGrid {
+        let r = i64::from(r.min(63));
+        let width = i64::from(self.width);
+        // The 64 bits from stream position `p` on (clear outside the grid's words).
+        let bits_at = |words: &[u64], p: i64| -> u64 {
+            let (i, shift) = (p.div_euclid(64), p.rem_euclid(64) as u32);
+            let word = |i: i64| usize::try_from(i).ok().and_then(|i| words.get(i)).copied();
+            let lo = word(i).unwrap_or(0) >> shift;
+            let hi = match shift {
+                0 => 0,
+                s => word(i + 1).unwrap_or(0) << (64 - s),
+            };
+            lo | hi
+        };
+        let spread = |words: &[u64], step: i64| -> Vec<u64> {
+            (0..words.len() as i64)
+                .map(|i| (-r..=r).fold(0, |w, d| w | bits_at(words, 64 * i + d * step)))
+                .collect()
+        };
+        let along = spread(&self.words, 1);
+        let mut words = spread(&along, width);
+        let bits = self.width as usize * self.height as usize;
+        if let Some(last) = words.last_mut()
+            && !bits.is_multiple_of(64)
+        {
+            *last &= (1u64 << (bits % 64)) - 1;
+        }
+        BitGrid {
+            width: self.width,
+            height: self.height,
+            words,
+        }
+    }
+
     pub fn clear(&mut self) {
         self.words.fill(0);
     }
@@ -334,6 +372,31 @@ impl BitGrid {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn spreading_covers_every_cell_near_a_set_one_and_no_other_inside_the_rows() {
+        let (w, h) = (70u32, 9u32);
+        let mut grid = BitGrid::new(w, h);
+        for (x, y) in [(0, 0), (69, 3), (35, 4), (63, 8), (64, 8), (10, 6)] {
+            grid.set(Cell::new(x, y), true);
+        }
+        for r in [0, 1, 2] {
+            let spread = grid.spread_at_least(r);
+            for y in 0..h {
+                for x in 0..w {
+                    let near = grid.ones().any(|i| {
+                        let (sx, sy) = ((i as u32 % w) as i64, (i as u32 / w) as i64);
+                        (sx - i64::from(x)).abs().max((sy - i64::from(y)).abs()) <= i64::from(r)
+                    });
+                    let got = spread.get(Cell::new(x, y));
+                    assert!(got || !near, "({x}, {y}) is within {r} of a set cell");
+                    if x >= r && x + r < w {
+                        assert_eq!(got, near, "({x}, {y}) at {r}");
+                    }
+                }
+            }
+        }
+    }
 
     #[test]
     fn a_bit_grid_lists_its_set_bits_in_order() {

@@ -16,7 +16,7 @@ use crate::fire::crown::{
 };
 use crate::fire::fuel::FuelModel;
 use crate::fire::landscape::CanopyCell;
-use crate::fire::rothermel::{Bed, Moisture, prepare_bed, surface_fire_with};
+use crate::fire::rothermel::{Bed, Moisture, WindFromUpslope, prepare_bed, surface_fire_with};
 use crate::fire::wind::wind_adjustment_factor;
 use crate::units::{KJ_PER_M2_PER_BTU_PER_FT2, KW_PER_M_PER_BTU_PER_FT_S, M_PER_FT};
 
@@ -224,7 +224,8 @@ pub fn cell_fire_in(
 ) -> CellFire {
     let stand = context.stand(fuel, canopy);
     let bed = &stand.bed;
-    let surface = surface_fire_with(bed, stand.phi_w, wind_from_upslope_rad, slope_fraction);
+    let wind = WindFromUpslope::of_rad(wind_from_upslope_rad);
+    let surface = surface_fire_with(bed, stand.phi_w, wind, slope_fraction);
     let surface_only = CellFire {
         head_ros_mps: surface.head_ros_m_per_min() / 60.0,
         head_from_upslope_rad: surface.head_from_upslope_rad,
@@ -242,7 +243,7 @@ pub fn cell_fire_in(
         return surface_only;
     }
     // R'_SA: the surface fire at the 20-ft wind that makes the crown fire active (O'_active).
-    let ros_at_o = bed.head_ros_with_ft_per_min(phi_w_at_o, wind_from_upslope_rad, slope_fraction);
+    let ros_at_o = bed.head_ros_with_ft_per_min(phi_w_at_o, wind, slope_fraction);
     let input = SurfaceInput {
         ros_ft_per_min: surface.head_ros_ft_per_min,
         fireline_btu_per_ft_s: surface.fireline_intensity_btu_per_ft_s,

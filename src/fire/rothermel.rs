@@ -316,6 +316,21 @@ pub struct Bed {
     heat_per_unit_area_btu_per_ft2: f64,
 }
 
+/// The wind's heading clockwise from upslope as its sine and cosine: found once for the fires
+/// of one cell (its surface fire, and the one at the crown fire's O'active wind).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WindFromUpslope {
+    sin: f64,
+    cos: f64,
+}
+
+impl WindFromUpslope {
+    pub fn of_rad(heading_from_upslope_rad: f64) -> Self {
+        let (sin, cos) = heading_from_upslope_rad.sin_cos();
+        Self { sin, cos }
+    }
+}
+
 impl Bed {
     /// The combined wind and slope factor `φ_e` and the head's direction (radians clockwise
     /// from upslope) for the wind factor `phi_w` (the same for every cell of one fuel and
@@ -325,10 +340,10 @@ impl Bed {
     fn combined_factor_with(
         &self,
         phi_w: f64,
-        wind_heading_from_upslope_rad: f64,
+        wind: WindFromUpslope,
         slope_fraction: f64,
     ) -> (f64, f64) {
-        let (px, py) = self.factor_vector(phi_w, wind_heading_from_upslope_rad, slope_fraction);
+        let (px, py) = self.factor_vector(phi_w, wind, slope_fraction);
         let phi_e = px.hypot(py);
         (phi_e, if phi_e > 0.0 { py.atan2(px) } else { 0.0 })
     }
@@ -356,15 +371,9 @@ impl Bed {
     /// The sum of the wind factor `phi_w` and the slope factor as a vector (along upslope,
     /// across it).
     #[inline]
-    fn factor_vector(
-        &self,
-        phi_w: f64,
-        wind_heading_from_upslope_rad: f64,
-        slope_fraction: f64,
-    ) -> (f64, f64) {
+    fn factor_vector(&self, phi_w: f64, wind: WindFromUpslope, slope_fraction: f64) -> (f64, f64) {
         let phi_s = self.slope_k * slope_fraction * slope_fraction;
-        let (sin, cos) = wind_heading_from_upslope_rad.sin_cos();
-        (phi_s + phi_w * cos, phi_w * sin)
+        (phi_s + phi_w * wind.cos, phi_w * wind.sin)
     }
 
     /// The effective wind for a combined factor: `U_e = (φ_e / (C (β/β_op)^−E))^(1/B)`,
@@ -383,10 +392,10 @@ impl Bed {
     pub fn head_ros_with_ft_per_min(
         &self,
         phi_w: f64,
-        wind_heading_from_upslope_rad: f64,
+        wind: WindFromUpslope,
         slope_fraction: f64,
     ) -> f64 {
-        let (px, py) = self.factor_vector(phi_w, wind_heading_from_upslope_rad, slope_fraction);
+        let (px, py) = self.factor_vector(phi_w, wind, slope_fraction);
         self.no_wind_ros_ft_per_min * (1.0 + px.hypot(py))
     }
 }
@@ -511,7 +520,7 @@ pub fn surface_fire_on(
     surface_fire_with(
         bed,
         bed.wind_factor(midflame_wind_ft_per_min),
-        wind_heading_from_upslope_rad,
+        WindFromUpslope::of_rad(wind_heading_from_upslope_rad),
         slope_fraction,
     )
 }
@@ -520,12 +529,11 @@ pub fn surface_fire_on(
 pub fn surface_fire_with(
     bed: &Bed,
     phi_w: f64,
-    wind_heading_from_upslope_rad: f64,
+    wind: WindFromUpslope,
     slope_fraction: f64,
 ) -> SurfaceFire {
     debug_assert!(bed.bulk_density_lb_per_ft3 > 0.0);
-    let (phi_e, head_from_upslope_rad) =
-        bed.combined_factor_with(phi_w, wind_heading_from_upslope_rad, slope_fraction);
+    let (phi_e, head_from_upslope_rad) = bed.combined_factor_with(phi_w, wind, slope_fraction);
     // R = R_0 (1 + φ_e) (R72 eq 52).
     let no_wind_ros = bed.no_wind_ros_ft_per_min;
     let head_ros = no_wind_ros * (1.0 + phi_e);
@@ -573,7 +581,8 @@ mod tests {
         let rp = bed.packing_ratio / optimum_packing_ratio(bed.sav_per_ft);
         let phi = wind_factor(bed.sav_per_ft, rp, 300.0);
         assert!((bed.effective_wind_ft_per_min(phi) - 300.0).abs() < 1e-9);
-        let (phi_e, head) = bed.combined_factor_with(bed.wind_factor(300.0), 0.0, 0.2);
+        let (phi_e, head) =
+            bed.combined_factor_with(bed.wind_factor(300.0), WindFromUpslope::of_rad(0.0), 0.2);
         let phi_s = slope_factor(bed.packing_ratio, 0.2);
         assert!((phi_e - (phi + phi_s)).abs() < 1e-12 * phi_e && head == 0.0);
         assert_eq!(slope_factor(0.01, 0.0), 0.0);

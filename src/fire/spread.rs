@@ -158,6 +158,16 @@ pub fn arrival_times(
 /// spot fire's.
 struct Nodes(Vec<[u64; 4]>);
 
+/// What sorts an interior cell's moves on bit windows, where the field knows its bare cells.
+#[derive(Clone, Copy)]
+struct Windows<'a> {
+    window: Window,
+    open_moves: &'a OpenMoves,
+    bare: &'a BitGrid,
+    /// Set within [`OpenMoves::crossed_reach`] of a bare cell (and perhaps a few more).
+    near_bare: &'a BitGrid,
+}
+
 /// Cells taken out before their firebrands are looked up together.
 const LOFT_BATCH: usize = 64;
 
@@ -182,7 +192,11 @@ impl Nodes {
 
     #[inline]
     fn known_rate(&self, i: usize) -> Option<CellRate> {
-        let [_, a, b, _] = self.0[i];
+        self.known_rate_of(self.0[i])
+    }
+
+    #[inline]
+    fn known_rate_of(&self, [_, a, b, _]: [u64; 4]) -> Option<CellRate> {
         (a != 0).then(|| CellRate {
             inv_s_per_m: f32::from_bits(a as u32),
             e_east: f32::from_bits((a >> 32) as u32),
@@ -203,6 +217,27 @@ impl Nodes {
         r
     }
 
+    /// Cell `i`'s rate and time, from one read of its record (the rate asked of the field the
+    /// first time).
+    #[inline]
+    fn rate_and_time<F: SpreadField>(&mut self, field: &mut F, i: usize) -> (CellRate, f64) {
+        let node = self.0[i];
+        let t = f64::from_bits(node[0] ^ INF_BITS);
+        match self.known_rate_of(node) {
+            Some(r) => (r, t),
+            None => (self.rate(field, i), t),
+        }
+    }
+
+    /// A better time for cell `i`, with the cell where the fire entered its patch of one class
+    /// on the way (`None`: the cell itself).
+    #[inline]
+    fn better(&mut self, i: usize, t: f64, anchor: Option<usize>) {
+        let node = &mut self.0[i];
+        node[0] = t.to_bits() ^ INF_BITS;
+        node[3] = anchor.map_or(0, |a| a as u64 + 1);
+    }
+
     /// The cell where the fire entered cell `i`'s patch of one class.
     #[inline]
     fn anchor(&self, i: usize) -> usize {
@@ -220,11 +255,6 @@ impl Nodes {
 
     fn spot_lit(&self, i: usize) -> bool {
         self.0[i][3] & SPOT_LIT != 0
-    }
-
-    #[inline]
-    fn set_anchor(&mut self, i: usize, anchor: Option<usize>) {
-        self.0[i][3] = anchor.map_or(0, |a| a as u64 + 1);
     }
 }
 
@@ -333,11 +363,24 @@ pub fn arrival_in<F: SpreadField>(
     let reach = i64::from(stencil.reach.max(1));
     let window = Window::of(stencil);
     let moves = Move::all(stencil, width, cell_size_m, window);
-    // With the field's bare cells, an interior cell's moves are sorted in one pass over two
-    // windows (bare, done) instead of the rates of every cell each move passes over.
+    // With the field's bare cells, an interior cell's moves are sorted on bit windows (cells
+    // closed: bare or taken out; bare cells, read only near one) instead of the rates of every
+    // cell each move passes over.
     let bare = field.bare_cells().cloned();
-    let open_moves = window.map(|w| OpenMoves::of(w, &moves));
-    let windowed = window.zip(bare.as_ref()).zip(open_moves.as_ref());
+    let open_moves = window.map(|_| OpenMoves::of(&moves));
+    let near_bare = (bare.as_ref())
+        .zip(open_moves.as_ref())
+        .map(|(b, o)| b.spread_at_least(o.crossed_reach()));
+    let windows = match (window, &open_moves, &bare, &near_bare) {
+        (Some(window), Some(open_moves), Some(bare), Some(near_bare)) => Some(Windows {
+            window,
+            open_moves,
+            bare,
+            near_bare,
+        }),
+        _ => None,
+    };
+    let mut closed = windows.and(bare.clone());
     let mut spots = Vec::new();
     let mut floor = 0.0f64;
     let sampler = field.ember_sampler();
@@ -395,6 +438,9 @@ pub fn arrival_in<F: SpreadField>(
                 continue;
             }
             done.set_index(i, true);
+            if let Some(closed) = closed.as_mut() {
+                closed.set_index(i, true);
+            }
             let t = nodes.t(i);
             // When this cell's fire starts to spread under this search's wind.
             let t_from = t.max(restart_s);
@@ -419,113 +465,114 @@ pub fn arrival_in<F: SpreadField>(
             // The moves still to try: in the windows, those whose far cell is neither taken out
             // (final: each comes out once, in order of time) nor bare and whose path crosses
             // no bare cell; otherwise all, tested one by one below.
-            let fast = windowed.filter(|_| interior);
-            let mut live = match fast {
-                Some(((win, bare), open_moves)) => {
-                    let (x, y) = (cx as usize, cy as usize);
-                    let bare_w = win.read(bare, width, x, y);
-                    let closed_w = bare_w | win.read(&done, width, x, y);
-                    open_moves.open(closed_w, bare_w)
-                }
-                None => 0,
-            };
-            let mut next = 0;
-            loop {
-                let k = if fast.is_some() {
-                    if live == 0 {
-                        break;
-                    }
-                    let k = live.trailing_zeros() as usize;
-                    live &= live - 1;
-                    k
-                } else {
-                    if next == moves.len() {
-                        break;
-                    }
-                    next += 1;
-                    next - 1
-                };
-                let m = &moves[k];
-                if fast.is_none() && !interior {
-                    let (nx, ny) = (cx + i64::from(m.dx), cy + i64::from(m.dy));
-                    if nx < 0 || ny < 0 || nx >= w as i64 || ny >= h as i64 {
-                        continue;
-                    }
-                }
-                let j = (i as isize + m.step) as usize;
-                if fast.is_none() && done.get_index(j) {
-                    continue;
-                }
-                let rj = nodes.rate(field, j);
-                if !rj.burns() {
-                    continue;
-                }
-                if fast.is_none()
-                    && m.over.iter().any(|&o| {
-                        let o = (i as isize + o) as usize;
-                        !nodes.rate(field, o).burns()
-                    })
-                {
-                    continue;
-                }
-                let s_i = ri.slowness(m.east, m.south);
-                let slowness = 0.5 * (f64::from(s_i) + f64::from(rj.slowness(m.east, m.south)));
-                let mut t_new = t_from + m.length_m * slowness;
-                let mut via = None;
-                if class_a != 0 && rj.class == class_a {
-                    // From the far cell back to the anchor.
-                    let (vx, vy) = (-ux - i64::from(m.dx), -uy - i64::from(m.dy));
-                    // Two ways the straight line from the anchor may be taken: from a neighbour on
-                    // the line back towards the anchor (the fire's own chain of cells then follows
-                    // that line, all of one class), or by any move that continues the line from
-                    // the anchor through this cell (so a long move keeps the anchor). The first:
-                    // the line's direction, rounded to one of the 8, is this move's (a component
-                    // rounds to ±1 where it is at least half the length: 3v² ≥ the other's²).
-                    let round = |v: i64, other: i64| {
-                        if 3 * v * v >= other * other {
-                            v.signum()
+            let margin = Window::REACH as i64;
+            let in_window =
+                cx >= margin && cy >= margin && cx + margin < w as i64 && cy + margin < h as i64;
+            let fast = windows.filter(|_| in_window).zip(closed.as_ref());
+            // The moves to try, 64 at a time (bit k: move base + k): in the windows, those whose
+            // far cell is neither taken out (final: each comes out once, in order of time) nor
+            // bare and whose path crosses no bare cell; otherwise each move tested here.
+            for base in (0..moves.len()).step_by(64) {
+                let chunk = &moves[base..moves.len().min(base + 64)];
+                let mut live = match fast {
+                    Some((ws, closed)) => {
+                        let (x, y) = (cx as usize, cy as usize);
+                        let closed_w = ws.window.read(closed, width, x, y);
+                        // A path is blocked only by a bare cell it crosses, near the cell.
+                        let bare_w = if ws.near_bare.get_index(i) {
+                            ws.window.read(ws.bare, width, x, y)
                         } else {
                             0
+                        };
+                        ws.open_moves.open(closed_w, bare_w)
+                    }
+                    None => {
+                        let mut live = 0u64;
+                        for (k, m) in chunk.iter().enumerate() {
+                            let (nx, ny) = (cx + i64::from(m.dx), cy + i64::from(m.dy));
+                            if !interior && (nx < 0 || ny < 0 || nx >= w as i64 || ny >= h as i64) {
+                                continue;
+                            }
+                            let j = (i as isize + m.step) as usize;
+                            if done.get_index(j) || !nodes.rate(field, j).burns() {
+                                continue;
+                            }
+                            let crosses_bare = m.over.iter().any(|&o| {
+                                let o = (i as isize + o) as usize;
+                                !nodes.rate(field, o).burns()
+                            });
+                            live |= u64::from(!crosses_bare) << k;
                         }
-                    };
-                    let on_line = m.neighbour
-                        && (round(vx, vy), round(vy, vx)) == (-i64::from(m.dx), -i64::from(m.dy));
-                    let collinear = ux * i64::from(m.dy) - uy * i64::from(m.dx) == 0
-                        && ux * i64::from(m.dx) + uy * i64::from(m.dy) >= 0;
-                    if (on_line || collinear) && (vx, vy) != (0, 0) {
-                        let straight = t_a
-                            + field.straight_time_s(
-                                &rate_a,
-                                -vx as f64 * cell_size_m,
-                                -vy as f64 * cell_size_m,
-                            );
-                        // Along the line itself the move and the line are equal within the f32
-                        // slownesses' precision: take the line, keeping the anchor.
-                        if straight < t_new || collinear {
-                            (t_new, via) = (straight.min(t_new), Some(a));
+                        live
+                    }
+                };
+                while live != 0 {
+                    let k = live.trailing_zeros() as usize;
+                    live &= live - 1;
+                    let m = &chunk[k];
+                    let j = (i as isize + m.step) as usize;
+                    let (rj, t_j) = nodes.rate_and_time(field, j);
+                    if !rj.burns() {
+                        continue;
+                    }
+                    let s_i = ri.slowness(m.east, m.south);
+                    let slowness = 0.5 * (f64::from(s_i) + f64::from(rj.slowness(m.east, m.south)));
+                    let mut t_new = t_from + m.length_m * slowness;
+                    let mut via = None;
+                    if class_a != 0 && rj.class == class_a {
+                        // From the far cell back to the anchor.
+                        let (vx, vy) = (-ux - i64::from(m.dx), -uy - i64::from(m.dy));
+                        // Two ways the straight line from the anchor may be taken: from a neighbour on
+                        // the line back towards the anchor (the fire's own chain of cells then follows
+                        // that line, all of one class), or by any move that continues the line from
+                        // the anchor through this cell (so a long move keeps the anchor). The first:
+                        // the line's direction, rounded to one of the 8, is this move's (a component
+                        // rounds to ±1 where it is at least half the length: 3v² ≥ the other's²).
+                        let round = |v: i64, other: i64| {
+                            if 3 * v * v >= other * other {
+                                v.signum()
+                            } else {
+                                0
+                            }
+                        };
+                        let on_line = m.neighbour
+                            && (round(vx, vy), round(vy, vx))
+                                == (-i64::from(m.dx), -i64::from(m.dy));
+                        let collinear = ux * i64::from(m.dy) - uy * i64::from(m.dx) == 0
+                            && ux * i64::from(m.dx) + uy * i64::from(m.dy) >= 0;
+                        if (on_line || collinear) && (vx, vy) != (0, 0) {
+                            let straight = t_a
+                                + field.straight_time_s(
+                                    &rate_a,
+                                    -vx as f64 * cell_size_m,
+                                    -vy as f64 * cell_size_m,
+                                );
+                            // Along the line itself the move and the line are equal within the f32
+                            // slownesses' precision: take the line, keeping the anchor.
+                            if straight < t_new || collinear {
+                                (t_new, via) = (straight.min(t_new), Some(a));
+                            }
                         }
                     }
-                }
-                let t_j = nodes.t(j);
-                if t_new < t_j && t_new <= until_s {
-                    if t_j.is_infinite() {
-                        reached.push(j as u32);
-                    }
-                    nodes.set_t(j, t_new);
-                    // A cell entered from another class, or by a long move, starts a new line.
-                    let anchor = match via {
-                        Some(a) => Some(a),
-                        None if anchoring
-                            && m.neighbour
-                            && ri.class != 0
-                            && ri.class == rj.class =>
-                        {
-                            Some(i)
+                    if t_new < t_j && t_new <= until_s {
+                        if t_j.is_infinite() {
+                            reached.push(j as u32);
                         }
-                        None => None,
-                    };
-                    nodes.set_anchor(j, anchor);
-                    heap.push((t_new - t0).max(floor), j as u32);
+                        // A cell entered from another class, or by a long move, starts a new line.
+                        let anchor = match via {
+                            Some(a) => Some(a),
+                            None if anchoring
+                                && m.neighbour
+                                && ri.class != 0
+                                && ri.class == rj.class =>
+                            {
+                                Some(i)
+                            }
+                            None => None,
+                        };
+                        nodes.better(j, t_new, anchor);
+                        heap.push((t_new - t0).max(floor), j as u32);
+                    }
                 }
             }
             if embers.is_some() {

@@ -86,37 +86,36 @@ pub(crate) struct Move {
     pub(crate) over_bits: u64,
 }
 
-/// The cells around a cell a stencil reaches, a bit each, read off a [`BitGrid`] a row at a
-/// time: bit `(dy + reach)·side + dx + reach` is the cell at offset (dx, dy). Stencils up to
-/// reach 3 fit a word (7 × 7 bits), so a move's path is tested with one AND.
+/// The 7 × 7 cells around a cell, a bit each, read off a [`BitGrid`] a row at a time: bit
+/// `(dy + 3)·7 + dx + 3` is the cell at offset (dx, dy). Every stencil up to reach 3 fits it,
+/// so a move's far cell and path are tested with one AND each; its size is fixed, so that
+/// reading it and sorting moves on it are unrolled loops over fixed tables.
 #[derive(Clone, Copy)]
-pub(crate) struct Window {
-    reach: usize,
-    side: usize,
-}
+pub(crate) struct Window;
 
 impl Window {
+    /// Cells from the centre to the window's edge: a window is read only this far inside a map.
+    pub(crate) const REACH: usize = 3;
+    const SIDE: usize = 2 * Self::REACH + 1;
+    const ROW_MASK: u64 = (1 << Self::SIDE) - 1;
+
     pub(crate) fn of(stencil: Stencil) -> Option<Self> {
-        let reach = usize::from(stencil.reach.max(1));
-        let side = 2 * reach + 1;
-        (side * side <= 64 && stencil.offsets().len() <= 64).then_some(Window { reach, side })
+        (usize::from(stencil.reach.max(1)) <= Self::REACH && stencil.offsets().len() <= 64)
+            .then_some(Window)
     }
 
-    fn bit(&self, dx: i32, dy: i32) -> u64 {
-        let (x, y) = (
-            dx as isize + self.reach as isize,
-            dy as isize + self.reach as isize,
-        );
-        1u64 << (y as usize * self.side + x as usize)
+    fn bit(dx: i32, dy: i32) -> u64 {
+        let reach = Self::REACH as i32;
+        1u64 << ((dy + reach) as usize * Self::SIDE + (dx + reach) as usize)
     }
 
-    /// The bits of `grid` around (cx, cy), which must lie `reach` cells or more inside it.
+    /// The bits of `grid` around (cx, cy), which must lie [`Self::REACH`] cells or more inside it.
     #[inline(always)]
     pub(crate) fn read(&self, grid: &BitGrid, width: usize, cx: usize, cy: usize) -> u64 {
         let mut out = 0u64;
-        let mut start = (cy - self.reach) * width + cx - self.reach;
-        for row in 0..self.side {
-            out |= grid.run(start, self.side as u32) << (row * self.side);
+        let mut start = (cy - Self::REACH) * width + cx - Self::REACH;
+        for row in 0..Self::SIDE {
+            out |= grid.run(start, Self::SIDE as u32) << (row * Self::SIDE);
             start += width;
         }
         out
@@ -127,26 +126,27 @@ impl Window {
 /// instead of move by move: per window row, the moves ending in it for each pattern of the
 /// row's closed cells; per bit, the moves passing over that cell.
 pub(crate) struct OpenMoves {
-    side: usize,
-    /// `side` tables of `2^side` masks (bit `k`: move `k`).
-    by_row: Vec<u64>,
+    /// Per window row, per pattern of its closed cells, the moves ending in it left open (bit
+    /// `k`: move `k`).
+    by_row: Box<[[u64; 1 << Window::SIDE]; Window::SIDE]>,
     /// Per window bit, the moves whose path crosses it.
     crossing: [u64; 64],
     /// Every bit some path crosses.
     crossed: u64,
+    /// The farthest (in cells, either axis) a crossed cell lies from the centre.
+    crossed_reach: u32,
 }
 
 impl OpenMoves {
-    pub(crate) fn of(window: Window, moves: &[Move]) -> Self {
-        let side = window.side;
-        let row_mask = (1u64 << side) - 1;
-        let mut by_row = vec![0u64; side << side];
-        for row in 0..side {
-            for closed in 0..1u64 << side {
-                by_row[row << side | closed as usize] = (moves.iter().enumerate())
+    pub(crate) fn of(moves: &[Move]) -> Self {
+        let side = Window::SIDE;
+        let mut by_row = Box::new([[0u64; 1 << Window::SIDE]; Window::SIDE]);
+        for (row, table) in by_row.iter_mut().enumerate() {
+            for (closed, open) in table.iter_mut().enumerate() {
+                *open = (moves.iter().enumerate())
                     .filter(|(_, m)| {
-                        let bits = m.target_bit >> (row * side) & row_mask;
-                        bits != 0 && bits & closed == 0
+                        let bits = m.target_bit >> (row * side) & Window::ROW_MASK;
+                        bits != 0 && bits & closed as u64 == 0
                     })
                     .fold(0, |open, (k, _)| open | 1 << k);
             }
@@ -158,23 +158,32 @@ impl OpenMoves {
                 .fold(0, |on, (k, _)| on | 1 << k);
         }
         let crossed = moves.iter().fold(0, |all, m| all | m.over_bits);
+        let crossed_reach = (moves.iter())
+            .flat_map(|m| passed_cells(m.dx, m.dy))
+            .map(|(x, y)| x.unsigned_abs().max(y.unsigned_abs()))
+            .max()
+            .unwrap_or(0);
         Self {
-            side,
             by_row,
             crossing,
             crossed,
+            crossed_reach,
         }
+    }
+
+    /// How far from the centre a bare cell can block a move's path: a window with no bare cell
+    /// this near opens the same moves as with no bare cell at all.
+    pub(crate) fn crossed_reach(&self) -> u32 {
+        self.crossed_reach
     }
 
     /// The moves (bit `k`: move `k`) whose far cell is not set in `closed` and whose path
     /// crosses no cell set in `bare` (windows read around one cell).
     #[inline]
     pub(crate) fn open(&self, closed: u64, bare: u64) -> u64 {
-        let row_mask = (1u64 << self.side) - 1;
         let mut open = 0;
-        for row in 0..self.side {
-            let bits = (closed >> (row * self.side) & row_mask) as usize;
-            open |= self.by_row[row << self.side | bits];
+        for (row, table) in self.by_row.iter().enumerate() {
+            open |= table[(closed >> (row * Window::SIDE) & Window::ROW_MASK) as usize];
         }
         // Bare cells are few (roads, rivers, rock): most windows hold none.
         let mut crossed = bare & self.crossed;
@@ -212,9 +221,10 @@ impl Move {
                     over: (over.iter())
                         .map(|&(ox, oy)| oy as isize * width as isize + ox as isize)
                         .collect(),
-                    target_bit: window.map_or(0, |w| w.bit(dx, dy)),
-                    over_bits: window.map_or(0, |w| {
-                        over.iter().fold(0, |bits, &(ox, oy)| bits | w.bit(ox, oy))
+                    target_bit: window.map_or(0, |_| Window::bit(dx, dy)),
+                    over_bits: window.map_or(0, |_| {
+                        over.iter()
+                            .fold(0, |bits, &(ox, oy)| bits | Window::bit(ox, oy))
                     }),
                 }
             })
@@ -245,8 +255,8 @@ mod tests {
         for stencil in [Stencil::EIGHT, Stencil::SIXTEEN, Stencil::THIRTY_TWO] {
             let window = Window::of(stencil).expect("fits a word");
             let moves = Move::all(stencil, 100, 1.0, Some(window));
-            let open_moves = OpenMoves::of(window, &moves);
-            let cells = window.side * window.side;
+            let open_moves = OpenMoves::of(&moves);
+            let cells = Window::SIDE * Window::SIDE;
             for round in 0..4000 {
                 let bits = |rng: &mut SimRng, one_in: u32| {
                     (0..cells).fold(0u64, |w, b| {
@@ -264,6 +274,19 @@ mod tests {
                     alone,
                     "{stencil:?} round {round}"
                 );
+                let r = open_moves.crossed_reach() as i32;
+                let near = (0..cells).any(|b| {
+                    let (dx, dy) = ((b % Window::SIDE) as i32, (b / Window::SIDE) as i32);
+                    let reach = Window::REACH as i32;
+                    bare >> b & 1 == 1 && (dx - reach).abs().max((dy - reach).abs()) <= r
+                });
+                if !near {
+                    assert_eq!(
+                        open_moves.open(closed, 0),
+                        alone,
+                        "{stencil:?} round {round}"
+                    );
+                }
             }
         }
     }
