@@ -8,113 +8,12 @@
 //! passes over cannot burn, so a road or river breaks the fire as it should.
 
 use crate::fire::ember_queue::EmberQueue;
-use crate::fire::firebrands::{EmberSampler, Lofted};
+use crate::fire::nodes::{Nodes, queued};
+pub use crate::fire::rate::{CellRate, CellSpread, SpreadField};
 use crate::fire::stencil::{Move, OpenMoves, Window};
 pub use crate::fire::stencil::{Stencil, heading_of, move_headings};
 use crate::grid::{BitGrid, Cell, Grid};
 use crate::queue::BucketQueue;
-
-/// The elliptical spread of one cell.
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
-pub struct CellSpread {
-    /// Head fire rate of spread, m/s; 0 where nothing burns.
-    pub head_ros_mps: f64,
-    /// Direction the head fire travels, radians clockwise from north (grid "up", −y).
-    pub head_heading_rad: f64,
-    pub eccentricity: f64,
-}
-
-impl CellSpread {
-    pub fn burns(&self) -> bool {
-        self.head_ros_mps > 0.0
-    }
-
-    /// Rate of spread along `heading_rad` (clockwise from north), m/s.
-    #[inline]
-    pub fn ros_towards(&self, heading_rad: f64) -> f64 {
-        let e = self.eccentricity;
-        self.head_ros_mps * (1.0 - e) / (1.0 - e * (heading_rad - self.head_heading_rad).cos())
-    }
-}
-
-/// A cell's spread as the search keeps it, compact because it reads its neighbours' at every
-/// move: the slowness along a unit vector `u` (east, south) is `inv (1 − e·head · u)`, which
-/// is `(1 − e cos ψ) / (R (1 − e))` with ψ the angle from the head.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct CellRate {
-    /// `1 / (R (1 − e))`, s/m; below zero where nothing burns (never zero).
-    pub inv_s_per_m: f32,
-    /// The eccentricity times the head's unit vector (east, south).
-    pub e_east: f32,
-    pub e_south: f32,
-    /// The cell's fire class, 0 for none: a class spreads alike everywhere, so fire crosses
-    /// a patch of one class in straight lines from where it entered.
-    pub class: u32,
-}
-
-impl CellRate {
-    pub const BARE: CellRate = CellRate {
-        inv_s_per_m: -1.0,
-        e_east: 0.0,
-        e_south: 0.0,
-        class: 0,
-    };
-
-    /// The rate of an elliptical spread, in `class`.
-    pub fn of(spread: &CellSpread, class: u32) -> Self {
-        if !spread.burns() {
-            return Self::BARE;
-        }
-        let e = spread.eccentricity;
-        let inv = (1.0 / (spread.head_ros_mps * (1.0 - e))) as f32;
-        CellRate {
-            inv_s_per_m: inv.max(f32::MIN_POSITIVE),
-            e_east: (e * spread.head_heading_rad.sin()) as f32,
-            e_south: (-e * spread.head_heading_rad.cos()) as f32,
-            class,
-        }
-    }
-
-    pub fn burns(&self) -> bool {
-        self.inv_s_per_m > 0.0
-    }
-
-    /// Slowness (s/m) along the unit vector (east, south).
-    #[inline]
-    pub fn slowness(&self, east: f32, south: f32) -> f32 {
-        self.inv_s_per_m * (1.0 - (self.e_east * east + self.e_south * south))
-    }
-}
-
-/// What the arrival-time search asks of a map's spread: each cell's rate, and the spot fires a
-/// burning cell lights. The search asks for a cell's rate once, when it first reaches the cell
-/// or a neighbour, so a field may compute it only then (see [`super::field`]) and a short
-/// horizon touches only the cells the fire can reach.
-pub trait SpreadField {
-    /// Width and height in cells.
-    fn size(&self) -> (u32, u32);
-    /// The spread in cell `i` (a row-major index).
-    fn rate(&mut self, i: usize) -> CellRate;
-    /// The cells that cannot burn in this search, exactly (set: its rate is bare; clear: it
-    /// burns), where the field knows them without computing rates; then a long move's path is
-    /// tested with a few bit reads instead of the rates of the cells it passes over.
-    fn bare_cells(&self) -> Option<&BitGrid> {
-        None
-    }
-    /// Where this search's firebrands land, for a field that spots (none by default).
-    fn ember_sampler(&self) -> Option<EmberSampler> {
-        None
-    }
-    /// The firebrands cell `i` (of fire class `class`, burning since `t_s`) lofts, if any.
-    fn lofted(&mut self, _i: usize, _class: u32, _t_s: f64) -> Option<Lofted> {
-        None
-    }
-    /// Time (s) for fire in the class of `rate` (a cell's of it) to cover (east_m, south_m) in
-    /// a straight line.
-    fn straight_time_s(&mut self, _rate: &CellRate, _east_m: f64, _south_m: f64) -> f64 {
-        f64::INFINITY
-    }
-}
 
 /// A field whose every cell's spread is known beforehand.
 struct Known<'a> {
@@ -150,14 +49,6 @@ pub fn arrival_times(
     )
 }
 
-/// The search's state per cell in one 32-byte record (arrival time, rate, class and anchor
-/// together: a move reads all of them for its far cell, so one cache line serves it), zeroed
-/// by the allocator so that a short search touches only the pages it reaches. Word 0: the
-/// arrival time's bits XOR those of infinity (0: not reached); 1: inverse rate | e·east;
-/// 2: e·south | class; 3: anchor + 1 (0: the cell itself), its top bit set where the time is a
-/// spot fire's.
-struct Nodes(Vec<[u64; 4]>);
-
 /// What sorts an interior cell's moves on bit windows, where the field knows its bare cells.
 #[derive(Clone, Copy)]
 struct Windows<'a> {
@@ -170,93 +61,6 @@ struct Windows<'a> {
 
 /// Cells taken out before their firebrands are looked up together.
 const LOFT_BATCH: usize = 64;
-
-const INF_BITS: u64 = 0x7ff0_0000_0000_0000;
-/// Word 3's flag of a cell whose time is a spot fire's.
-const SPOT_LIT: u64 = 1 << 63;
-
-impl Nodes {
-    fn new(n: usize) -> Self {
-        Nodes(vec![[0; 4]; n])
-    }
-
-    #[inline]
-    fn t(&self, i: usize) -> f64 {
-        f64::from_bits(self.0[i][0] ^ INF_BITS)
-    }
-
-    #[inline]
-    fn set_t(&mut self, i: usize, t: f64) {
-        self.0[i][0] = t.to_bits() ^ INF_BITS;
-    }
-
-    #[inline]
-    fn known_rate(&self, i: usize) -> Option<CellRate> {
-        self.known_rate_of(self.0[i])
-    }
-
-    #[inline]
-    fn known_rate_of(&self, [_, a, b, _]: [u64; 4]) -> Option<CellRate> {
-        (a != 0).then(|| CellRate {
-            inv_s_per_m: f32::from_bits(a as u32),
-            e_east: f32::from_bits((a >> 32) as u32),
-            e_south: f32::from_bits(b as u32),
-            class: (b >> 32) as u32,
-        })
-    }
-
-    #[inline]
-    fn rate<F: SpreadField>(&mut self, field: &mut F, i: usize) -> CellRate {
-        if let Some(r) = self.known_rate(i) {
-            return r;
-        }
-        let r = field.rate(i);
-        let node = &mut self.0[i];
-        node[1] = u64::from(r.inv_s_per_m.to_bits()) | (u64::from(r.e_east.to_bits()) << 32);
-        node[2] = u64::from(r.e_south.to_bits()) | (u64::from(r.class) << 32);
-        r
-    }
-
-    /// Cell `i`'s rate and time, from one read of its record (the rate asked of the field the
-    /// first time).
-    #[inline]
-    fn rate_and_time<F: SpreadField>(&mut self, field: &mut F, i: usize) -> (CellRate, f64) {
-        let node = self.0[i];
-        let t = f64::from_bits(node[0] ^ INF_BITS);
-        match self.known_rate_of(node) {
-            Some(r) => (r, t),
-            None => (self.rate(field, i), t),
-        }
-    }
-
-    /// A better time for cell `i`, with the cell where the fire entered its patch of one class
-    /// on the way (`None`: the cell itself).
-    #[inline]
-    fn better(&mut self, i: usize, t: f64, anchor: Option<usize>) {
-        let node = &mut self.0[i];
-        node[0] = t.to_bits() ^ INF_BITS;
-        node[3] = anchor.map_or(0, |a| a as u64 + 1);
-    }
-
-    /// The cell where the fire entered cell `i`'s patch of one class.
-    #[inline]
-    fn anchor(&self, i: usize) -> usize {
-        match self.0[i][3] & !SPOT_LIT {
-            0 => i,
-            a => a as usize - 1,
-        }
-    }
-
-    /// The cell's time is a spot fire's (no line from an anchor, until a move brings it sooner).
-    #[inline]
-    fn set_spot_lit(&mut self, i: usize) {
-        self.0[i][3] = SPOT_LIT;
-    }
-
-    fn spot_lit(&self, i: usize) -> bool {
-        self.0[i][3] & SPOT_LIT != 0
-    }
-}
 
 /// [`arrival_times`] over any [`SpreadField`], with its spot fires: a spot fire lights its
 /// cell at its time whatever lies between (so it crosses roads and rivers), then spreads.
@@ -302,16 +106,6 @@ pub struct Arrival {
     pub firebrands_landed: usize,
     /// The cells given a time (row-major indices, in the order they were first reached).
     pub reached: Vec<u32>,
-}
-
-/// Whether a queue entry (key, cell) still stands: the cell is not taken out and the entry
-/// holds its time (keys are times from `t0`; a key raised to the floor lies in the bucket being
-/// taken out, which this is not asked of). Each time given a cell is queued; most are bettered.
-fn queued<'a>(nodes: &'a Nodes, done: &'a BitGrid, t0: f64) -> impl Fn(f64, u32) -> bool + 'a {
-    move |key, i| {
-        let i = i as usize;
-        !done.get_index(i) && (nodes.t(i) - t0).to_bits() == key.to_bits()
-    }
 }
 
 /// [`arrival_times_in`] with the spot fires among the cells reached, the fire spreading from

@@ -1,0 +1,118 @@
+//! The arrival-time search's state per cell ([`super::spread`]): one 32-byte record of time,
+//! rate, class and anchor, and which queue entries still stand.
+
+use crate::fire::rate::{CellRate, SpreadField};
+use crate::grid::BitGrid;
+
+/// The search's state per cell in one 32-byte record (arrival time, rate, class and anchor
+/// together: a move reads all of them for its far cell, so one cache line serves it), zeroed
+/// by the allocator so that a short search touches only the pages it reaches. Word 0: the
+/// arrival time's bits XOR those of infinity (0: not reached); 1: inverse rate | e·east;
+/// 2: e·south | class; 3: anchor + 1 (0: the cell itself), its top bit set where the time is a
+/// spot fire's.
+pub(crate) struct Nodes(Vec<[u64; 4]>);
+
+const INF_BITS: u64 = 0x7ff0_0000_0000_0000;
+/// Word 3's flag of a cell whose time is a spot fire's.
+const SPOT_LIT: u64 = 1 << 63;
+
+impl Nodes {
+    pub(crate) fn new(n: usize) -> Self {
+        Nodes(vec![[0; 4]; n])
+    }
+
+    #[inline]
+    pub(crate) fn t(&self, i: usize) -> f64 {
+        f64::from_bits(self.0[i][0] ^ INF_BITS)
+    }
+
+    #[inline]
+    pub(crate) fn set_t(&mut self, i: usize, t: f64) {
+        self.0[i][0] = t.to_bits() ^ INF_BITS;
+    }
+
+    #[inline]
+    pub(crate) fn known_rate(&self, i: usize) -> Option<CellRate> {
+        self.known_rate_of(self.0[i])
+    }
+
+    #[inline]
+    pub(crate) fn known_rate_of(&self, [_, a, b, _]: [u64; 4]) -> Option<CellRate> {
+        (a != 0).then(|| CellRate {
+            inv_s_per_m: f32::from_bits(a as u32),
+            e_east: f32::from_bits((a >> 32) as u32),
+            e_south: f32::from_bits(b as u32),
+            class: (b >> 32) as u32,
+        })
+    }
+
+    #[inline]
+    pub(crate) fn rate<F: SpreadField>(&mut self, field: &mut F, i: usize) -> CellRate {
+        if let Some(r) = self.known_rate(i) {
+            return r;
+        }
+        let r = field.rate(i);
+        let node = &mut self.0[i];
+        node[1] = u64::from(r.inv_s_per_m.to_bits()) | (u64::from(r.e_east.to_bits()) << 32);
+        node[2] = u64::from(r.e_south.to_bits()) | (u64::from(r.class) << 32);
+        r
+    }
+
+    /// Cell `i`'s rate and time, from one read of its record (the rate asked of the field the
+    /// first time).
+    #[inline]
+    pub(crate) fn rate_and_time<F: SpreadField>(
+        &mut self,
+        field: &mut F,
+        i: usize,
+    ) -> (CellRate, f64) {
+        let node = self.0[i];
+        let t = f64::from_bits(node[0] ^ INF_BITS);
+        match self.known_rate_of(node) {
+            Some(r) => (r, t),
+            None => (self.rate(field, i), t),
+        }
+    }
+
+    /// A better time for cell `i`, with the cell where the fire entered its patch of one class
+    /// on the way (`None`: the cell itself).
+    #[inline]
+    pub(crate) fn better(&mut self, i: usize, t: f64, anchor: Option<usize>) {
+        let node = &mut self.0[i];
+        node[0] = t.to_bits() ^ INF_BITS;
+        node[3] = anchor.map_or(0, |a| a as u64 + 1);
+    }
+
+    /// The cell where the fire entered cell `i`'s patch of one class.
+    #[inline]
+    pub(crate) fn anchor(&self, i: usize) -> usize {
+        match self.0[i][3] & !SPOT_LIT {
+            0 => i,
+            a => a as usize - 1,
+        }
+    }
+
+    /// The cell's time is a spot fire's (no line from an anchor, until a move brings it sooner).
+    #[inline]
+    pub(crate) fn set_spot_lit(&mut self, i: usize) {
+        self.0[i][3] = SPOT_LIT;
+    }
+
+    pub(crate) fn spot_lit(&self, i: usize) -> bool {
+        self.0[i][3] & SPOT_LIT != 0
+    }
+}
+
+/// Whether a queue entry (key, cell) still stands: the cell is not taken out and the entry
+/// holds its time (keys are times from `t0`; a key raised to the floor lies in the bucket being
+/// taken out, which this is not asked of). Each time given a cell is queued; most are bettered.
+pub(crate) fn queued<'a>(
+    nodes: &'a Nodes,
+    done: &'a BitGrid,
+    t0: f64,
+) -> impl Fn(f64, u32) -> bool + 'a {
+    move |key, i| {
+        let i = i as usize;
+        !done.get_index(i) && (nodes.t(i) - t0).to_bits() == key.to_bits()
+    }
+}
