@@ -43,7 +43,8 @@ pub const ROTHERMEL_MEMORY: MemoryPerCell = MemoryPerCell {
 pub struct UpdateStats {
     /// Cells the search gave an arrival time (within the horizon).
     pub reached: usize,
-    /// Distinct fire classes among them (one Rothermel and crown computation each).
+    /// Fire classes computed (one Rothermel and crown computation each): those of the cells
+    /// reached and of the cells beside them whose spread the search asked for.
     pub classes: usize,
     /// Firebrands that landed on fuel and lit.
     pub firebrands_landed: usize,
