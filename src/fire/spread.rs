@@ -256,16 +256,15 @@ pub fn arrival_in<F: SpreadField>(
             let (ax, ay) = ((a % width) as i64, (a / width) as i64);
             let (ux, uy) = (cx - ax, cy - ay);
             let t_a = nodes.t(a).max(restart_s);
-            // The moves still to try: in the windows, those whose far cell is neither taken out
-            // (final: each comes out once, in order of time) nor bare and whose path crosses
-            // no bare cell; otherwise all, tested one by one below.
+            // The windows are read only where they lie wholly on the map.
             let margin = Window::REACH as i64;
             let in_window =
                 cx >= margin && cy >= margin && cx + margin < w as i64 && cy + margin < h as i64;
             let fast = windows.filter(|_| in_window).zip(closed.as_ref());
             // The moves to try, 64 at a time (bit k: move base + k): in the windows, those whose
             // far cell is neither taken out (final: each comes out once, in order of time) nor
-            // bare and whose path crosses no bare cell; otherwise each move tested here.
+            // bare and whose path crosses no bare cell (the windows hold at most 64 moves, so
+            // one chunk); otherwise each move tested here.
             for base in (0..moves.len()).step_by(64) {
                 let chunk = &moves[base..moves.len().min(base + 64)];
                 let mut live = match fast {
