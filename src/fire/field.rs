@@ -7,32 +7,25 @@
 //! Each class keeps its rate as the search reads it ([`CellRate`]: no trigonometry in the
 //! search's inner loop), and the search keeps each cell's once it is asked. The columns the
 //! search and the firebrands read at every cell (rate, whether it lofts) are kept apart from
-//! the rest of a class's fire, so that they stay in cache.
+//! the rest of a class's fire, so that they stay in cache. On a large map a thread beside the
+//! search computes the classes ahead of the front ([`super::ahead`]); the field keeps what it
+//! sends and hands its cells' rates to the search.
 
-use crate::fire::behavior::{FireContext, cell_fire_in};
-use crate::fire::classes::{ClassKey, LandscapeClasses};
-use crate::fire::crown::FireType;
+use std::thread::Scope;
+
+use crate::fire::ahead::Ahead;
+use crate::fire::behavior::FireContext;
+pub use crate::fire::class_fire::ClassOutcome;
+use crate::fire::class_fire::{ClassFire, ClassFires, FIRST_CLASS};
+use crate::fire::classes::LandscapeClasses;
 use crate::fire::firebrands::{EmberSampler, Firebrands, Lofted, Lofting};
 use crate::fire::fuel_models;
 use crate::fire::landscape::Landscape;
 use crate::fire::rothermel::Moisture;
-use crate::fire::spread::{CellRate, CellSpread, SpreadField};
+use crate::fire::spread::{CellRate, SpreadField};
 use crate::grid::BitGrid;
 use crate::terrain::Heightfield;
-use crate::units::{FT_PER_MIN_PER_MPS, M_PER_FT};
-
-/// A class with nothing to burn.
-const BARE: u32 = 1;
-/// Slot of the first class.
-const FIRST_CLASS: u32 = 2;
-
-/// What an update reports of the cells of one class.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ClassOutcome {
-    /// The head fire's intensity (the crown fire's where crowns burn), kW/m.
-    pub fireline_kw_per_m: f32,
-    pub fire_type: FireType,
-}
+use crate::units::FT_PER_MIN_PER_MPS;
 
 /// Firebrands, when the run spots.
 #[derive(Clone, Copy, Debug)]
@@ -45,29 +38,31 @@ pub struct Spotting {
     pub not_before_s: f64,
 }
 
+/// Below this many cells a search is too short for a thread beside it to get ahead.
+const MIN_CELLS_AHEAD: usize = 1 << 16;
+
 /// The spread of a landscape under one wind, computed as the search asks for it.
 pub struct RothermelField<'a> {
     landscape: &'a Landscape,
     terrain: &'a Heightfield,
+    fires: ClassFires<'a>,
     context: FireContext,
-    wind_heading_rad: f64,
-    ros_factor: f64,
-    /// Per class, what the update reports of its cells (all of a class's fire it keeps: a
-    /// landscape may hold a class for nearly every cell, so 8 bytes here, not a
-    /// [`crate::fire::behavior::CellFire`]'s 64).
-    outcomes: Vec<ClassOutcome>,
-    /// Each class's rate, with the class's slot as the search's class.
-    rates: Vec<CellRate>,
-    /// What each class lofts, where it lofts firebrands (its crowns burn, or surface fires spot).
-    lofting: Vec<Option<Lofting>>,
-    /// The landscape's classes, and this update's rate for each (its class the slot): all
-    /// zero until reached, so the table comes zeroed from the allocator and one read serves a
-    /// cell.
-    landscape_classes: &'a LandscapeClasses,
+    /// This update's rate of each landscape class (zero until computed), so the table comes
+    /// zeroed from the allocator and one read serves a cell; with what the update reports of
+    /// its cells ([`ClassOutcome::packed`], zero: none) and where it lofts, 1 + its index in
+    /// `lofting` (all of a class's fire kept: a landscape may hold a class for nearly every
+    /// cell, so 28 bytes each, not a [`crate::fire::behavior::CellFire`]'s 64).
     class_rates: Vec<[u32; 4]>,
+    outcomes: Vec<u64>,
+    lofts: Vec<u32>,
+    lofting: Vec<Lofting>,
     spotting: Option<Spotting>,
     /// Every cell with a fuel model burns in this update (see [`SpreadField::bare_cells`]).
     fuel_always_burns: bool,
+    /// The thread computing classes ahead of the front, if started, and the rates of cells it
+    /// computed that the search has not yet taken.
+    ahead: Option<Ahead>,
+    computed_cells: Vec<(u32, CellRate)>,
 }
 
 impl<'a> RothermelField<'a> {
@@ -96,80 +91,99 @@ impl<'a> RothermelField<'a> {
             && landscape_classes.fuels().iter().all(|&f| {
                 fuel_models::by_number(f).is_some_and(|fuel| context.fuel_always_burns(fuel))
             });
+        let n = landscape_classes.len();
         Self {
             landscape,
             terrain,
+            fires: ClassFires {
+                landscape_classes,
+                wind_heading_rad,
+                ros_factor,
+                surface_fire_spotting: spotting.map(|s| s.brands.params.surface_fire_spotting),
+            },
             context,
-            wind_heading_rad,
-            ros_factor,
-            outcomes: Vec::new(),
-            rates: Vec::new(),
+            class_rates: vec![[0; 4]; n],
+            outcomes: vec![0; n],
+            lofts: vec![0; n],
             lofting: Vec::new(),
-            landscape_classes,
-            class_rates: vec![[0; 4]; landscape_classes.len()],
             spotting,
             fuel_always_burns,
+            ahead: None,
+            computed_cells: Vec::new(),
         }
     }
 
-    fn add_class(&mut self, key: ClassKey) -> u32 {
-        let Some(fuel) = fuel_models::by_number(key.fuel) else {
-            return BARE;
+    /// Starts a thread in `scope` that computes classes ahead of the front (where the map is
+    /// large enough for it to pay, and a second core is there). The field must be dropped, or
+    /// [`Self::stop_ahead`] called, for the scope to end.
+    pub fn compute_ahead<'scope>(&mut self, scope: &'scope Scope<'scope, 'a>) {
+        let (w, h) = self.size();
+        let cores = std::thread::available_parallelism().map_or(1, usize::from);
+        // Inside a pool (a forecast's members) the cores are already busy, and the tiles it
+        // computes around the front would be work added.
+        let in_pool = rayon::current_thread_index().is_some();
+        if self.ahead.is_none()
+            && cores >= 2
+            && !in_pool
+            && w as usize * h as usize >= MIN_CELLS_AHEAD
+        {
+            self.ahead = Some(Ahead::spawn(scope, self.fires, self.context.clone(), w, h));
+        }
+    }
+
+    /// Stops the thread beside, if any (it ends after the tile it is on).
+    pub fn stop_ahead(&mut self) {
+        self.ahead = None;
+    }
+
+    /// Keeps a class's fire, unless already kept (by whichever thread computed it first).
+    fn keep(&mut self, k: usize, fire: &ClassFire) {
+        if self.class_rates[k][0] != 0 {
+            return;
+        }
+        self.class_rates[k] = fire.rate.bits();
+        if let Some(o) = fire.outcome {
+            self.outcomes[k] = o.packed();
+        }
+        if let Some(l) = fire.lofting {
+            self.lofting.push(l);
+            self.lofts[k] = self.lofting.len() as u32;
+        }
+    }
+
+    /// Keeps what the thread beside has computed, its cells' rates until the search takes them.
+    fn take_computed(&mut self) {
+        let Some(ahead) = self.ahead.take() else {
+            return;
         };
-        let slope = key.slope_fraction();
-        let upslope = key.upslope_heading_rad();
-        let fire = cell_fire_in(
-            &mut self.context,
-            fuel,
-            key.canopy,
-            self.wind_heading_rad - upslope,
-            slope,
-        );
-        let head = upslope + fire.head_from_upslope_rad;
-        let ros = fire.head_ros_mps * self.ros_factor;
-        let e = fire.eccentricity();
-        let id = self.outcomes.len() as u32 + FIRST_CLASS;
-        let rate = CellRate::of(
-            &CellSpread {
-                head_ros_mps: ros,
-                head_heading_rad: head,
-                eccentricity: e,
-            },
-            id,
-        );
-        self.outcomes.push(ClassOutcome {
-            fireline_kw_per_m: fire.fireline_kw_per_m as f32,
-            fire_type: fire.fire_type,
-        });
-        self.rates.push(rate);
-        let lofts = self
-            .spotting
-            .is_some_and(|s| fire.crowns_burn() || s.brands.params.surface_fire_spotting);
-        self.lofting.push(lofts.then(|| Lofting {
-            fireline_kw_per_m: fire.fireline_kw_per_m,
-            heat_per_area_kj_per_m2: fire.heat_per_area_kj_per_m2,
-            flame_length_m: fire.flame_length_m,
-            // The cover downwind: the canopy, or the fuel bed.
-            cover_height_m: if key.canopy.height_dm > 0 {
-                f64::from(key.canopy.height_dm) / 10.0
-            } else {
-                fuel.depth_ft * M_PER_FT
-            },
-        }));
-        id
+        for computed in ahead.computed() {
+            for (k, fire) in &computed.classes {
+                self.keep(*k as usize, fire);
+            }
+            self.computed_cells.extend_from_slice(&computed.cells);
+        }
+        self.ahead = Some(ahead);
     }
 
     /// What the update reports of cell `i`, if the search asked for its spread (every cell it
     /// reached) and it burns.
     pub fn outcome(&self, i: usize) -> Option<ClassOutcome> {
-        let k = self.landscape_classes.class_of(i)?;
-        let slot = self.class_rates.get(k)?[3].checked_sub(FIRST_CLASS)?;
-        self.outcomes.get(slot as usize).copied()
+        let k = self.fires.landscape_classes.class_of(i)?;
+        ClassOutcome::unpacked(*self.outcomes.get(k)?)
     }
 
-    /// Fire classes computed (each one Rothermel, and crown fire where crowns are).
-    pub fn classes(&self) -> usize {
-        self.outcomes.len()
+    /// The fire classes among `cells` (row-major indices).
+    pub fn classes_among(&self, cells: &[u32]) -> usize {
+        let classes = self.fires.landscape_classes;
+        let mut seen = BitGrid::new(classes.len() as u32, 1);
+        let mut count = 0;
+        for k in cells.iter().filter_map(|&i| classes.class_of(i as usize)) {
+            if !seen.get_index(k) {
+                seen.set_index(k, true);
+                count += 1;
+            }
+        }
+        count
     }
 }
 
@@ -179,36 +193,35 @@ impl SpreadField for RothermelField<'_> {
     }
 
     fn rate(&mut self, i: usize) -> CellRate {
-        let Some(k) = self.landscape_classes.class_of(i) else {
+        let Some(k) = self.fires.landscape_classes.class_of(i) else {
             return CellRate::BARE;
         };
-        match self.class_rates[k] {
-            [0, ..] => {
-                let c = self.add_class(self.landscape_classes.key(k));
-                let r = match c.checked_sub(FIRST_CLASS) {
-                    Some(slot) => self.rates[slot as usize],
-                    None => CellRate::BARE,
-                };
-                self.class_rates[k] = [
-                    r.inv_s_per_m.to_bits(),
-                    r.e_east.to_bits(),
-                    r.e_south.to_bits(),
-                    r.class,
-                ];
-                r
+        if self.class_rates[k][0] == 0 {
+            // Perhaps computed beside meanwhile; if not, here.
+            self.take_computed();
+            if self.class_rates[k][0] == 0 {
+                let fire = self.fires.fire(&mut self.context, k);
+                self.keep(k, &fire);
             }
-            [inv, east, south, class] => CellRate {
-                inv_s_per_m: f32::from_bits(inv),
-                e_east: f32::from_bits(east),
-                e_south: f32::from_bits(south),
-                class,
-            },
         }
+        CellRate::from_bits(self.class_rates[k])
+    }
+
+    #[inline]
+    fn reached(&mut self, _i: usize, x: u32, y: u32) {
+        if let Some(ahead) = self.ahead.as_mut() {
+            ahead.reached(x, y);
+        }
+    }
+
+    fn computed_ahead(&mut self, out: &mut Vec<(u32, CellRate)>) {
+        self.take_computed();
+        out.append(&mut self.computed_cells);
     }
 
     fn bare_cells(&self) -> Option<&BitGrid> {
         self.fuel_always_burns
-            .then(|| self.landscape_classes.no_fuel())
+            .then(|| self.fires.landscape_classes.no_fuel())
     }
 
     fn straight_time_s(&mut self, rate: &CellRate, east_m: f64, south_m: f64) -> f64 {
@@ -236,12 +249,15 @@ impl SpreadField for RothermelField<'_> {
         if t_s < self.spotting?.emit_after_s {
             return None;
         }
-        let k = c.checked_sub(FIRST_CLASS)?;
+        let k = c.checked_sub(FIRST_CLASS)? as usize;
+        // Numbered in the order the classes were kept: dense, for the firebrands' table of
+        // each class's jumps.
+        let slot = self.lofts.get(k)?.checked_sub(1)?;
         Some(Lofted {
             cell: i as u32,
             t_s,
-            class: k,
-            lofting: self.lofting[k as usize]?,
+            class: slot,
+            lofting: *self.lofting.get(slot as usize)?,
         })
     }
 }
@@ -249,7 +265,173 @@ impl SpreadField for RothermelField<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fire::firebrands::SpotParams;
+    use crate::fire::landscape::{CanopyCell, CanopyLayers};
+    use crate::fire::spread::{Stencil, arrival_in};
     use crate::grid::{Cell, Grid};
+
+    /// A map large enough for a thread beside: grass and timber under canopies of their own,
+    /// a road, on rough terrain (a class for most cells), in dry fuels.
+    fn rough(side: u32) -> (Landscape, Heightfield) {
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut random = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let mut fuel = Grid::new(side, side, 1u8);
+        let mut canopy = CanopyLayers::open(side, side);
+        let mut elevation = Grid::new(side, side, 0f32);
+        for y in 0..side {
+            for x in 0..side {
+                let c = Cell::new(x, y);
+                let r = random();
+                if x > side / 3 {
+                    fuel[c] = 165; // TU5
+                    canopy.set(
+                        c,
+                        CanopyCell {
+                            cover_pct: 40 + (r % 50) as u8,
+                            height_dm: 150 + ((r >> 8) % 100) as u16,
+                            base_height_dm: 10 + ((r >> 16) % 30) as u16,
+                            bulk_density_cg_per_m3: 10 + ((r >> 24) % 20) as u16,
+                        },
+                    );
+                }
+                if y == side / 2 {
+                    fuel[c] = 0;
+                }
+                elevation[c] = ((r >> 32) % 500) as f32 / 100.0 + x as f32 * 0.4;
+            }
+        }
+        let mut landscape = Landscape::surface(fuel).with_canopy(Some(canopy));
+        landscape.moisture = Moisture {
+            one_hour: 0.03,
+            ten_hour: 0.03,
+            hundred_hour: 0.03,
+            live_herb: 0.3,
+            live_woody: 0.6,
+        };
+        (landscape, Heightfield::new(elevation, 30.0))
+    }
+
+    fn field<'a>(
+        landscape: &'a Landscape,
+        terrain: &'a Heightfield,
+        classes: &'a LandscapeClasses,
+    ) -> RothermelField<'a> {
+        let cell_m = terrain.cell_size_m();
+        let spotting = Spotting {
+            brands: Firebrands {
+                params: SpotParams::default(),
+                wind_heading_rad: 1.2,
+                wind20_mps: 7.0,
+                fine_moisture: landscape.moisture.one_hour,
+                cell_area_m2: cell_m * cell_m,
+                seed: 3,
+            },
+            emit_after_s: f64::NEG_INFINITY,
+            not_before_s: 0.0,
+        };
+        RothermelField::new(
+            landscape,
+            terrain,
+            classes,
+            &landscape.moisture,
+            7.0,
+            1.2,
+            1.0,
+            Some(spotting),
+        )
+    }
+
+    /// The thread beside gives a tile's cells and the eight tiles around it, each cell the
+    /// rate the field gives it, each class once.
+    #[test]
+    fn the_thread_beside_computes_the_tiles_around_a_cell_as_the_field_does() {
+        let (landscape, terrain) = rough(256);
+        let classes = LandscapeClasses::of(&landscape, &terrain);
+        let mut own = field(&landscape, &terrain, &classes);
+        let beside = field(&landscape, &terrain, &classes);
+        let (cells, class_count) = std::thread::scope(|scope| {
+            let ahead = Ahead::spawn(scope, beside.fires, beside.context.clone(), 256, 256);
+            let mut ahead = ahead;
+            // Cell (85, 130) lies in tile (10, 16): tiles 9–11 × 15–17, cells 72–95 × 120–143.
+            ahead.reached(85, 130);
+            ahead.reached(86, 131); // the same tile: asked once
+            let mut cells = Vec::new();
+            let mut class_count = 0;
+            for _ in 0..9 {
+                let computed = ahead.wait().expect("a tile");
+                class_count += computed.classes.len();
+                for (k, fire) in &computed.classes {
+                    assert_eq!(*fire, own.fires.fire(&mut own.context, *k as usize));
+                }
+                cells.extend(computed.cells);
+            }
+            (cells, class_count)
+        });
+        let mut indices: Vec<u32> = cells.iter().map(|&(i, _)| i).collect();
+        indices.sort_unstable();
+        let block: Vec<u32> = (120..144)
+            .flat_map(|y| (72..96).map(move |x| y * 256 + x))
+            .collect();
+        assert_eq!(
+            indices, block,
+            "the 3 × 3 tiles around the cell, each cell once"
+        );
+        for &(i, rate) in &cells {
+            assert_eq!(rate, own.rate(i as usize), "cell {i}");
+        }
+        let distinct = own.classes_among(&indices);
+        assert_eq!(class_count, distinct, "each class computed once");
+    }
+
+    /// With the thread beside computing ahead, a search gives the same times, spot fires and
+    /// outcomes, bit for bit, as the search computing every class itself.
+    #[test]
+    fn computing_ahead_changes_nothing_the_search_finds() {
+        let (landscape, terrain) = rough(320);
+        let classes = LandscapeClasses::of(&landscape, &terrain);
+        let sources = [(Cell::new(60, 100), 0.0), (Cell::new(200, 250), 30.0)];
+        let search = |ahead: bool| {
+            std::thread::scope(|scope| {
+                let mut f = field(&landscape, &terrain, &classes);
+                if ahead {
+                    f.compute_ahead(scope);
+                    assert!(f.ahead.is_some(), "started");
+                }
+                let arrival = arrival_in(&mut f, 30.0, &sources, 0.0, Stencil::THIRTY_TWO, 5400.0);
+                f.stop_ahead();
+                let outcomes: Vec<Option<ClassOutcome>> = arrival
+                    .reached
+                    .iter()
+                    .map(|&i| f.outcome(i as usize))
+                    .collect();
+                (arrival, outcomes)
+            })
+        };
+        let (alone, alone_outcomes) = search(false);
+        let (beside, beside_outcomes) = search(true);
+        assert!(
+            alone.reached.len() > 20_000,
+            "{} reached",
+            alone.reached.len()
+        );
+        assert!(!alone.spot_fires.is_empty(), "spot fires lit");
+        let same_bits = |a: &Grid<f64>, b: &Grid<f64>| {
+            a.as_slice()
+                .iter()
+                .zip(b.as_slice())
+                .all(|(x, y)| x.to_bits() == y.to_bits())
+        };
+        assert!(same_bits(&alone.time_s, &beside.time_s), "times differ");
+        assert_eq!(alone.spot_fires, beside.spot_fires);
+        assert_eq!(alone.firebrands_landed, beside.firebrands_landed);
+        assert_eq!(alone.reached, beside.reached);
+        assert_eq!(alone_outcomes, beside_outcomes);
+    }
 
     /// The bare cells the field tells are exactly those whose rates are bare, at any moisture
     /// (soaked fuel keeps a vanishing rate: Rothermel's damping only nears zero), and a

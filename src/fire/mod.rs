@@ -4,7 +4,9 @@
 //! ([`paper`], whose moving circles are [`source::Source`]s) and the Rothermel spread on a map
 //! ([`surface`]) implement.
 
+pub mod ahead;
 pub mod behavior;
+pub mod class_fire;
 pub mod classes;
 pub mod crown;
 pub mod ember_queue;

@@ -52,10 +52,16 @@ impl Nodes {
             return r;
         }
         let r = field.rate(i);
+        self.keep_rate(i, r);
+        r
+    }
+
+    /// Keeps cell `i`'s rate (the field's answer, perhaps computed ahead of the search).
+    #[inline]
+    pub(crate) fn keep_rate(&mut self, i: usize, r: CellRate) {
         let node = &mut self.0[i];
         node[1] = u64::from(r.inv_s_per_m.to_bits()) | (u64::from(r.e_east.to_bits()) << 32);
         node[2] = u64::from(r.e_south.to_bits()) | (u64::from(r.class) << 32);
-        r
     }
 
     /// Cell `i`'s rate and time, from one read of its record (the rate asked of the field the

@@ -69,6 +69,28 @@ impl CellRate {
         self.inv_s_per_m > 0.0
     }
 
+    /// The rate as four words, the first never zero (the inverse rate is never zero), so that
+    /// a zeroed table of them reads "not computed".
+    #[inline]
+    pub fn bits(&self) -> [u32; 4] {
+        [
+            self.inv_s_per_m.to_bits(),
+            self.e_east.to_bits(),
+            self.e_south.to_bits(),
+            self.class,
+        ]
+    }
+
+    #[inline]
+    pub fn from_bits([inv, east, south, class]: [u32; 4]) -> Self {
+        CellRate {
+            inv_s_per_m: f32::from_bits(inv),
+            e_east: f32::from_bits(east),
+            e_south: f32::from_bits(south),
+            class,
+        }
+    }
+
     /// Slowness (s/m) along the unit vector (east, south).
     #[inline]
     pub fn slowness(&self, east: f32, south: f32) -> f32 {
@@ -99,6 +121,12 @@ pub trait SpreadField {
     fn lofted(&mut self, _i: usize, _class: u32, _t_s: f64) -> Option<Lofted> {
         None
     }
+    /// The search gave cell `i`, at (x, y), its first time: a field that computes rates ahead
+    /// of the front may start on the cells around it.
+    fn reached(&mut self, _i: usize, _x: u32, _y: u32) {}
+    /// Rates computed ahead of the front since last asked, (cell, rate) onto `out`, for the
+    /// search to keep before it asks for them.
+    fn computed_ahead(&mut self, _out: &mut Vec<(u32, CellRate)>) {}
     /// Time (s) for fire in the class of `rate` (a cell's of it) to cover (east_m, south_m) in
     /// a straight line.
     fn straight_time_s(&mut self, _rate: &CellRate, _east_m: f64, _south_m: f64) -> f64 {

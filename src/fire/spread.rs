@@ -59,6 +59,9 @@ struct Windows<'a> {
     near_bare: &'a BitGrid,
 }
 
+/// Cells taken out between two takings of the rates computed ahead ([`SpreadField::computed_ahead`]).
+const TAKE_AHEAD_EVERY: u32 = 16;
+
 /// Cells taken out before their firebrands are looked up together.
 const LOFT_BATCH: usize = 64;
 
@@ -149,6 +152,7 @@ pub fn arrival_in<F: SpreadField>(
         if t < nodes.t(i) {
             if nodes.t(i).is_infinite() {
                 reached.push(i as u32);
+                field.reached(i, cell.x, cell.y);
             }
             nodes.set_t(i, t);
             heap.push(t - t0, i as u32);
@@ -181,6 +185,9 @@ pub fn arrival_in<F: SpreadField>(
     // Cells taken out whose firebrands are not yet handed over, and the earliest one's time.
     let mut burnt: Vec<(u32, u32, f64)> = Vec::with_capacity(LOFT_BATCH);
     let mut burnt_oldest_s = f64::INFINITY;
+    // Rates the field computed ahead of the front, taken every few cells.
+    let mut ahead = Vec::new();
+    let mut pops = 0u32;
     let landed = std::thread::scope(|scope| {
         // Made in here, so that its end closes the channel the thread beside waits on.
         let mut embers = sampler.map(EmberQueue::new);
@@ -215,6 +222,7 @@ pub fn arrival_in<F: SpreadField>(
                         if t_spot < nodes.t(j) && nodes.rate(field, j).burns() {
                             if nodes.t(j).is_infinite() {
                                 reached.push(j as u32);
+                                field.reached(j, (j % width) as u32, (j / width) as u32);
                             }
                             nodes.set_t(j, t_spot);
                             nodes.set_spot_lit(j);
@@ -227,6 +235,13 @@ pub fn arrival_in<F: SpreadField>(
                 break;
             };
             floor = floor.max(key);
+            pops += 1;
+            if pops.is_multiple_of(TAKE_AHEAD_EVERY) {
+                field.computed_ahead(&mut ahead);
+                for (j, r) in ahead.drain(..) {
+                    nodes.keep_rate(j as usize, r);
+                }
+            }
             let i = i as usize;
             if done.get_index(i) {
                 continue;
@@ -350,6 +365,8 @@ pub fn arrival_in<F: SpreadField>(
                     if t_new < t_j && t_new <= until_s {
                         if t_j.is_infinite() {
                             reached.push(j as u32);
+                            let (x, y) = (cx + i64::from(m.dx), cy + i64::from(m.dy));
+                            field.reached(j, x as u32, y as u32);
                         }
                         // A cell entered from another class, or by a long move, starts a new line.
                         let anchor = match via {

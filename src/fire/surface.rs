@@ -32,7 +32,8 @@ const EMBER_WINDOW_S: f64 = 120.0;
 /// World (a 2048² run whose fire stayed small). A member is the model and its update, and a
 /// copy of the burn times (8). The generated scene, dry, a day under the same wind, peaked at 84
 /// for the whole World (4096²). `tests/memory.rs` spreads that worst case as a run's model and
-/// as a forecast member (257 on 2026-12-21), and holds each peak within its charge.
+/// as a forecast member (257 on 2026-12-21; 220 and 177 on 2026-12-22, once each class's fire
+/// was kept in tables by landscape class), and holds each peak within its charge.
 pub const ROTHERMEL_MEMORY: MemoryPerCell = MemoryPerCell {
     world: 328,
     member: 280,
@@ -43,8 +44,8 @@ pub const ROTHERMEL_MEMORY: MemoryPerCell = MemoryPerCell {
 pub struct UpdateStats {
     /// Cells the search gave an arrival time (within the horizon).
     pub reached: usize,
-    /// Fire classes computed (one Rothermel and crown computation each): those of the cells
-    /// reached and of the cells beside them whose spread the search asked for.
+    /// Fire classes among the cells reached (one Rothermel and crown computation each; the
+    /// update also computes those of cells around them, ahead of the front).
     pub classes: usize,
     /// Firebrands that landed on fuel and lit.
     pub firebrands_landed: usize,
@@ -162,17 +163,26 @@ impl RothermelModel {
             emit_after_s: now_s - EMBER_WINDOW_S,
             not_before_s: now_s,
         });
-        let mut field = RothermelField::new(
-            &self.landscape,
-            &self.terrain,
-            &self.classes,
-            &self.landscape.moisture,
-            self.wind.speed_mps,
-            heading,
-            self.ros_factor,
-            spotting,
-        );
-        let arrival = arrival_in(&mut field, cell_m, burning, now_s, STENCIL, self.horizon_s);
+        let (landscape, terrain, classes) = (&self.landscape, &*self.terrain, &*self.classes);
+        let (wind_mps, ros_factor, horizon_s) =
+            (self.wind.speed_mps, self.ros_factor, self.horizon_s);
+        // The scope ends with the thread that computes classes ahead of the search.
+        let (arrival, field) = std::thread::scope(|scope| {
+            let mut field = RothermelField::new(
+                landscape,
+                terrain,
+                classes,
+                &landscape.moisture,
+                wind_mps,
+                heading,
+                ros_factor,
+                spotting,
+            );
+            field.compute_ahead(scope);
+            let arrival = arrival_in(&mut field, cell_m, burning, now_s, STENCIL, horizon_s);
+            field.stop_ahead();
+            (arrival, field)
+        });
         // Spot fires already burning stay so; what had not caught fire is forecast anew.
         let before = std::mem::take(&mut self.spot_fires);
         let alight: Vec<u32> = before
@@ -191,7 +201,7 @@ impl RothermelModel {
         }
         self.stats = UpdateStats {
             reached: arrival.reached.len(),
-            classes: field.classes(),
+            classes: field.classes_among(&arrival.reached),
             firebrands_landed: arrival.firebrands_landed,
         };
     }

@@ -1,0 +1,145 @@
+//! One fire class's fire under an update's wind: the rate the search reads, what the update
+//! reports of the class's cells and how they loft firebrands. The search computes a class when
+//! it first needs one, or the thread beside it has computed it ahead of the front
+//! ([`super::ahead`]): a class's fire depends only on its key and the update's wind, so both
+//! give the same bits.
+
+use crate::fire::behavior::{FireContext, cell_fire_in};
+use crate::fire::classes::LandscapeClasses;
+use crate::fire::crown::FireType;
+use crate::fire::firebrands::Lofting;
+use crate::fire::fuel_models;
+use crate::fire::rate::{CellRate, CellSpread};
+use crate::units::M_PER_FT;
+
+/// The search's class of the cells in landscape class `k` is `k + FIRST_CLASS` (0: none).
+pub(crate) const FIRST_CLASS: u32 = 2;
+
+/// What an update reports of the cells of one class.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ClassOutcome {
+    /// The head fire's intensity (the crown fire's where crowns burn), kW/m.
+    pub fireline_kw_per_m: f32,
+    pub fire_type: FireType,
+}
+
+/// The fire types in the order of their codes in [`ClassOutcome::packed`].
+const FIRE_TYPES: [FireType; 4] = [
+    FireType::Surface,
+    FireType::Torching,
+    FireType::ConditionalCrown,
+    FireType::Crowning,
+];
+
+impl ClassOutcome {
+    /// In one word, never zero, so that a table of them comes zeroed from the allocator with
+    /// zero for "not computed" (8 bytes a landscape class, only its pages touched).
+    pub(crate) fn packed(self) -> u64 {
+        let code = FIRE_TYPES
+            .iter()
+            .position(|&t| t == self.fire_type)
+            .unwrap_or(0) as u64;
+        u64::from(self.fireline_kw_per_m.to_bits()) | (code + 1) << 32
+    }
+
+    pub(crate) fn unpacked(word: u64) -> Option<Self> {
+        let code = (word >> 32).checked_sub(1)?;
+        Some(ClassOutcome {
+            fireline_kw_per_m: f32::from_bits(word as u32),
+            fire_type: *FIRE_TYPES.get(code as usize)?,
+        })
+    }
+}
+
+/// One class's fire.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct ClassFire {
+    pub rate: CellRate,
+    /// `None` where the class does not burn.
+    pub outcome: Option<ClassOutcome>,
+    /// Where the class lofts firebrands (its crowns burn, or surface fires spot).
+    pub lofting: Option<Lofting>,
+}
+
+/// What every class's fire shares in one update, to be computed on any thread.
+#[derive(Clone, Copy)]
+pub(crate) struct ClassFires<'a> {
+    pub landscape_classes: &'a LandscapeClasses,
+    /// Where the wind blows towards, radians clockwise from north.
+    pub wind_heading_rad: f64,
+    /// Multiplies every rate (a forecast member's error).
+    pub ros_factor: f64,
+    /// `None` without spotting; else whether surface fires loft firebrands too.
+    pub surface_fire_spotting: Option<bool>,
+}
+
+impl ClassFires<'_> {
+    /// The fire of landscape class `k`.
+    pub(crate) fn fire(&self, context: &mut FireContext, k: usize) -> ClassFire {
+        let key = self.landscape_classes.key(k);
+        let Some(fuel) = fuel_models::by_number(key.fuel) else {
+            return ClassFire {
+                rate: CellRate::BARE,
+                outcome: None,
+                lofting: None,
+            };
+        };
+        let upslope = key.upslope_heading_rad();
+        let fire = cell_fire_in(
+            context,
+            fuel,
+            key.canopy,
+            self.wind_heading_rad - upslope,
+            key.slope_fraction(),
+        );
+        let rate = CellRate::of(
+            &CellSpread {
+                head_ros_mps: fire.head_ros_mps * self.ros_factor,
+                head_heading_rad: upslope + fire.head_from_upslope_rad,
+                eccentricity: fire.eccentricity(),
+            },
+            k as u32 + FIRST_CLASS,
+        );
+        let lofts = self
+            .surface_fire_spotting
+            .is_some_and(|surface| fire.crowns_burn() || surface);
+        ClassFire {
+            rate,
+            outcome: rate.burns().then_some(ClassOutcome {
+                fireline_kw_per_m: fire.fireline_kw_per_m as f32,
+                fire_type: fire.fire_type,
+            }),
+            lofting: lofts.then(|| Lofting {
+                fireline_kw_per_m: fire.fireline_kw_per_m,
+                heat_per_area_kj_per_m2: fire.heat_per_area_kj_per_m2,
+                flame_length_m: fire.flame_length_m,
+                // The cover downwind: the canopy, or the fuel bed.
+                cover_height_m: if key.canopy.height_dm > 0 {
+                    f64::from(key.canopy.height_dm) / 10.0
+                } else {
+                    fuel.depth_ft * M_PER_FT
+                },
+            }),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn outcomes_pack_into_a_nonzero_word_and_back() {
+        for fire_type in FIRE_TYPES {
+            for fireline_kw_per_m in [0.0f32, 1.5, 31_000.0] {
+                let o = ClassOutcome {
+                    fireline_kw_per_m,
+                    fire_type,
+                };
+                assert_ne!(o.packed(), 0);
+                assert_eq!(ClassOutcome::unpacked(o.packed()), Some(o));
+            }
+        }
+        assert_eq!(ClassOutcome::unpacked(0), None, "not computed");
+    }
+}
