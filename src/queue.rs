@@ -96,21 +96,26 @@ impl RadixHeap {
 
 /// The monotone queue of the fire's arrival-time search: keys (times from the search's start)
 /// fall into fixed-width buckets over the horizon, so narrow that a cell's move (tens of
-/// seconds) almost always lands in a later bucket than the one being taken out. A push is a
-/// division and a `Vec::push`; a bucket is sorted once when its turn comes (about a hundred
-/// entries on a large fire, in cache), and a pop takes the last of it. The rare key that falls in the current bucket (or below it:
-/// such keys come out next) is put in its sorted place.
+/// seconds) almost always lands in a later bucket than the one being taken out. A later bucket
+/// holds cells alone (4 bytes each): the key is the cell's time when the bucket's turn comes,
+/// so a cell bettered within one bucket is queued once. Each cell carries a stamp, the bucket
+/// it was last queued in (kept by the caller: [`Self::push`] takes and gives it), which tells
+/// whether a cell in a bucket still belongs there. A push is a division and a `Vec::push`; a
+/// bucket is sorted once when its turn comes (about a hundred entries on a large fire, in
+/// cache), and a pop takes the last of it. The rare key that falls in the current bucket (or
+/// below it: such keys come out next) is put in its sorted place.
 #[derive(Debug)]
 pub(crate) struct BucketQueue {
     /// Key width of one bucket (infinite: one bucket, sorted as it fills).
     width: f64,
-    /// The buckets after the current one.
-    buckets: Vec<Vec<(u64, u32)>>,
+    /// The buckets after the current one: their cells.
+    buckets: Vec<Vec<u32>>,
     current: usize,
-    /// The current bucket's entries, keys (as bits: they are not negative) descending.
+    /// The current bucket's entries, keys (as bits: they are not negative) descending, then
+    /// cells descending.
     sorted: Vec<(u64, u32)>,
     /// Emptied buffers of buckets taken out, for buckets yet to fill (no regrowing each).
-    spare: Vec<Vec<(u64, u32)>>,
+    spare: Vec<Vec<u32>>,
 }
 
 impl BucketQueue {
@@ -135,62 +140,70 @@ impl BucketQueue {
         }
     }
 
-    /// `key` must not be negative.
+    /// Queues `node` at `key` (not negative), which must be the time the node will hold when
+    /// its bucket's turn comes unless it is bettered meanwhile. `stamp` is the node's stamp
+    /// (0 at first); the one returned is its new stamp.
     #[inline]
-    pub(crate) fn push(&mut self, key: f64, node: u32) {
+    pub(crate) fn push(&mut self, key: f64, node: u32, stamp: u32) -> u32 {
         debug_assert!(key >= 0.0, "bucket queue keys must not be negative");
         // NaN goes to the first bucket, as `as` saturates.
         let b = ((key / self.width) as usize).min(Self::BUCKETS - 1);
-        let bits = key.to_bits();
         if b <= self.current {
-            let at = self.sorted.partition_point(|&(k, _)| k > bits);
+            let bits = key.to_bits();
+            let at = self.sorted.partition_point(|&e| e > (bits, node));
             self.sorted.insert(at, (bits, node));
-        } else {
+            return stamp;
+        }
+        let new_stamp = b as u32;
+        if stamp != new_stamp {
             let bucket = &mut self.buckets[b];
             if bucket.capacity() == 0
                 && let Some(buffer) = self.spare.pop()
             {
                 *bucket = buffer;
             }
-            bucket.push((bits, node));
+            bucket.push(node);
         }
+        new_stamp
     }
 
-    /// Moves on to the next bucket with entries, keeping of a bucket it moves into only the
-    /// entries `live` keeps (given key and node); false when there is none. A search's queue
-    /// holds an entry for every time it gave a cell, most of them bettered before their turn:
-    /// dropped unsorted, they cost one test each instead of a place in the sort and a pop.
-    fn advance(&mut self, live: &impl Fn(f64, u32) -> bool) -> bool {
+    /// Moves on to the next bucket with entries, keeping of a bucket it moves into the nodes
+    /// `key_of` gives a key (given the node and the bucket: `None` where the node is taken out
+    /// or was last queued in another bucket); false when there is none.
+    fn advance(&mut self, key_of: &impl Fn(u32, u32) -> Option<f64>) -> bool {
         while self.sorted.is_empty() {
             if self.current + 1 >= Self::BUCKETS {
                 return false;
             }
             self.current += 1;
-            let next = std::mem::take(&mut self.buckets[self.current]);
-            let emptied = std::mem::replace(&mut self.sorted, next);
-            if emptied.capacity() > 0 {
-                self.spare.push(emptied);
+            let mut next = std::mem::take(&mut self.buckets[self.current]);
+            let b = self.current as u32;
+            self.sorted.extend(
+                next.iter()
+                    .filter_map(|&n| key_of(n, b).map(|k| (k.to_bits(), n))),
+            );
+            next.clear();
+            if next.capacity() > 0 {
+                self.spare.push(next);
             }
-            self.sorted.retain(|&(k, n)| live(f64::from_bits(k), n));
-            self.sorted
-                .sort_unstable_by_key(|&(k, _)| std::cmp::Reverse(k));
+            self.sorted.sort_unstable_by(|a, b| b.cmp(a));
         }
         true
     }
 
-    /// The entry of smallest key, with its key, among those `live` keeps (it is asked of an
-    /// entry when its bucket's turn comes, not of those pushed into the bucket being taken
-    /// out).
-    pub(crate) fn pop(&mut self, live: &impl Fn(f64, u32) -> bool) -> Option<(f64, u32)> {
-        if !self.advance(live) {
+    /// The entry of smallest key, with its key (`key_of` as for [`Self::advance`]; it is asked
+    /// of a bucket's nodes when its turn comes, not of those pushed into the bucket being
+    /// taken out).
+    pub(crate) fn pop(&mut self, key_of: &impl Fn(u32, u32) -> Option<f64>) -> Option<(f64, u32)> {
+        if !self.advance(key_of) {
             return None;
         }
         self.sorted.pop().map(|(k, n)| (f64::from_bits(k), n))
     }
 
-    /// The smallest key, leaving it in (`live` as for [`Self::pop`]).
-    pub(crate) fn min_key(&mut self, live: &impl Fn(f64, u32) -> bool) -> Option<f64> {
-        if !self.advance(live) {
+    /// The smallest key, leaving it in (`key_of` as for [`Self::pop`]).
+    pub(crate) fn min_key(&mut self, key_of: &impl Fn(u32, u32) -> Option<f64>) -> Option<f64> {
+        if !self.advance(key_of) {
             return None;
         }
         self.sorted.last().map(|&(k, _)| f64::from_bits(k))
@@ -201,27 +214,65 @@ impl BucketQueue {
 mod tests {
     use super::*;
 
-    const ALL: fn(f64, u32) -> bool = |_, _| true;
+    /// Nodes' times, stamps and whether taken out, kept as a search keeps them.
+    struct Nodes {
+        t: Vec<f64>,
+        stamp: Vec<u32>,
+        done: Vec<bool>,
+    }
+
+    impl Nodes {
+        fn new(n: usize) -> Self {
+            Nodes {
+                t: vec![f64::INFINITY; n],
+                stamp: vec![0; n],
+                done: vec![false; n],
+            }
+        }
+
+        /// Gives `node` the time `key` and queues it.
+        fn queue(&mut self, q: &mut BucketQueue, key: f64, node: u32) {
+            let n = node as usize;
+            self.t[n] = key;
+            self.stamp[n] = q.push(key, node, self.stamp[n]);
+        }
+
+        fn key_of(&self) -> impl Fn(u32, u32) -> Option<f64> + '_ {
+            |node, b| {
+                let n = node as usize;
+                (!self.done[n] && self.stamp[n] == b).then_some(self.t[n])
+            }
+        }
+
+        fn pop(&mut self, q: &mut BucketQueue) -> Option<(f64, u32)> {
+            let popped = q.pop(&self.key_of());
+            if let Some((_, n)) = popped {
+                self.done[n as usize] = true;
+            }
+            popped
+        }
+    }
 
     /// Keys come out in order, whether they land in later buckets, in the current one, below
     /// it (they come out next) or past the horizon (in the last bucket).
     #[test]
     fn a_bucket_queue_gives_its_keys_in_order() {
         let mut q = BucketQueue::new(100.0);
-        assert_eq!(q.pop(&ALL), None);
+        let mut nodes = Nodes::new(12);
+        assert_eq!(nodes.pop(&mut q), None);
         for (k, key) in [50.0, 3.0, 99.99, 0.0, 3.0001, 250.0, 42.0]
             .into_iter()
             .enumerate()
         {
-            q.push(key, k as u32);
+            nodes.queue(&mut q, key, k as u32);
         }
-        assert_eq!(q.min_key(&ALL), Some(0.0));
-        assert_eq!(q.pop(&ALL), Some((0.0, 3)));
-        assert_eq!(q.pop(&ALL), Some((3.0, 1)));
+        assert_eq!(q.min_key(&nodes.key_of()), Some(0.0));
+        assert_eq!(nodes.pop(&mut q), Some((0.0, 3)));
+        assert_eq!(nodes.pop(&mut q), Some((3.0, 1)));
         // Into the bucket being taken out, and below what came out last.
-        q.push(3.00005, 10);
-        q.push(1.0, 11);
-        let rest: Vec<(f64, u32)> = std::iter::from_fn(|| q.pop(&ALL)).collect();
+        nodes.queue(&mut q, 3.00005, 10);
+        nodes.queue(&mut q, 1.0, 11);
+        let rest: Vec<(f64, u32)> = std::iter::from_fn(|| nodes.pop(&mut q)).collect();
         assert_eq!(
             rest,
             vec![
@@ -234,37 +285,40 @@ mod tests {
                 (250.0, 5)
             ]
         );
-        assert_eq!(q.min_key(&ALL), None);
+        assert_eq!(q.min_key(&nodes.key_of()), None);
         // An unbounded horizon is one bucket.
         let mut one = BucketQueue::new(f64::INFINITY);
+        let mut nodes = Nodes::new(3);
         for (k, key) in [5.0, 1e12, 2.0].into_iter().enumerate() {
-            one.push(key, k as u32);
+            nodes.queue(&mut one, key, k as u32);
         }
-        let keys: Vec<f64> = std::iter::from_fn(|| one.pop(&ALL))
+        let keys: Vec<f64> = std::iter::from_fn(|| nodes.pop(&mut one))
             .map(|(k, _)| k)
             .collect();
         assert_eq!(keys, vec![2.0, 5.0, 1e12]);
     }
 
-    /// Entries the test drops never come out, even the smallest, and the test is asked only of
-    /// a bucket's entries when its turn comes: an entry pushed into the bucket being taken out
-    /// comes out whatever the test says.
+    /// A node bettered comes out once, at its best key: queued again in an earlier bucket (its
+    /// entry in the later one dropped), or queued once within one bucket (the key read when
+    /// the bucket's turn comes); a node taken out meanwhile does not come out again, and equal
+    /// keys come out in the order of their nodes.
     #[test]
-    fn dropped_entries_do_not_come_out() {
+    fn a_bettered_node_comes_out_once_at_its_best_key() {
         let mut q = BucketQueue::new(100.0);
-        for (node, key) in [(0, 5.0), (1, 1.0), (2, 60.0), (3, 60.5), (4, 90.0)] {
-            q.push(key, node);
-        }
-        let odd = |_: f64, node: u32| node % 2 == 1;
-        assert_eq!(q.min_key(&odd), Some(1.0));
-        assert_eq!(q.pop(&odd), Some((1.0, 1)));
-        q.push(1.0, 6);
-        assert_eq!(
-            q.pop(&odd),
-            Some((1.0, 6)),
-            "pushed into the current bucket"
-        );
-        assert_eq!(q.pop(&odd), Some((60.5, 3)));
-        assert_eq!(q.pop(&odd), None);
+        let mut nodes = Nodes::new(8);
+        nodes.queue(&mut q, 90.0, 0);
+        nodes.queue(&mut q, 60.0, 0); // an earlier bucket
+        nodes.queue(&mut q, 60.5, 1);
+        let stamp = nodes.stamp[1];
+        nodes.queue(&mut q, 60.501, 1); // the same bucket: not queued twice
+        nodes.t[1] = 60.5005; // bettered again in its bucket, without a push
+        assert_eq!(nodes.stamp[1], stamp);
+        assert_eq!(q.buckets.iter().map(Vec::len).sum::<usize>(), 3);
+        nodes.queue(&mut q, 30.0, 5);
+        nodes.queue(&mut q, 30.0, 2);
+        nodes.queue(&mut q, 95.0, 3);
+        nodes.done[3] = true; // taken out by other means
+        let out: Vec<(f64, u32)> = std::iter::from_fn(|| nodes.pop(&mut q)).collect();
+        assert_eq!(out, vec![(30.0, 2), (30.0, 5), (60.0, 0), (60.5005, 1)]);
     }
 }

@@ -1,5 +1,6 @@
 //! The arrival-time search's state per cell ([`super::spread`]): one 32-byte record of time,
-//! rate, class and anchor, and which queue entries still stand.
+//! rate, class, anchor and queue stamp, and the key of a queued cell when its bucket's turn
+//! comes.
 
 use crate::fire::rate::{CellRate, SpreadField};
 use crate::grid::BitGrid;
@@ -8,12 +9,17 @@ use crate::grid::BitGrid;
 /// together: a move reads all of them for its far cell, so one cache line serves it), zeroed
 /// by the allocator so that a short search touches only the pages it reaches. Word 0: the
 /// arrival time's bits XOR those of infinity (0: not reached); 1: inverse rate | e·east;
-/// 2: e·south | class; 3: anchor + 1 (0: the cell itself), its top bit set where the time is a
-/// spot fire's.
+/// 2: e·south | class; 3: anchor + 1 (0: the cell itself), the queue's stamp and the flag of
+/// a spot fire's time (below).
 pub(crate) struct Nodes(Vec<[u64; 4]>);
 
 const INF_BITS: u64 = 0x7ff0_0000_0000_0000;
-/// Word 3's flag of a cell whose time is a spot fire's.
+/// Word 3: the anchor + 1 in its low 33 bits (cells are under 2³²), the queue's stamp above
+/// (the bucket the cell was last queued in, [`crate::queue::BucketQueue::push`]), and the
+/// flag of a cell whose time is a spot fire's on top.
+const ANCHOR: u64 = (1 << 33) - 1;
+const STAMP_SHIFT: u32 = 33;
+const STAMP: u64 = ((1 << 30) - 1) << STAMP_SHIFT;
 const SPOT_LIT: u64 = 1 << 63;
 
 impl Nodes {
@@ -86,22 +92,35 @@ impl Nodes {
     pub(crate) fn better(&mut self, i: usize, t: f64, anchor: Option<usize>) {
         let node = &mut self.0[i];
         node[0] = t.to_bits() ^ INF_BITS;
-        node[3] = anchor.map_or(0, |a| a as u64 + 1);
+        node[3] = (node[3] & STAMP) | anchor.map_or(0, |a| a as u64 + 1);
     }
 
     /// The cell where the fire entered cell `i`'s patch of one class.
     #[inline]
     pub(crate) fn anchor(&self, i: usize) -> usize {
-        match self.0[i][3] & !SPOT_LIT {
+        match self.0[i][3] & ANCHOR {
             0 => i,
             a => a as usize - 1,
         }
     }
 
+    /// The queue's stamp of cell `i` (0 before it is first queued).
+    #[inline]
+    pub(crate) fn stamp(&self, i: usize) -> u32 {
+        ((self.0[i][3] & STAMP) >> STAMP_SHIFT) as u32
+    }
+
+    #[inline]
+    pub(crate) fn set_stamp(&mut self, i: usize, stamp: u32) {
+        let node = &mut self.0[i];
+        node[3] = (node[3] & !STAMP) | (u64::from(stamp) << STAMP_SHIFT) & STAMP;
+    }
+
     /// The cell's time is a spot fire's (no line from an anchor, until a move brings it sooner).
     #[inline]
     pub(crate) fn set_spot_lit(&mut self, i: usize) {
-        self.0[i][3] = SPOT_LIT;
+        let node = &mut self.0[i];
+        node[3] = (node[3] & STAMP) | SPOT_LIT;
     }
 
     pub(crate) fn spot_lit(&self, i: usize) -> bool {
@@ -109,16 +128,16 @@ impl Nodes {
     }
 }
 
-/// Whether a queue entry (key, cell) still stands: the cell is not taken out and the entry
-/// holds its time (keys are times from `t0`; a key raised to the floor lies in the bucket being
-/// taken out, which this is not asked of). Each time given a cell is queued; most are bettered.
+/// The key of a queued cell when its bucket's turn comes (bucket `b`): its time from `t0`,
+/// unless it is taken out or was last queued in another bucket. Each time given a cell is
+/// queued, unless the cell is already queued in that time's bucket.
 pub(crate) fn queued<'a>(
     nodes: &'a Nodes,
     done: &'a BitGrid,
     t0: f64,
-) -> impl Fn(f64, u32) -> bool + 'a {
-    move |key, i| {
+) -> impl Fn(u32, u32) -> Option<f64> + 'a {
+    move |i, b| {
         let i = i as usize;
-        !done.get_index(i) && (nodes.t(i) - t0).to_bits() == key.to_bits()
+        (!done.get_index(i) && nodes.stamp(i) == b).then(|| nodes.t(i) - t0)
     }
 }

@@ -155,7 +155,8 @@ pub fn arrival_in<F: SpreadField>(
                 field.reached(i, cell.x, cell.y);
             }
             nodes.set_t(i, t);
-            heap.push(t - t0, i as u32);
+            let stamp = heap.push(t - t0, i as u32, nodes.stamp(i));
+            nodes.set_stamp(i, stamp);
         }
     }
     let reach = i64::from(stencil.reach.max(1));
@@ -226,7 +227,9 @@ pub fn arrival_in<F: SpreadField>(
                             }
                             nodes.set_t(j, t_spot);
                             nodes.set_spot_lit(j);
-                            heap.push((t_spot - t0).max(floor), j as u32);
+                            let stamp =
+                                heap.push((t_spot - t0).max(floor), j as u32, nodes.stamp(j));
+                            nodes.set_stamp(j, stamp);
                         }
                     }
                 }
@@ -381,7 +384,8 @@ pub fn arrival_in<F: SpreadField>(
                             None => None,
                         };
                         nodes.better(j, t_new, anchor);
-                        heap.push((t_new - t0).max(floor), j as u32);
+                        let stamp = heap.push((t_new - t0).max(floor), j as u32, nodes.stamp(j));
+                        nodes.set_stamp(j, stamp);
                     }
                 }
             }
