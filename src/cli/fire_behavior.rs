@@ -336,6 +336,7 @@ pub fn run(args: FireBehaviorArgs) -> anyhow::Result<ExitCode> {
             for (key, v) in &crown_values {
                 out[*key] = json!(v);
             }
+            out["critical_open_wind_mph"] = json!(critical_open_wind_mph(c));
         }
         println!("{}", serde_json::to_string(&out)?);
     } else {
@@ -374,6 +375,14 @@ pub fn run(args: FireBehaviorArgs) -> anyhow::Result<ExitCode> {
                 c.sr_final_ros_ft_per_min / FT_PER_MIN_PER_CH_PER_H,
                 c.crown_fraction_burned
             );
+            match critical_open_wind_mph(c) {
+                Some(mph) => {
+                    println!("crown active   from a 20-ft wind of {mph:.2} mph (O'active)")
+                }
+                None => println!(
+                    "crown active   at no wind: fuel model 10 does not burn at this moisture"
+                ),
+            }
         }
     }
     Ok(ExitCode::SUCCESS)
@@ -402,9 +411,12 @@ fn crown_numbers(c: &CrownFire) -> Vec<(&'static str, f64)> {
         ("crown_length_to_width", c.crown_length_to_width),
         ("final_fireline_btu_ft_s", c.sr_final_fireline_btu_per_ft_s),
         ("final_flame_length_ft", c.sr_final_flame_length_ft),
-        (
-            "critical_open_wind_mph",
-            c.critical_open_wind_ft_per_min / FT_PER_MIN_PER_MPH,
-        ),
     ]
+}
+
+/// O'_active in mph, `None` where no wind makes the crown fire active (fuel model 10 does not
+/// burn at this moisture): a result, not a failure.
+fn critical_open_wind_mph(c: &CrownFire) -> Option<f64> {
+    let mph = c.critical_open_wind_ft_per_min / FT_PER_MIN_PER_MPH;
+    mph.is_finite().then_some(mph)
 }

@@ -5,7 +5,7 @@
 
 use super::fuel_models;
 use super::rothermel::{Moisture, midflame_wind_for_ros_ft_per_min, surface_fire};
-use crate::units::{FT_PER_M, FT_PER_MIN_PER_MPH, KW_PER_M_PER_BTU_PER_FT_S, M_PER_FT};
+use crate::units::{FT_PER_M, FT_PER_MIN_PER_MPH, M_PER_FT};
 
 /// 1 kg/m³ in lb/ft³.
 const LB_PER_FT3_PER_KG_PER_M3: f64 = 0.062_427_96;
@@ -59,12 +59,20 @@ impl FireType {
     }
 }
 
+/// BTU/ft/s in one kW/m as behave converts its critical intensity (the exact factor is
+/// 0.288 894; behave's is 0.08 % low). Kept for `I'_0` alone, so that the transition ratio and
+/// Scott & Reinhardt's R'_init are behave's: near the threshold a small crown fraction burned
+/// moves by a percent or more with it.
+const BEHAVE_BTU_PER_FT_S_PER_KW_PER_M: f64 = 0.288_671_9;
+
 /// Critical surface fireline intensity for crown ignition `I'_0 = (0.010 CBH (460 + 25.9 FMC))^1.5`,
-/// CBH in m, FMC in percent, kW/m; returned in BTU/ft/s (Van Wagner 1977 eq. 4).
+/// CBH in m (at least 0.1), FMC in percent (at least 30), kW/m; returned in BTU/ft/s (Van Wagner
+/// 1977 eq. 4; the lower bounds and the conversion as behave's).
 pub fn critical_surface_intensity_btu_per_ft_s(base_height_ft: f64, foliar_moisture: f64) -> f64 {
-    let cbh_m = base_height_ft * M_PER_FT;
-    let kw_per_m = (0.010 * cbh_m * (460.0 + 25.9 * foliar_moisture * 100.0)).powf(1.5);
-    kw_per_m / KW_PER_M_PER_BTU_PER_FT_S
+    let cbh_m = (base_height_ft * M_PER_FT).max(0.1);
+    let fmc_pct = (foliar_moisture * 100.0).max(30.0);
+    let kw_per_m = (0.010 * cbh_m * (460.0 + 25.9 * fmc_pct)).powf(1.5);
+    kw_per_m * BEHAVE_BTU_PER_FT_S_PER_KW_PER_M
 }
 
 /// Critical active crown fire spread rate `R'_active = 3.0 / CBD`, CBD in kg/m³, m/min; returned
@@ -122,20 +130,20 @@ pub fn crown_flame_length_ft(fireline_btu_per_ft_s: f64) -> f64 {
 
 /// Crown fraction burned `CFB = (R_s − R'_init) / (R'_SA − R'_init)`, within 0–1: R'_init the
 /// surface ROS at which the surface fire reaches the critical intensity, R'_SA the surface ROS
-/// at the critical open wind (Scott & Reinhardt 2001 eq. 28).
+/// at the critical open wind (Scott & Reinhardt 2001 eq. 28), all ft/min. Where R'_SA is not
+/// above R'_init (by more than 1e-7 ft/min) the fraction is 0, as behave has it: a torching
+/// fire then spreads at its surface rate, and a crowning one at the crown rate whatever it is.
 pub fn crown_fraction_burned(
     surface_ros: f64,
     initiation_ros: f64,
     active_surface_ros: f64,
 ) -> f64 {
-    if surface_ros <= initiation_ros {
-        return 0.0;
-    }
     let span = active_surface_ros - initiation_ros;
-    if span <= 0.0 {
-        return 1.0;
+    if span > 1e-7 {
+        ((surface_ros - initiation_ros) / span).clamp(0.0, 1.0)
+    } else {
+        0.0
     }
-    ((surface_ros - initiation_ros) / span).clamp(0.0, 1.0)
 }
 
 /// Everything the crown fire module reports for one surface fire under a canopy.
@@ -327,6 +335,9 @@ mod tests {
         assert_eq!(crown_fraction_burned(1.0, 2.0, 5.0), 0.0);
         assert_eq!(crown_fraction_burned(3.5, 2.0, 5.0), 0.5);
         assert_eq!(crown_fraction_burned(9.0, 2.0, 5.0), 1.0);
+        // R'_SA at or below R'_init: none, as behave (not all).
+        assert_eq!(crown_fraction_burned(9.0, 5.0, 4.0), 0.0);
+        assert_eq!(crown_fraction_burned(9.0, 5.0, 5.0), 0.0);
         assert_eq!(crown_length_to_width(8.0), 2.0);
     }
 

@@ -199,10 +199,13 @@ fn optimum_reaction_velocity_per_min(sav_per_ft: f64, relative_packing: f64) -> 
         * (a * (1.0 - relative_packing)).exp()
 }
 
-/// Moisture damping `η_M = 1 − 2.59 r + 5.11 r² − 3.52 r³`, r = M_f / M_x capped at 1,
-/// dimensionless (R72 eq 29).
+/// Moisture damping `η_M = 1 − 2.59 r + 5.11 r² − 3.52 r³`, r = M_f / M_x, exactly 0 from r = 1
+/// on (the cubic leaves a residue there), dimensionless (R72 eq 29, as behave).
 fn moisture_damping(moisture: f64, extinction_moisture: f64) -> f64 {
-    let r = (moisture / extinction_moisture).min(1.0);
+    if moisture >= extinction_moisture {
+        return 0.0;
+    }
+    let r = moisture / extinction_moisture;
     1.0 - 2.59 * r + 5.11 * r * r - 3.52 * r * r * r
 }
 
@@ -372,7 +375,9 @@ impl Bed {
     /// across it).
     #[inline]
     fn factor_vector(&self, phi_w: f64, wind: WindFromUpslope, slope_fraction: f64) -> (f64, f64) {
-        let phi_s = self.slope_k * slope_fraction * slope_fraction;
+        // φ_s at most 0.9 I_R (BTU/ft²/min), as behave limits it with or without the wind limit.
+        let phi_s =
+            (self.slope_k * slope_fraction * slope_fraction).min(0.9 * self.reaction_intensity);
         (phi_s + phi_w * wind.cos, phi_w * wind.sin)
     }
 
@@ -533,10 +538,14 @@ pub fn surface_fire_with(
     slope_fraction: f64,
 ) -> SurfaceFire {
     debug_assert!(bed.bulk_density_lb_per_ft3 > 0.0);
-    let (phi_e, head_from_upslope_rad) = bed.combined_factor_with(phi_w, wind, slope_fraction);
-    // R = R_0 (1 + φ_e) (R72 eq 52).
     let no_wind_ros = bed.no_wind_ros_ft_per_min;
-    let head_ros = no_wind_ros * (1.0 + phi_e);
+    // A bed that does not burn has no wind or slope effect: no direction, a round fire (behave).
+    let (phi_e, head_from_upslope_rad) = if no_wind_ros > 0.0 {
+        bed.combined_factor_with(phi_w, wind, slope_fraction)
+    } else {
+        (0.0, 0.0)
+    };
+    let head_ros = no_wind_ros * (1.0 + phi_e); // R = R_0 (1 + φ_e) (R72 eq 52)
     let effective_wind_mph = bed.effective_wind_ft_per_min(phi_e) / FT_PER_MIN_PER_MPH;
     let heat_per_area = bed.heat_per_unit_area_btu_per_ft2;
     let fireline_intensity = fireline_intensity_btu_per_ft_s(heat_per_area, head_ros);
@@ -567,8 +576,8 @@ mod tests {
         );
         // Dry fuel is undamped; at extinction it is fully damped.
         assert_eq!(moisture_damping(0.0, 0.25), 1.0);
-        assert!(moisture_damping(0.25, 0.25).abs() < 1e-12);
-        assert!(moisture_damping(0.5, 0.25).abs() < 1e-12, "capped at r = 1");
+        assert_eq!(moisture_damping(0.25, 0.25), 0.0);
+        assert_eq!(moisture_damping(0.5, 0.25), 0.0, "none past extinction");
         // No wind means no wind factor and no effective wind; a still fire is a circle.
         assert_eq!(wind_factor(s, 0.5, 0.0), 0.0);
         let bed = bed(

@@ -358,7 +358,7 @@ fn fire_behavior_matches_behave_across_the_slope_and_under_canopies() {
 }
 
 /// Runs `fire-behavior --json` with `args`, the JSON back.
-fn fire_behavior_json(args: &[&str]) -> serde_json::Value {
+pub(crate) fn fire_behavior_json(args: &[&str]) -> serde_json::Value {
     let out = Command::new(env!("CARGO_BIN_EXE_emberpath"))
         .arg("fire-behavior")
         .arg("--json")
@@ -375,8 +375,8 @@ fn fire_behavior_json(args: &[&str]) -> serde_json::Value {
 
 /// The crown fire against behave's Crown module on FM10, TU5 and TL8 under canopies (two base
 /// heights, two bulk densities, two winds, two slopes): the fire type exactly, and within 1 %
-/// the critical surface intensity (our kW/m conversion is the exact one, behave's differs by
-/// 0.08 %), transition and active ratios, Rothermel's crown ROS, the critical crown ROS, the
+/// the critical surface intensity (converted from kW/m with behave's own factor), transition
+/// and active ratios, Rothermel's crown ROS, the critical crown ROS, the
 /// final ROS, the crown fireline intensity and flame length, the crown L/W, Scott & Reinhardt's
 /// final ROS, flame and intensity, and the critical open wind. Every row of that table is a
 /// surface fire (crown fraction burned 0), so behave's own torching check from `testBehave.cpp`

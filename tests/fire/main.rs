@@ -2,6 +2,7 @@
 //! and the paper model.
 
 mod behave;
+mod behave_edges;
 mod landscape;
 
 use std::process::Command;
