@@ -540,7 +540,7 @@ pub fn surface_fire_with(
     debug_assert!(bed.bulk_density_lb_per_ft3 > 0.0);
     let no_wind_ros = bed.no_wind_ros_ft_per_min;
     // A bed that does not burn has no wind or slope effect: no direction, a round fire (behave).
-    let (phi_e, head_from_upslope_rad) = if no_wind_ros > 0.0 {
+    let (phi_e, head_from_upslope_rad) = if bed.spreads() {
         bed.combined_factor_with(phi_w, wind, slope_fraction)
     } else {
         (0.0, 0.0)

@@ -18,6 +18,28 @@ fn off(got: f64, want: f64) -> f64 {
     }
 }
 
+/// The flags every row gives, in the order of its first seven inputs.
+const COMMON: [&str; 7] = [
+    "--fuel-model",
+    "--moisture",
+    "--wind20-mph",
+    "--wind-toward-deg-from-upslope",
+    "--slope-percent",
+    "--canopy-cover-pct",
+    "--canopy-height-ft",
+];
+
+/// `fire-behavior --json` with each flag of `flags` given the row's value in the same place.
+fn fire_behavior_with(flags: &[&str], values: &[&str]) -> serde_json::Value {
+    assert_eq!(flags.len(), values.len());
+    let args: Vec<&str> = flags
+        .iter()
+        .zip(values)
+        .flat_map(|(f, v)| [*f, *v])
+        .collect();
+    fire_behavior_json(&args)
+}
+
 fn number(j: &serde_json::Value, key: &str) -> f64 {
     j[key].as_f64().unwrap_or_else(|| panic!("{key} in {j}"))
 }
@@ -65,25 +87,8 @@ fn fuel_at_or_near_extinction_spreads_as_in_behave() {
         ),
     ];
     for (inputs, ros, lw, dir) in rows {
-        let [fm, moisture, u20, toward, slope, cover, height, ratio] = inputs;
-        let j = fire_behavior_json(&[
-            "--fuel-model",
-            fm,
-            "--moisture",
-            moisture,
-            "--wind20-mph",
-            u20,
-            "--wind-toward-deg-from-upslope",
-            toward,
-            "--slope-percent",
-            slope,
-            "--canopy-cover-pct",
-            cover,
-            "--canopy-height-ft",
-            height,
-            "--crown-ratio",
-            ratio,
-        ]);
+        let fm = inputs[0];
+        let j = fire_behavior_with(&[&COMMON[..], &["--crown-ratio"]].concat(), &inputs);
         let got = (
             number(&j, "ros_ch_per_h"),
             number(&j, "length_to_width"),
@@ -169,40 +174,13 @@ fn crown_fraction_burned_and_open_wind_as_in_behave() {
         ),
     ];
     for (inputs, fire_type, crown_ros, final_ros, cfb, open_wind) in rows {
-        let [
-            fm,
-            moisture,
-            u20,
-            toward,
-            slope,
-            cover,
-            height,
-            base,
-            cbd,
-            foliar,
-        ] = inputs;
-        let j = fire_behavior_json(&[
-            "--fuel-model",
-            fm,
-            "--moisture",
-            moisture,
-            "--wind20-mph",
-            u20,
-            "--wind-toward-deg-from-upslope",
-            toward,
-            "--slope-percent",
-            slope,
-            "--canopy-cover-pct",
-            cover,
-            "--canopy-height-ft",
-            height,
+        let fm = inputs[0];
+        let crown = [
             "--canopy-base-height-ft",
-            base,
             "--canopy-bulk-density-kg-m3",
-            cbd,
             "--foliar-moisture-pct",
-            foliar,
-        ]);
+        ];
+        let j = fire_behavior_with(&[&COMMON[..], &crown].concat(), &inputs);
         println!("FM {fm}: {j}");
         assert_eq!(j["fire_type"], fire_type, "FM {fm}");
         assert!(
