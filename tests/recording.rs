@@ -121,7 +121,8 @@ fn a_recording_reads_back_with_every_step_and_route() {
 /// burn (surface, torching and crowning here), and the spot fires alight are points.
 #[test]
 fn a_recording_shows_how_the_cells_burn_and_the_spot_fires() {
-    let rrd = scratch("fire-types").join("run.rrd");
+    let dir = scratch("fire-types");
+    let rrd = dir.join("run.rrd");
     // The default scene in dry fuels under a strong wind, the evacuee on foot.
     let out = emberpath(&[
         "simulate",

@@ -16,7 +16,7 @@ use crate::fire::crown::{
 };
 use crate::fire::fuel::FuelModel;
 use crate::fire::landscape::CanopyCell;
-use crate::fire::rothermel::{Bed, Moisture, WindFromUpslope, prepare_bed, surface_fire_with};
+use crate::fire::rothermel::{Bed, HeadFire, Moisture, WindFromUpslope, prepare_bed};
 use crate::fire::wind::wind_adjustment_factor;
 use crate::units::{KJ_PER_M2_PER_BTU_PER_FT2, KW_PER_M_PER_BTU_PER_FT_S, M_PER_FT};
 
@@ -40,16 +40,20 @@ pub struct CellFire {
 }
 
 impl CellFire {
-    /// Eccentricity of the fire ellipse, `√(LW² − 1) / LW`.
+    /// Eccentricity of the fire ellipse.
     pub fn eccentricity(&self) -> f64 {
-        let lw = self.length_to_width;
-        (lw * lw - 1.0).max(0.0).sqrt() / lw
+        eccentricity(self.length_to_width)
     }
 
     /// Whether the crowns take part (passive or active crown fire).
     pub fn crowns_burn(&self) -> bool {
         matches!(self.fire_type, FireType::Torching | FireType::Crowning)
     }
+}
+
+/// Eccentricity of a fire ellipse of length-to-width ratio `lw`, `√(LW² − 1) / LW`.
+fn eccentricity(lw: f64) -> f64 {
+    (lw * lw - 1.0).max(0.0).sqrt() / lw
 }
 
 /// What every cell's fire shares in one update: the moisture, the 20-ft wind, each fuel's bed
@@ -222,63 +226,132 @@ pub fn cell_fire_in(
     wind_from_upslope_rad: f64,
     slope_fraction: f64,
 ) -> CellFire {
+    let wind = WindFromUpslope::of_rad(wind_from_upslope_rad);
+    let fire = search_fire_in(context, fuel, canopy, wind, slope_fraction);
+    CellFire {
+        head_ros_mps: fire.head_ros_mps,
+        head_from_upslope_rad: fire.head.from_upslope_rad(),
+        length_to_width: fire.length_to_width,
+        fire_type: fire.fire_type,
+        fireline_kw_per_m: fire.fireline_kw_per_m,
+        heat_per_area_kj_per_m2: fire.heat_per_area_kj_per_m2,
+        flame_length_m: fire.flame_length_m(),
+        waf: fire.waf,
+    }
+}
+
+/// A cell's fire as an update's search takes it: [`CellFire`] with the surface head fire's
+/// direction as its factor vector, not an angle, and the flame length computed only when
+/// asked. An update computes one per fire class and needs neither for most (an `atan2`, a
+/// sine and cosine back, and a power each).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct SearchFire {
+    pub head_ros_mps: f64,
+    /// The surface head fire: the head's direction is its factor vector's.
+    pub head: HeadFire,
+    pub length_to_width: f64,
+    pub fire_type: FireType,
+    pub fireline_kw_per_m: f64,
+    pub heat_per_area_kj_per_m2: f64,
+    pub waf: f64,
+    /// Where crowns burn, their flame length, ft (else the surface fire's, from `head`).
+    crown_flame_length_ft: Option<f64>,
+}
+
+impl SearchFire {
+    /// The head's direction clockwise from upslope as a unit vector (along upslope, across
+    /// it): (1, 0) where wind and slope cancel, as [`HeadFire::from_upslope_rad`] gives 0.
+    pub fn head_from_upslope(&self) -> (f64, f64) {
+        let h = &self.head;
+        if h.phi_e > 0.0 {
+            (h.factor.0 / h.phi_e, h.factor.1 / h.phi_e)
+        } else {
+            (1.0, 0.0)
+        }
+    }
+
+    /// Flame length (the crown fire's where the crowns burn), m.
+    pub fn flame_length_m(&self) -> f64 {
+        (self.crown_flame_length_ft).unwrap_or_else(|| self.head.flame_length_ft()) * M_PER_FT
+    }
+
+    pub fn eccentricity(&self) -> f64 {
+        eccentricity(self.length_to_width)
+    }
+
+    pub fn crowns_burn(&self) -> bool {
+        matches!(self.fire_type, FireType::Torching | FireType::Crowning)
+    }
+}
+
+/// The fire of a cell with `fuel` under `canopy` with the wind `wind` (its heading from
+/// upslope) and a slope of `slope_fraction`, under a shared [`FireContext`].
+pub(crate) fn search_fire_in(
+    context: &mut FireContext,
+    fuel: &FuelModel,
+    canopy: CanopyCell,
+    wind: WindFromUpslope,
+    slope_fraction: f64,
+) -> SearchFire {
     let stand = context.stand(fuel, canopy);
     let bed = &stand.bed;
-    let wind = WindFromUpslope::of_rad(wind_from_upslope_rad);
-    let surface = surface_fire_with(bed, stand.phi_w, wind, slope_fraction);
-    let surface_only = CellFire {
-        head_ros_mps: surface.head_ros_m_per_min() / 60.0,
-        head_from_upslope_rad: surface.head_from_upslope_rad,
-        length_to_width: surface.length_to_width,
+    let head = bed.head_fire_with(stand.phi_w, wind, slope_fraction);
+    let heat_per_area_btu = bed.heat_per_area_btu_per_ft2();
+    let surface_only = SearchFire {
+        head_ros_mps: head.ros_ft_per_min * M_PER_FT / 60.0,
+        head,
+        length_to_width: head.length_to_width,
         fire_type: FireType::Surface,
-        fireline_kw_per_m: surface.fireline_intensity_btu_per_ft_s * KW_PER_M_PER_BTU_PER_FT_S,
-        heat_per_area_kj_per_m2: surface.heat_per_unit_area_btu_per_ft2 * KJ_PER_M2_PER_BTU_PER_FT2,
-        flame_length_m: surface.flame_length_ft * M_PER_FT,
+        fireline_kw_per_m: head.fireline_btu_per_ft_s * KW_PER_M_PER_BTU_PER_FT_S,
+        heat_per_area_kj_per_m2: heat_per_area_btu * KJ_PER_M2_PER_BTU_PER_FT2,
         waf: stand.waf,
+        crown_flame_length_ft: None,
     };
     let Some((crown_stand, phi_w_at_o)) = stand.crown else {
         return surface_only;
     };
-    if surface.head_ros_ft_per_min <= 0.0 {
+    if head.ros_ft_per_min <= 0.0 {
         return surface_only;
     }
     // R'_SA: the surface fire at the 20-ft wind that makes the crown fire active (O'_active).
     let ros_at_o = bed.head_ros_with_ft_per_min(phi_w_at_o, wind, slope_fraction);
     let input = SurfaceInput {
-        ros_ft_per_min: surface.head_ros_ft_per_min,
-        fireline_btu_per_ft_s: surface.fireline_intensity_btu_per_ft_s,
-        flame_length_ft: surface.flame_length_ft,
-        heat_per_unit_area_btu_per_ft2: surface.heat_per_unit_area_btu_per_ft2,
+        ros_ft_per_min: head.ros_ft_per_min,
+        fireline_btu_per_ft_s: head.fireline_btu_per_ft_s,
+        // Not read here: the crown fire passes it on only where the crowns do not burn, and
+        // there the flame length is the surface fire's, from `head` when asked.
+        flame_length_ft: f64::NAN,
+        heat_per_unit_area_btu_per_ft2: heat_per_area_btu,
         ros_at_critical_open_wind_ft_per_min: ros_at_o,
     };
     let crown = crown_stand.fire(&input);
-    let length_to_width = match crown.fire_type {
-        FireType::Crowning => crown.crown_length_to_width,
-        _ => surface.length_to_width,
-    };
     if !matches!(crown.fire_type, FireType::Torching | FireType::Crowning) {
-        return CellFire {
+        return SearchFire {
             fire_type: crown.fire_type,
             ..surface_only
         };
     }
+    let length_to_width = match crown.fire_type {
+        FireType::Crowning => crown.crown_length_to_width,
+        _ => head.length_to_width,
+    };
     let ros_ft_per_min = crown.sr_final_ros_ft_per_min;
     let fireline_btu = crown.sr_final_fireline_btu_per_ft_s;
     // H_A = 60 I / R: the surface's heat and the burning share of the crowns'.
     let hpua_btu = if ros_ft_per_min > 0.0 {
         60.0 * fireline_btu / ros_ft_per_min
     } else {
-        surface.heat_per_unit_area_btu_per_ft2
+        heat_per_area_btu
     };
-    CellFire {
+    SearchFire {
         head_ros_mps: ros_ft_per_min * M_PER_FT / 60.0,
-        head_from_upslope_rad: surface.head_from_upslope_rad,
+        head,
         length_to_width: length_to_width.max(1.0),
         fire_type: crown.fire_type,
         fireline_kw_per_m: fireline_btu * KW_PER_M_PER_BTU_PER_FT_S,
         heat_per_area_kj_per_m2: hpua_btu * KJ_PER_M2_PER_BTU_PER_FT2,
-        flame_length_m: crown.sr_final_flame_length_ft * M_PER_FT,
         waf: stand.waf,
+        crown_flame_length_ft: Some(crown.sr_final_flame_length_ft),
     }
 }
 

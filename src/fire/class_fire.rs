@@ -4,12 +4,13 @@
 //! ([`super::ahead`]): a class's fire depends only on its key and the update's wind, so both
 //! give the same bits.
 
-use crate::fire::behavior::{FireContext, cell_fire_in};
-use crate::fire::classes::LandscapeClasses;
+use crate::fire::behavior::{FireContext, search_fire_in};
+use crate::fire::classes::{ASPECTS, LandscapeClasses, aspect_heading_rad};
 use crate::fire::crown::FireType;
 use crate::fire::firebrands::Lofting;
 use crate::fire::fuel_models;
-use crate::fire::rate::{CellRate, CellSpread};
+use crate::fire::rate::CellRate;
+use crate::fire::rothermel::WindFromUpslope;
 use crate::units::M_PER_FT;
 
 /// The search's class of the cells in landscape class `k` is `k + FIRST_CLASS` (0: none).
@@ -71,9 +72,48 @@ pub(crate) struct ClassFires<'a> {
     pub ros_factor: f64,
     /// `None` without spotting; else whether surface fires loft firebrands too.
     pub surface_fire_spotting: Option<bool>,
+    /// Per upslope direction class, the wind's heading from it and its own sine and cosine:
+    /// the same for every class of that direction, found once per update instead of per class.
+    turns: [Turn; ASPECTS as usize],
 }
 
-impl ClassFires<'_> {
+/// The wind from one upslope direction, and that direction as its sine and cosine.
+#[derive(Clone, Copy)]
+struct Turn {
+    wind: WindFromUpslope,
+    sin_up: f64,
+    cos_up: f64,
+}
+
+impl Turn {
+    fn of(wind_heading_rad: f64, upslope_rad: f64) -> Self {
+        let (sin_up, cos_up) = upslope_rad.sin_cos();
+        Turn {
+            wind: WindFromUpslope::of_rad(wind_heading_rad - upslope_rad),
+            sin_up,
+            cos_up,
+        }
+    }
+}
+
+impl<'a> ClassFires<'a> {
+    pub(crate) fn new(
+        landscape_classes: &'a LandscapeClasses,
+        wind_heading_rad: f64,
+        ros_factor: f64,
+        surface_fire_spotting: Option<bool>,
+    ) -> Self {
+        ClassFires {
+            landscape_classes,
+            wind_heading_rad,
+            ros_factor,
+            surface_fire_spotting,
+            turns: std::array::from_fn(|a| {
+                Turn::of(wind_heading_rad, aspect_heading_rad(a as u16))
+            }),
+        }
+    }
+
     /// The fire of landscape class `k`.
     pub(crate) fn fire(&self, context: &mut FireContext, k: usize) -> ClassFire {
         let key = self.landscape_classes.key(k);
@@ -84,20 +124,19 @@ impl ClassFires<'_> {
                 lofting: None,
             };
         };
-        let upslope = key.upslope_heading_rad();
-        let fire = cell_fire_in(
-            context,
-            fuel,
-            key.canopy,
-            self.wind_heading_rad - upslope,
-            key.slope_fraction(),
+        let turn = (self.turns.get(usize::from(key.aspect)).copied())
+            .unwrap_or_else(|| Turn::of(self.wind_heading_rad, key.upslope_heading_rad()));
+        let fire = search_fire_in(context, fuel, key.canopy, turn.wind, key.slope_fraction());
+        // The head's heading is upslope + α; its sine and cosine by the angle sum, from α's.
+        let (cos_a, sin_a) = fire.head_from_upslope();
+        let head = (
+            turn.sin_up * cos_a + turn.cos_up * sin_a,
+            turn.cos_up * cos_a - turn.sin_up * sin_a,
         );
-        let rate = CellRate::of(
-            &CellSpread {
-                head_ros_mps: fire.head_ros_mps * self.ros_factor,
-                head_heading_rad: upslope + fire.head_from_upslope_rad,
-                eccentricity: fire.eccentricity(),
-            },
+        let rate = CellRate::of_head(
+            fire.head_ros_mps * self.ros_factor,
+            fire.eccentricity(),
+            head,
             k as u32 + FIRST_CLASS,
         );
         let lofts = self
@@ -112,7 +151,7 @@ impl ClassFires<'_> {
             lofting: lofts.then(|| Lofting {
                 fireline_kw_per_m: fire.fireline_kw_per_m,
                 heat_per_area_kj_per_m2: fire.heat_per_area_kj_per_m2,
-                flame_length_m: fire.flame_length_m,
+                flame_length_m: fire.flame_length_m(),
                 // The cover downwind: the canopy, or the fuel bed.
                 cover_height_m: if key.canopy.height_dm > 0 {
                     f64::from(key.canopy.height_dm) / 10.0

@@ -22,6 +22,14 @@ const SLOPE_STEP: f64 = 0.01;
 /// Upslope direction class width, degrees.
 const ASPECT_STEP_DEG: f64 = 2.0;
 
+/// Upslope direction classes: a key's `aspect` is below this.
+pub const ASPECTS: u16 = (360.0 / ASPECT_STEP_DEG) as u16;
+
+/// The upslope direction of upslope direction class `aspect`, radians clockwise from north.
+pub fn aspect_heading_rad(aspect: u16) -> f64 {
+    (f64::from(aspect) * ASPECT_STEP_DEG).to_radians()
+}
+
 /// What makes a class: the same fuel, canopy, slope class and upslope class.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct ClassKey {
@@ -68,7 +76,7 @@ impl ClassKey {
 
     /// The upslope direction, radians clockwise from north.
     pub fn upslope_heading_rad(&self) -> f64 {
-        (f64::from(self.aspect) * ASPECT_STEP_DEG).to_radians()
+        aspect_heading_rad(self.aspect)
     }
 }
 
@@ -201,7 +209,7 @@ fn key_of(landscape: &Landscape, terrain: &Heightfield, cell: Cell) -> Option<Cl
         0
     } else {
         ((gx.atan2(-gy).to_degrees() / ASPECT_STEP_DEG).round() as i64)
-            .rem_euclid((360.0 / ASPECT_STEP_DEG) as i64) as u16
+            .rem_euclid(i64::from(ASPECTS)) as u16
     };
     Some(ClassKey {
         fuel,

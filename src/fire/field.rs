@@ -95,12 +95,12 @@ impl<'a> RothermelField<'a> {
         Self {
             landscape,
             terrain,
-            fires: ClassFires {
+            fires: ClassFires::new(
                 landscape_classes,
                 wind_heading_rad,
                 ros_factor,
-                surface_fire_spotting: spotting.map(|s| s.brands.params.surface_fire_spotting),
-            },
+                spotting.map(|s| s.brands.params.surface_fire_spotting),
+            ),
             context,
             class_rates: vec![[0; 4]; n],
             outcomes: vec![0; n],

@@ -52,16 +52,24 @@ impl CellRate {
 
     /// The rate of an elliptical spread, in `class`.
     pub fn of(spread: &CellSpread, class: u32) -> Self {
-        if !spread.burns() {
-            return Self::BARE;
-        }
-        let e = spread.eccentricity;
-        let inv = (1.0 / (spread.head_ros_mps * (1.0 - e))) as f32;
-        CellRate {
-            inv_s_per_m: inv.max(f32::MIN_POSITIVE),
-            e_east: (e * spread.head_heading_rad.sin()) as f32,
-            e_south: (-e * spread.head_heading_rad.cos()) as f32,
-            class,
+        let (sin, cos) = spread.head_heading_rad.sin_cos();
+        Self::of_head(spread.head_ros_mps, spread.eccentricity, (sin, cos), class)
+    }
+
+    /// The rate of an elliptical spread with head rate `head_ros_mps` (m/s), eccentricity `e`
+    /// and the head's heading (clockwise from north) as its sine and cosine, in `class`.
+    pub fn of_head(head_ros_mps: f64, e: f64, (sin, cos): (f64, f64), class: u32) -> Self {
+        // Written so that a NaN rate is bare too.
+        if head_ros_mps > 0.0 {
+            let inv = (1.0 / (head_ros_mps * (1.0 - e))) as f32;
+            CellRate {
+                inv_s_per_m: inv.max(f32::MIN_POSITIVE),
+                e_east: (e * sin) as f32,
+                e_south: (-e * cos) as f32,
+                class,
+            }
+        } else {
+            Self::BARE
         }
     }
 

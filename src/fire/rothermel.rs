@@ -334,23 +334,37 @@ impl WindFromUpslope {
     }
 }
 
-impl Bed {
-    /// The combined wind and slope factor `φ_e` and the head's direction (radians clockwise
-    /// from upslope) for the wind factor `phi_w` (the same for every cell of one fuel and
-    /// canopy under one wind): wind and slope add as vectors, the slope along upslope (angle
-    /// 0), the wind along its heading (Rothermel 1983; behave's direction of maximum spread).
-    #[inline]
-    fn combined_factor_with(
-        &self,
-        phi_w: f64,
-        wind: WindFromUpslope,
-        slope_fraction: f64,
-    ) -> (f64, f64) {
-        let (px, py) = self.factor_vector(phi_w, wind, slope_fraction);
-        let phi_e = px.hypot(py);
-        (phi_e, if phi_e > 0.0 { py.atan2(px) } else { 0.0 })
+/// A surface head fire as [`Bed::head_fire_with`] finds it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HeadFire {
+    /// The combined wind and slope factor (along upslope, across it); `φ_e` its length.
+    pub factor: (f64, f64),
+    pub phi_e: f64,
+    pub ros_ft_per_min: f64,
+    pub effective_wind_mph: f64,
+    pub length_to_width: f64,
+    /// Byram's fireline intensity, BTU/ft/s.
+    pub fireline_btu_per_ft_s: f64,
+}
+
+impl HeadFire {
+    /// The head's direction, radians clockwise from upslope (0 where wind and slope cancel).
+    pub fn from_upslope_rad(&self) -> f64 {
+        let (along, across) = self.factor;
+        if self.phi_e > 0.0 {
+            across.atan2(along)
+        } else {
+            0.0
+        }
     }
 
+    /// Byram's flame length, ft.
+    pub fn flame_length_ft(&self) -> f64 {
+        flame_length_ft(self.fireline_btu_per_ft_s)
+    }
+}
+
+impl Bed {
     /// Whether a fire on this bed spreads at all: wind and slope only multiply `R_0`.
     pub fn spreads(&self) -> bool {
         self.no_wind_ros_ft_per_min > 0.0
@@ -402,6 +416,36 @@ impl Bed {
     ) -> f64 {
         let (px, py) = self.factor_vector(phi_w, wind, slope_fraction);
         self.no_wind_ros_ft_per_min * (1.0 + px.hypot(py))
+    }
+
+    /// The head fire for the wind factor `phi_w`: wind and slope add as vectors (Rothermel 1983;
+    /// behave's direction of maximum spread). [`surface_fire_with`] but for the direction as an
+    /// angle and the flame length, which the search needs of no class (an `atan2`, a power).
+    #[inline]
+    pub fn head_fire_with(
+        &self,
+        phi_w: f64,
+        wind: WindFromUpslope,
+        slope_fraction: f64,
+    ) -> HeadFire {
+        // A bed that does not burn has no wind or slope effect: no direction, a round fire (behave).
+        let factor = if self.spreads() {
+            self.factor_vector(phi_w, wind, slope_fraction)
+        } else {
+            (0.0, 0.0)
+        };
+        let phi_e = factor.0.hypot(factor.1);
+        let ros = self.no_wind_ros_ft_per_min * (1.0 + phi_e); // R = R_0 (1 + φ_e) (R72 eq 52)
+        let effective_wind_mph = self.effective_wind_ft_per_min(phi_e) / FT_PER_MIN_PER_MPH;
+        let heat_per_area = self.heat_per_unit_area_btu_per_ft2;
+        HeadFire {
+            factor,
+            phi_e,
+            ros_ft_per_min: ros,
+            effective_wind_mph,
+            length_to_width: length_to_width(effective_wind_mph),
+            fireline_btu_per_ft_s: fireline_intensity_btu_per_ft_s(heat_per_area, ros),
+        }
     }
 }
 
@@ -538,63 +582,19 @@ pub fn surface_fire_with(
     slope_fraction: f64,
 ) -> SurfaceFire {
     debug_assert!(bed.bulk_density_lb_per_ft3 > 0.0);
-    let no_wind_ros = bed.no_wind_ros_ft_per_min;
-    // A bed that does not burn has no wind or slope effect: no direction, a round fire (behave).
-    let (phi_e, head_from_upslope_rad) = if bed.spreads() {
-        bed.combined_factor_with(phi_w, wind, slope_fraction)
-    } else {
-        (0.0, 0.0)
-    };
-    let head_ros = no_wind_ros * (1.0 + phi_e); // R = R_0 (1 + φ_e) (R72 eq 52)
-    let effective_wind_mph = bed.effective_wind_ft_per_min(phi_e) / FT_PER_MIN_PER_MPH;
-    let heat_per_area = bed.heat_per_unit_area_btu_per_ft2;
-    let fireline_intensity = fireline_intensity_btu_per_ft_s(heat_per_area, head_ros);
+    let head = bed.head_fire_with(phi_w, wind, slope_fraction);
     SurfaceFire {
-        no_wind_ros_ft_per_min: no_wind_ros,
-        head_ros_ft_per_min: head_ros,
-        head_from_upslope_rad,
-        effective_wind_mph,
-        length_to_width: length_to_width(effective_wind_mph),
+        no_wind_ros_ft_per_min: bed.no_wind_ros_ft_per_min,
+        head_ros_ft_per_min: head.ros_ft_per_min,
+        head_from_upslope_rad: head.from_upslope_rad(),
+        effective_wind_mph: head.effective_wind_mph,
+        length_to_width: head.length_to_width,
         reaction_intensity: bed.reaction_intensity,
-        heat_per_unit_area_btu_per_ft2: heat_per_area,
-        fireline_intensity_btu_per_ft_s: fireline_intensity,
-        flame_length_ft: flame_length_ft(fireline_intensity),
+        heat_per_unit_area_btu_per_ft2: bed.heat_per_unit_area_btu_per_ft2,
+        fireline_intensity_btu_per_ft_s: head.fireline_btu_per_ft_s,
+        flame_length_ft: head.flame_length_ft(),
     }
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn quantities_at_known_points() {
-        // β = β_op gives Γ' = Γ'_max.
-        let s = 2000.0;
-        assert!(
-            (optimum_reaction_velocity_per_min(s, 1.0) - max_reaction_velocity_per_min(s)).abs()
-                < 1e-12
-        );
-        // Dry fuel is undamped; at extinction it is fully damped.
-        assert_eq!(moisture_damping(0.0, 0.25), 1.0);
-        assert_eq!(moisture_damping(0.25, 0.25), 0.0);
-        assert_eq!(moisture_damping(0.5, 0.25), 0.0, "none past extinction");
-        // No wind means no wind factor and no effective wind; a still fire is a circle.
-        assert_eq!(wind_factor(s, 0.5, 0.0), 0.0);
-        let bed = bed(
-            crate::fire::fuel_models::standard(1).expect("fm1"),
-            &Moisture::REFERENCE,
-        );
-        assert_eq!(bed.effective_wind_ft_per_min(0.0), 0.0);
-        assert_eq!(length_to_width(0.0), 1.0);
-        // The effective wind inverts the wind factor, and the bed's factors are R72's.
-        let rp = bed.packing_ratio / optimum_packing_ratio(bed.sav_per_ft);
-        let phi = wind_factor(bed.sav_per_ft, rp, 300.0);
-        assert!((bed.effective_wind_ft_per_min(phi) - 300.0).abs() < 1e-9);
-        let (phi_e, head) =
-            bed.combined_factor_with(bed.wind_factor(300.0), WindFromUpslope::of_rad(0.0), 0.2);
-        let phi_s = slope_factor(bed.packing_ratio, 0.2);
-        assert!((phi_e - (phi + phi_s)).abs() < 1e-12 * phi_e && head == 0.0);
-        assert_eq!(slope_factor(0.01, 0.0), 0.0);
-        assert!((heat_of_preignition_btu_per_lb(0.1) - 361.6).abs() < 1e-12);
-    }
-}
+mod tests;

@@ -383,6 +383,7 @@ mod tests {
         std::fs::write(&gz_path, gz.finish().expect("gz")).expect("write");
         let again = import(&gz_path, &ImportOptions::default()).expect("gz import");
         assert_eq!(again.map.classes(), map.classes());
+        let _ = std::fs::remove_dir_all(&dir);
     }
 
     /// A way whose middle nodes the extract lacks becomes two roads, not one drawn across the

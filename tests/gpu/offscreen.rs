@@ -223,8 +223,7 @@ fn the_render_command_writes_the_view_as_a_png() {
     if gpu().is_none() {
         return;
     }
-    let dir = std::env::temp_dir().join(format!("emberpath-render-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("dir");
+    let dir = crate::common::scratch("render");
     let out = dir.join("view.png");
     let run = |args: &[&str]| {
         Command::new(env!("CARGO_BIN_EXE_emberpath"))

@@ -45,7 +45,7 @@ fn the_side_panel_drives_the_simulation_and_writes_recordings_and_exports() {
     ));
     let viewer = dir.join("rerun-viewer");
     let options = AppOptions {
-        out_dir: Some(dir.clone()),
+        out_dir: Some(dir.to_path_buf()),
         rerun_viewer: Some(viewer.clone()),
         ..AppOptions::default()
     };

@@ -36,8 +36,7 @@ fn the_app_opens_a_real_window_and_shows_the_scene() {
     let Some((mut server, display)) = xvfb() else {
         return;
     };
-    let dir = std::env::temp_dir().join(format!("emberpath-gpu-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("dir");
+    let dir = crate::common::scratch("gpu-window");
     let shot: PathBuf = dir.join("window.png");
     let runtime = dir.join("xdg");
     std::fs::create_dir_all(&runtime).expect("runtime dir");

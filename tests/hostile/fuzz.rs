@@ -3,12 +3,12 @@
 //! and every input a fuzzing run found (tests/hostile/regressions/TARGET/), so that a reader
 //! that panics again fails CI.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use rand::{Rng, SeedableRng};
 
 /// Runs `make_seeds.py` into a scratch folder; `None` (a printed skip) without Python or data.
-fn seeds() -> Option<PathBuf> {
+fn seeds() -> Option<super::common::Scratch> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let data = root.join("../shared/data");
     if !data.exists() {
@@ -23,7 +23,7 @@ fn seeds() -> Option<PathBuf> {
     let out = super::common::scratch("fuzz-seeds");
     let status = std::process::Command::new("python3")
         .arg(root.join("fuzz/make_seeds.py"))
-        .arg(&out)
+        .arg(&*out)
         .stdout(std::process::Stdio::null())
         .status()
         .expect("python3 runs make_seeds.py");

@@ -14,7 +14,8 @@ use emberpath::sim::{Outcome, World};
 /// Writes scenario `text` as `name` in this test binary's scratch folder, with `DEMO` standing
 /// for the demo map in assets/ (scenario paths are relative to the file).
 fn scenario_file(name: &str, text: &str) -> PathBuf {
-    static DIR: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    // A static is never dropped: the next run's sweep removes the folder.
+    static DIR: std::sync::OnceLock<common::Scratch> = std::sync::OnceLock::new();
     let dir = DIR.get_or_init(|| common::scratch("sim"));
     let demo = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/demo_roads.png");
     let path = dir.join(name);
