@@ -41,20 +41,71 @@ pub struct Spotting {
 /// Below this many cells a search is too short for a thread beside it to get ahead.
 const MIN_CELLS_AHEAD: usize = 1 << 16;
 
+/// An update's rate of each landscape class (zero until computed), so that one read serves a
+/// cell; with what the update reports of its cells ([`ClassOutcome::packed`], zero: none) and
+/// where it lofts, 1 + its index in the field's lofting (all of a class's fire kept: a
+/// landscape may hold a class for nearly every cell, so 28 bytes each, not a
+/// [`crate::fire::behavior::CellFire`]'s 64). A model keeps them from one update to the next
+/// and clears only the classes it filled: new zeroed tables cost a page fault for each page
+/// the update touches (the classes reached lie all over them: some 2 000 faults in a dry
+/// update).
+#[derive(Default)]
+pub struct ClassTables {
+    class_rates: Vec<[u32; 4]>,
+    outcomes: Vec<u64>,
+    lofts: Vec<u32>,
+    /// The classes filled, in the order kept.
+    kept: Vec<u32>,
+}
+
+impl ClassTables {
+    /// The tables for `n` classes, all zero: these cleared where filled, or new ones.
+    fn zeroed(mut self, n: usize) -> Self {
+        if self.class_rates.len() != n {
+            return ClassTables {
+                class_rates: vec![[0; 4]; n],
+                outcomes: vec![0; n],
+                lofts: vec![0; n],
+                kept: Vec::new(),
+            };
+        }
+        for &k in &self.kept {
+            let k = k as usize;
+            self.class_rates[k] = [0; 4];
+            self.outcomes[k] = 0;
+            self.lofts[k] = 0;
+        }
+        self.kept.clear();
+        self
+    }
+
+    pub(crate) fn heap_bytes(&self) -> usize {
+        self.class_rates.capacity() * size_of::<[u32; 4]>()
+            + self.outcomes.capacity() * size_of::<u64>()
+            + (self.lofts.capacity() + self.kept.capacity()) * size_of::<u32>()
+    }
+}
+
+/// A copy starts with tables of its own (a forecast member's model is a copy).
+impl Clone for ClassTables {
+    fn clone(&self) -> Self {
+        ClassTables::default()
+    }
+}
+
+impl std::fmt::Debug for ClassTables {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "ClassTables({} classes)", self.class_rates.len())
+    }
+}
+
 /// The spread of a landscape under one wind, computed as the search asks for it.
 pub struct RothermelField<'a> {
     landscape: &'a Landscape,
     terrain: &'a Heightfield,
     fires: ClassFires<'a>,
     context: FireContext,
-    /// This update's rate of each landscape class (zero until computed), so the table comes
-    /// zeroed from the allocator and one read serves a cell; with what the update reports of
-    /// its cells ([`ClassOutcome::packed`], zero: none) and where it lofts, 1 + its index in
-    /// `lofting` (all of a class's fire kept: a landscape may hold a class for nearly every
-    /// cell, so 28 bytes each, not a [`crate::fire::behavior::CellFire`]'s 64).
-    class_rates: Vec<[u32; 4]>,
-    outcomes: Vec<u64>,
-    lofts: Vec<u32>,
+    tables: ClassTables,
     lofting: Vec<Lofting>,
     spotting: Option<Spotting>,
     /// Every cell with a fuel model burns in this update (see [`SpreadField::bare_cells`]).
@@ -67,7 +118,8 @@ pub struct RothermelField<'a> {
 
 impl<'a> RothermelField<'a> {
     /// `wind20_mps` towards `wind_heading_rad` (clockwise from north); `ros_factor` multiplies
-    /// every rate (a forecast member's error).
+    /// every rate (a forecast member's error); `tables`: an earlier update's, to fill again
+    /// ([`ClassTables::default`] for new ones).
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         landscape: &'a Landscape,
@@ -78,6 +130,7 @@ impl<'a> RothermelField<'a> {
         wind_heading_rad: f64,
         ros_factor: f64,
         spotting: Option<Spotting>,
+        tables: ClassTables,
     ) -> Self {
         let mut context = FireContext::new(
             *moisture,
@@ -102,9 +155,7 @@ impl<'a> RothermelField<'a> {
                 spotting.map(|s| s.brands.params.surface_fire_spotting),
             ),
             context,
-            class_rates: vec![[0; 4]; n],
-            outcomes: vec![0; n],
-            lofts: vec![0; n],
+            tables: tables.zeroed(n),
             lofting: Vec::new(),
             spotting,
             fuel_always_burns,
@@ -138,17 +189,24 @@ impl<'a> RothermelField<'a> {
 
     /// Keeps a class's fire, unless already kept (by whichever thread computed it first).
     fn keep(&mut self, k: usize, fire: &ClassFire) {
-        if self.class_rates[k][0] != 0 {
+        let t = &mut self.tables;
+        if t.class_rates[k][0] != 0 {
             return;
         }
-        self.class_rates[k] = fire.rate.bits();
+        t.class_rates[k] = fire.rate.bits();
+        t.kept.push(k as u32);
         if let Some(o) = fire.outcome {
-            self.outcomes[k] = o.packed();
+            t.outcomes[k] = o.packed();
         }
         if let Some(l) = fire.lofting {
             self.lofting.push(l);
-            self.lofts[k] = self.lofting.len() as u32;
+            t.lofts[k] = self.lofting.len() as u32;
         }
+    }
+
+    /// The class tables, for the next update to fill again.
+    pub(crate) fn into_tables(self) -> ClassTables {
+        self.tables
     }
 
     /// Keeps what the thread beside has computed, its cells' rates until the search takes them.
@@ -169,7 +227,7 @@ impl<'a> RothermelField<'a> {
     /// reached) and it burns.
     pub fn outcome(&self, i: usize) -> Option<ClassOutcome> {
         let k = self.fires.landscape_classes.class_of(i)?;
-        ClassOutcome::unpacked(*self.outcomes.get(k)?)
+        ClassOutcome::unpacked(*self.tables.outcomes.get(k)?)
     }
 
     /// The fire classes among `cells` (row-major indices).
@@ -196,15 +254,15 @@ impl SpreadField for RothermelField<'_> {
         let Some(k) = self.fires.landscape_classes.class_of(i) else {
             return CellRate::BARE;
         };
-        if self.class_rates[k][0] == 0 {
+        if self.tables.class_rates[k][0] == 0 {
             // Perhaps computed beside meanwhile; if not, here.
             self.take_computed();
-            if self.class_rates[k][0] == 0 {
+            if self.tables.class_rates[k][0] == 0 {
                 let fire = self.fires.fire(&mut self.context, k);
                 self.keep(k, &fire);
             }
         }
-        CellRate::from_bits(self.class_rates[k])
+        CellRate::from_bits(self.tables.class_rates[k])
     }
 
     #[inline]
@@ -252,7 +310,7 @@ impl SpreadField for RothermelField<'_> {
         let k = c.checked_sub(FIRST_CLASS)? as usize;
         // Numbered in the order the classes were kept: dense, for the firebrands' table of
         // each class's jumps.
-        let slot = self.lofts.get(k)?.checked_sub(1)?;
+        let slot = self.tables.lofts.get(k)?.checked_sub(1)?;
         Some(Lofted {
             cell: i as u32,
             t_s,
@@ -343,6 +401,7 @@ mod tests {
             1.2,
             1.0,
             Some(spotting),
+            ClassTables::default(),
         )
     }
 
@@ -454,7 +513,15 @@ mod tests {
                 live_woody: 3.0 * wet,
             };
             let mut field = RothermelField::new(
-                &landscape, &terrain, &classes, &moisture, 3.0, 0.0, 1.0, None,
+                &landscape,
+                &terrain,
+                &classes,
+                &moisture,
+                3.0,
+                0.0,
+                1.0,
+                None,
+                ClassTables::default(),
             );
             if let Some(bare) = field.bare_cells().cloned() {
                 for i in 0..64 {
@@ -476,6 +543,7 @@ mod tests {
                 0.0,
                 ros_factor,
                 None,
+                ClassTables::default(),
             );
             field.bare_cells().map(|b| b.ones().collect())
         };

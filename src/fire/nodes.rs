@@ -11,7 +11,18 @@ use crate::grid::BitGrid;
 /// arrival time's bits XOR those of infinity (0: not reached); 1: inverse rate | e·east;
 /// 2: e·south | class; 3: anchor + 1 (0: the cell itself), the queue's stamp and the flag of
 /// a spot fire's time (below).
-pub(crate) struct Nodes(Vec<[u64; 4]>);
+pub(crate) struct Nodes {
+    records: Vec<[u64; 4]>,
+    /// A bit for each run of [`PAGE_RECORDS`] records, set where one was written, so that a
+    /// later search clears only those runs instead of taking new zeroed pages (a page fault
+    /// for each 128 cells it touches: some 3 000 in a dry update). Set where a record is first
+    /// written, with its cell's rate: every other write comes after that one.
+    written: Vec<u64>,
+}
+
+/// Records per bit of [`Nodes::written`]: 4 KiB of them, a memory page.
+const PAGE_SHIFT: u32 = 7;
+const PAGE_RECORDS: usize = 1 << PAGE_SHIFT;
 
 const INF_BITS: u64 = 0x7ff0_0000_0000_0000;
 /// Word 3: the anchor + 1 in its low 33 bits (cells are under 2³²), the queue's stamp above
@@ -24,22 +35,48 @@ const SPOT_LIT: u64 = 1 << 63;
 
 impl Nodes {
     pub(crate) fn new(n: usize) -> Self {
-        Nodes(vec![[0; 4]; n])
+        Nodes {
+            records: vec![[0; 4]; n],
+            written: vec![0; n.div_ceil(PAGE_RECORDS).div_ceil(64)],
+        }
+    }
+
+    pub(crate) fn heap_bytes(&self) -> usize {
+        self.records.capacity() * size_of::<[u64; 4]>() + self.written.capacity() * size_of::<u64>()
+    }
+
+    /// These records, cleared, for `n` cells; new ones if they are for another size.
+    pub(crate) fn cleared(mut self, n: usize) -> Self {
+        if self.records.len() != n {
+            return Nodes::new(n);
+        }
+        for (w, word) in self.written.iter_mut().enumerate() {
+            while *word != 0 {
+                let page = w * 64 + word.trailing_zeros() as usize;
+                *word &= *word - 1;
+                let start = page * PAGE_RECORDS;
+                let end = (start + PAGE_RECORDS).min(n);
+                if let Some(run) = self.records.get_mut(start..end) {
+                    run.fill([0; 4]);
+                }
+            }
+        }
+        self
     }
 
     #[inline]
     pub(crate) fn t(&self, i: usize) -> f64 {
-        f64::from_bits(self.0[i][0] ^ INF_BITS)
+        f64::from_bits(self.records[i][0] ^ INF_BITS)
     }
 
     #[inline]
     pub(crate) fn set_t(&mut self, i: usize, t: f64) {
-        self.0[i][0] = t.to_bits() ^ INF_BITS;
+        self.records[i][0] = t.to_bits() ^ INF_BITS;
     }
 
     #[inline]
     pub(crate) fn known_rate(&self, i: usize) -> Option<CellRate> {
-        self.known_rate_of(self.0[i])
+        self.known_rate_of(self.records[i])
     }
 
     #[inline]
@@ -65,9 +102,11 @@ impl Nodes {
     /// Keeps cell `i`'s rate (the field's answer, perhaps computed ahead of the search).
     #[inline]
     pub(crate) fn keep_rate(&mut self, i: usize, r: CellRate) {
-        let node = &mut self.0[i];
+        let node = &mut self.records[i];
         node[1] = u64::from(r.inv_s_per_m.to_bits()) | (u64::from(r.e_east.to_bits()) << 32);
         node[2] = u64::from(r.e_south.to_bits()) | (u64::from(r.class) << 32);
+        let page = i >> PAGE_SHIFT;
+        self.written[page >> 6] |= 1 << (page & 63);
     }
 
     /// Cell `i`'s rate and time, from one read of its record (the rate asked of the field the
@@ -78,7 +117,7 @@ impl Nodes {
         field: &mut F,
         i: usize,
     ) -> (CellRate, f64) {
-        let node = self.0[i];
+        let node = self.records[i];
         let t = f64::from_bits(node[0] ^ INF_BITS);
         match self.known_rate_of(node) {
             Some(r) => (r, t),
@@ -90,7 +129,7 @@ impl Nodes {
     /// on the way (`None`: the cell itself).
     #[inline]
     pub(crate) fn better(&mut self, i: usize, t: f64, anchor: Option<usize>) {
-        let node = &mut self.0[i];
+        let node = &mut self.records[i];
         node[0] = t.to_bits() ^ INF_BITS;
         node[3] = (node[3] & STAMP) | anchor.map_or(0, |a| a as u64 + 1);
     }
@@ -98,7 +137,7 @@ impl Nodes {
     /// The cell where the fire entered cell `i`'s patch of one class.
     #[inline]
     pub(crate) fn anchor(&self, i: usize) -> usize {
-        match self.0[i][3] & ANCHOR {
+        match self.records[i][3] & ANCHOR {
             0 => i,
             a => a as usize - 1,
         }
@@ -107,24 +146,24 @@ impl Nodes {
     /// The queue's stamp of cell `i` (0 before it is first queued).
     #[inline]
     pub(crate) fn stamp(&self, i: usize) -> u32 {
-        ((self.0[i][3] & STAMP) >> STAMP_SHIFT) as u32
+        ((self.records[i][3] & STAMP) >> STAMP_SHIFT) as u32
     }
 
     #[inline]
     pub(crate) fn set_stamp(&mut self, i: usize, stamp: u32) {
-        let node = &mut self.0[i];
+        let node = &mut self.records[i];
         node[3] = (node[3] & !STAMP) | (u64::from(stamp) << STAMP_SHIFT) & STAMP;
     }
 
     /// The cell's time is a spot fire's (no line from an anchor, until a move brings it sooner).
     #[inline]
     pub(crate) fn set_spot_lit(&mut self, i: usize) {
-        let node = &mut self.0[i];
+        let node = &mut self.records[i];
         node[3] = (node[3] & STAMP) | SPOT_LIT;
     }
 
     pub(crate) fn spot_lit(&self, i: usize) -> bool {
-        self.0[i][3] & SPOT_LIT != 0
+        self.records[i][3] & SPOT_LIT != 0
     }
 }
 
@@ -139,5 +178,48 @@ pub(crate) fn queued<'a>(
     move |i, b| {
         let i = i as usize;
         (!done.get_index(i) && nodes.stamp(i) == b).then(|| nodes.t(i) - t0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Cleared records read as new ones: every record written is zero again.
+    #[test]
+    fn cleared_records_are_all_zero() {
+        let mut nodes = Nodes::new(64);
+        let rate = CellRate {
+            inv_s_per_m: 0.5,
+            e_east: 0.1,
+            e_south: -0.2,
+            class: 3,
+        };
+        for i in [0, 5, 63, 5] {
+            nodes.keep_rate(i, rate);
+            nodes.set_t(i, 12.0);
+            nodes.better(i, 10.0, Some(1));
+            nodes.set_stamp(i, 9);
+        }
+        nodes.keep_rate(7, CellRate::BARE);
+        nodes.set_spot_lit(7);
+        let nodes = nodes.cleared(64);
+        assert!(nodes.records.iter().all(|r| *r == [0; 4]));
+        assert!(nodes.written.iter().all(|&w| w == 0));
+        assert_eq!(
+            nodes.cleared(32).records.len(),
+            32,
+            "another size: new records"
+        );
+        // Over several pages, the last one short: only the pages written are cleared.
+        let n = 5 * PAGE_RECORDS + 17;
+        let mut nodes = Nodes::new(n);
+        for i in [3, 2 * PAGE_RECORDS + 9, n - 1] {
+            nodes.keep_rate(i, rate);
+            nodes.set_t(i, 1.0);
+        }
+        assert_eq!(nodes.written[0], 0b100101);
+        let nodes = nodes.cleared(n);
+        assert!(nodes.records.iter().all(|r| *r == [0; 4]));
     }
 }

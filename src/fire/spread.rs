@@ -127,10 +127,64 @@ pub fn arrival_in<F: SpreadField>(
     stencil: Stencil,
     until_s: f64,
 ) -> Arrival {
+    let mut scratch = SearchScratch::default();
+    arrival_into(
+        field,
+        cell_size_m,
+        sources,
+        restart_s,
+        stencil,
+        until_s,
+        None,
+        &mut scratch,
+    )
+}
+
+/// The per-cell records one search leaves for the next on a map of the same size, cleared
+/// where it wrote them: new ones cost a page fault for each page the search touches.
+#[derive(Default)]
+pub struct SearchScratch(Option<Nodes>);
+
+/// A copy starts with records of its own (a forecast member's model is a copy).
+impl Clone for SearchScratch {
+    fn clone(&self) -> Self {
+        SearchScratch::default()
+    }
+}
+
+impl std::fmt::Debug for SearchScratch {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("SearchScratch")
+    }
+}
+
+impl SearchScratch {
+    pub fn heap_bytes(&self) -> usize {
+        self.0.as_ref().map_or(0, Nodes::heap_bytes)
+    }
+}
+
+/// [`arrival_in`], its times written into an earlier search's grid where given, with the
+/// cells that search gave a time (the grid is infinite everywhere else: only those are
+/// cleared), and its records kept in `scratch` for the next.
+#[allow(clippy::too_many_arguments)]
+pub fn arrival_into<F: SpreadField>(
+    field: &mut F,
+    cell_size_m: f64,
+    sources: &[(Cell, f64)],
+    restart_s: f64,
+    stencil: Stencil,
+    until_s: f64,
+    earlier: Option<(Grid<f64>, &[u32])>,
+    scratch: &mut SearchScratch,
+) -> Arrival {
     let (w, h) = field.size();
     let (width, height) = (w as usize, h as usize);
     let n = width * height;
-    let mut nodes = Nodes::new(n);
+    let mut nodes = match scratch.0.take() {
+        Some(nodes) => nodes.cleared(n),
+        None => Nodes::new(n),
+    };
     let mut done = BitGrid::new(w, h);
     // Cells given a time, for the output.
     let mut reached: Vec<u32> = Vec::new();
@@ -396,7 +450,18 @@ pub fn arrival_in<F: SpreadField>(
         }
         embers.as_ref().map_or(0, EmberQueue::landed)
     });
-    let mut time_s = Grid::new(w, h, f64::INFINITY);
+    let mut time_s = match earlier {
+        Some((mut grid, given)) if (grid.width(), grid.height()) == (w, h) => {
+            let cells = grid.as_mut_slice();
+            for &j in given {
+                if let Some(t) = cells.get_mut(j as usize) {
+                    *t = f64::INFINITY;
+                }
+            }
+            grid
+        }
+        _ => Grid::new(w, h, f64::INFINITY),
+    };
     let cells = time_s.as_mut_slice();
     for &j in &reached {
         cells[j as usize] = nodes.t(j as usize);
@@ -407,6 +472,7 @@ pub fn arrival_in<F: SpreadField>(
         lit.set_index(j as usize, true);
     }
     let spot_fires: Vec<u32> = lit.ones().map(|j| j as u32).collect();
+    scratch.0 = Some(nodes);
     Arrival {
         time_s,
         spot_fires,

@@ -7,13 +7,13 @@ use std::sync::Arc;
 
 use crate::fire::classes::LandscapeClasses;
 use crate::fire::crown::FireType;
-use crate::fire::field::{RothermelField, Spotting};
+use crate::fire::field::{ClassTables, RothermelField, Spotting};
 use crate::fire::firebrands::{Firebrands, SpotParams};
 use crate::fire::landscape::Landscape;
 use crate::fire::model::{
     FireModel, Ignition, MemberSpec, MemoryPerCell, REFERENCE_INTENSITY_KW_PER_M, clamp_weight,
 };
-use crate::fire::spread::{Stencil, arrival_in};
+use crate::fire::spread::{SearchScratch, Stencil, arrival_into};
 use crate::grid::{Cell, Grid};
 use crate::terrain::Heightfield;
 use crate::weather::Wind;
@@ -64,6 +64,15 @@ pub struct RothermelModel {
     horizon_s: f64,
     wind: Wind,
     arrival_s: Grid<f64>,
+    /// The cells the last update gave a time (the others' are infinite), so that the next
+    /// clears only those in the grid it reuses.
+    reached: Vec<u32>,
+    /// The last update's class tables and search records, for the next to fill again; kept
+    /// only where `keep_scratch` (a run's model, not a forecast's members: 32 bytes a cell
+    /// and 28 a class for each of them would multiply a forecast's memory).
+    tables: ClassTables,
+    scratch: SearchScratch,
+    keep_scratch: bool,
     /// Head fireline intensity per cell under the present wind, kW/m (cells reached).
     intensity_kw_per_m: Grid<f32>,
     /// The fire type per cell reached ([`fire_type_code`]), 0 elsewhere.
@@ -129,6 +138,10 @@ impl RothermelModel {
             horizon_s,
             wind,
             arrival_s: Grid::new(w, h, f64::INFINITY),
+            reached: Vec::new(),
+            tables: ClassTables::default(),
+            scratch: SearchScratch::default(),
+            keep_scratch: true,
             intensity_kw_per_m: Grid::new(w, h, 0.0),
             fire_type: Grid::new(w, h, 0),
             spot_fires: Vec::new(),
@@ -163,6 +176,17 @@ impl RothermelModel {
             emit_after_s: now_s - EMBER_WINDOW_S,
             not_before_s: now_s,
         });
+        // Spot fires already burning stay so; what had not caught fire is forecast anew.
+        let before = std::mem::take(&mut self.spot_fires);
+        let alight: Vec<u32> = before
+            .into_iter()
+            .filter(|&i| self.arrival_s.as_slice()[i as usize] <= now_s)
+            .collect();
+        // The last update's grid and tables are filled again, not allocated anew.
+        let earlier = std::mem::replace(&mut self.arrival_s, Grid::new(0, 0, f64::INFINITY));
+        let given = std::mem::take(&mut self.reached);
+        let tables = std::mem::take(&mut self.tables);
+        let scratch = &mut self.scratch;
         let (landscape, terrain, classes) = (&self.landscape, &*self.terrain, &*self.classes);
         let (wind_mps, ros_factor, horizon_s) =
             (self.wind.speed_mps, self.ros_factor, self.horizon_s);
@@ -177,18 +201,16 @@ impl RothermelModel {
                 heading,
                 ros_factor,
                 spotting,
+                tables,
             );
             field.compute_ahead(scope);
-            let arrival = arrival_in(&mut field, cell_m, burning, now_s, STENCIL, horizon_s);
+            let earlier = Some((earlier, given.as_slice()));
+            let arrival = arrival_into(
+                &mut field, cell_m, burning, now_s, STENCIL, horizon_s, earlier, scratch,
+            );
             field.stop_ahead();
             (arrival, field)
         });
-        // Spot fires already burning stay so; what had not caught fire is forecast anew.
-        let before = std::mem::take(&mut self.spot_fires);
-        let alight: Vec<u32> = before
-            .into_iter()
-            .filter(|&i| self.arrival_s.as_slice()[i as usize] <= now_s)
-            .collect();
         self.spot_fires = merge_ascending(&alight, &arrival.spot_fires);
         self.arrival_s = arrival.time_s;
         self.intensity_kw_per_m.as_mut_slice().fill(0.0);
@@ -204,6 +226,13 @@ impl RothermelModel {
             classes: field.classes_among(&arrival.reached),
             firebrands_landed: arrival.firebrands_landed,
         };
+        self.reached = arrival.reached;
+        let tables = field.into_tables();
+        if self.keep_scratch {
+            self.tables = tables;
+        } else {
+            self.scratch = SearchScratch::default();
+        }
     }
 
     pub fn arrival_s(&self) -> &Grid<f64> {
@@ -314,6 +343,7 @@ impl FireModel for RothermelModel {
         m.horizon_s = member.horizon_end_s;
         // The member's own firebrands: spotting is sampled like the rest of its fire.
         m.seed = member.seed;
+        m.keep_scratch = false;
         // An impossible wind, so that the member's first step spreads anew from what burns then
         // under its own wind and spread factor.
         m.wind = Wind {
@@ -333,6 +363,9 @@ impl FireModel for RothermelModel {
             + self.intensity_kw_per_m.heap_bytes()
             + self.fire_type.heap_bytes()
             + self.spot_fires.capacity() * size_of::<u32>()
+            + self.reached.capacity() * size_of::<u32>()
+            + self.tables.heap_bytes()
+            + self.scratch.heap_bytes()
     }
 
     fn memory_per_cell(&self) -> MemoryPerCell {
@@ -353,6 +386,91 @@ mod tests {
         assert_eq!(merge_ascending(&[], &[3]), vec![3]);
         assert_eq!(merge_ascending(&[5, 6], &[]), vec![5, 6]);
     }
+    /// A model keeps its grid, class tables and search records from one update to the next
+    /// and clears only what it wrote: each update gives, bit for bit, what a copy with new
+    /// buffers gives (rough timber under canopies, dry, spotting, on a map large enough for
+    /// the thread that computes classes ahead).
+    #[test]
+    fn updates_on_kept_buffers_give_what_new_buffers_give() {
+        use crate::fire::landscape::{CanopyCell, CanopyLayers};
+        let side = 256u32;
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut fuel = Grid::new(side, side, 2u8);
+        let mut canopy = CanopyLayers::open(side, side);
+        let mut z = Grid::new(side, side, 0f32);
+        for (i, c) in (0..side * side).map(|i| (i, Cell::new(i % side, i / side))) {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            if c.x > side / 2 {
+                fuel[c] = 165; // TU5
+                let cell = CanopyCell {
+                    cover_pct: 40 + (state % 50) as u8,
+                    height_dm: 150 + ((state >> 8) % 100) as u16,
+                    base_height_dm: 10 + ((state >> 16) % 30) as u16,
+                    bulk_density_cg_per_m3: 10 + ((state >> 24) % 20) as u16,
+                };
+                canopy.set(c, cell);
+            }
+            if c.y == side / 3 || i % 97 == 0 {
+                fuel[c] = 0;
+            }
+            z[c] = ((state >> 32) % 400) as f32 / 100.0 + c.x as f32 * 0.3;
+        }
+        let mut landscape = Landscape::surface(fuel).with_canopy(Some(canopy));
+        landscape.moisture = Moisture {
+            one_hour: 0.03,
+            ten_hour: 0.03,
+            hundred_hour: 0.03,
+            live_herb: 0.3,
+            live_woody: 0.6,
+        };
+        let wind = |speed_mps, from_deg| Wind {
+            speed_mps,
+            from_deg,
+        };
+        let mut model = RothermelModel::on(
+            landscape,
+            Heightfield::new(z, 30.0),
+            &[(Cell::new(100, 150), 0.0), (Cell::new(200, 60), 0.0)],
+            wind(5.0, 250.0),
+            4200.0,
+            Some((SpotParams::default(), 7)),
+        );
+        let mut spots = 0;
+        for (now_s, w) in [
+            (600.0, wind(8.0, 200.0)),
+            (900.0, wind(3.0, 330.0)),
+            (0.0, wind(6.0, 90.0)),
+        ] {
+            let mut fresh = model.clone();
+            fresh.respread(now_s, w);
+            model.respread(now_s, w);
+            let bits = |m: &RothermelModel| -> Vec<u64> {
+                m.arrival_s()
+                    .as_slice()
+                    .iter()
+                    .map(|t| t.to_bits())
+                    .collect()
+            };
+            assert!(bits(&model) == bits(&fresh), "times differ after {now_s} s");
+            assert_eq!(model.spot_fires(), fresh.spot_fires());
+            assert_eq!(model.fire_types().as_slice(), fresh.fire_types().as_slice());
+            assert_eq!(
+                model.intensity_kw_per_m().as_slice(),
+                fresh.intensity_kw_per_m().as_slice()
+            );
+            assert_eq!(model.last_update(), fresh.last_update());
+            assert!(
+                model.last_update().reached > 5_000,
+                "{:?}",
+                model.last_update()
+            );
+            spots += model.spot_fires().len();
+        }
+        assert!(spots > 0, "no spot fire lit");
+    }
+
     use crate::fire::fuel_models;
     use crate::fire::rothermel::{Moisture, surface_fire};
     use crate::fire::wind::wind_adjustment_factor;
