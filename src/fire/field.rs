@@ -321,7 +321,7 @@ impl SpreadField for RothermelField<'_> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::fire::firebrands::SpotParams;
     use crate::fire::landscape::{CanopyCell, CanopyLayers};
@@ -330,7 +330,7 @@ mod tests {
 
     /// A map large enough for a thread beside: grass and timber under canopies of their own,
     /// a road, on rough terrain (a class for most cells), in dry fuels.
-    fn rough(side: u32) -> (Landscape, Heightfield) {
+    pub(crate) fn rough(side: u32) -> (Landscape, Heightfield) {
         let mut state = 0x9e37_79b9_7f4a_7c15u64;
         let mut random = move || {
             state ^= state << 13;

@@ -11,52 +11,21 @@ fn merging_keeps_each_index_once_in_order() {
     assert_eq!(merge_ascending(&[], &[3]), vec![3]);
     assert_eq!(merge_ascending(&[5, 6], &[]), vec![5, 6]);
 }
+
 /// A model keeps its grid, class tables and search records from one update to the next
 /// and clears only what it wrote: each update gives, bit for bit, what a copy with new
 /// buffers gives (rough timber under canopies, dry, spotting, on a map large enough for
 /// the thread that computes classes ahead).
 #[test]
 fn updates_on_kept_buffers_give_what_new_buffers_give() {
-    use crate::fire::landscape::{CanopyCell, CanopyLayers};
-    let side = 256u32;
-    let mut state = 0x2545_f491_4f6c_dd1du64;
-    let mut fuel = Grid::new(side, side, 2u8);
-    let mut canopy = CanopyLayers::open(side, side);
-    let mut z = Grid::new(side, side, 0f32);
-    for (i, c) in (0..side * side).map(|i| (i, Cell::new(i % side, i / side))) {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        if c.x > side / 2 {
-            fuel[c] = 165; // TU5
-            let cell = CanopyCell {
-                cover_pct: 40 + (state % 50) as u8,
-                height_dm: 150 + ((state >> 8) % 100) as u16,
-                base_height_dm: 10 + ((state >> 16) % 30) as u16,
-                bulk_density_cg_per_m3: 10 + ((state >> 24) % 20) as u16,
-            };
-            canopy.set(c, cell);
-        }
-        if c.y == side / 3 || i % 97 == 0 {
-            fuel[c] = 0;
-        }
-        z[c] = ((state >> 32) % 400) as f32 / 100.0 + c.x as f32 * 0.3;
-    }
-    let mut landscape = Landscape::surface(fuel).with_canopy(Some(canopy));
-    landscape.moisture = Moisture {
-        one_hour: 0.03,
-        ten_hour: 0.03,
-        hundred_hour: 0.03,
-        live_herb: 0.3,
-        live_woody: 0.6,
-    };
+    let (landscape, terrain) = crate::fire::field::tests::rough(256);
     let wind = |speed_mps, from_deg| Wind {
         speed_mps,
         from_deg,
     };
     let mut model = RothermelModel::on(
         landscape,
-        Heightfield::new(z, 30.0),
+        terrain,
         &[(Cell::new(100, 150), 0.0), (Cell::new(200, 60), 0.0)],
         wind(5.0, 250.0),
         4200.0,
