@@ -47,7 +47,7 @@ impl CellFire {
 
     /// Whether the crowns take part (passive or active crown fire).
     pub fn crowns_burn(&self) -> bool {
-        matches!(self.fire_type, FireType::Torching | FireType::Crowning)
+        self.fire_type.crowns_burn()
     }
 }
 
@@ -280,7 +280,7 @@ impl SearchFire {
     }
 
     pub fn crowns_burn(&self) -> bool {
-        matches!(self.fire_type, FireType::Torching | FireType::Crowning)
+        self.fire_type.crowns_burn()
     }
 }
 
@@ -325,7 +325,7 @@ pub(crate) fn search_fire_in(
         ros_at_critical_open_wind_ft_per_min: ros_at_o,
     };
     let crown = crown_stand.fire(&input);
-    if !matches!(crown.fire_type, FireType::Torching | FireType::Crowning) {
+    if !crown.fire_type.crowns_burn() {
         return SearchFire {
             fire_type: crown.fire_type,
             ..surface_only

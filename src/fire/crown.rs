@@ -38,6 +38,11 @@ pub enum FireType {
 }
 
 impl FireType {
+    /// Whether the crowns take part (passive or active crown fire).
+    pub fn crowns_burn(self) -> bool {
+        matches!(self, FireType::Torching | FireType::Crowning)
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             FireType::Surface => "surface",
