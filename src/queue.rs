@@ -100,43 +100,98 @@ impl RadixHeap {
 /// holds cells alone (4 bytes each): the key is the cell's time when the bucket's turn comes,
 /// so a cell bettered within one bucket is queued once. Each cell carries a stamp, the bucket
 /// it was last queued in (kept by the caller: [`Self::push`] takes and gives it), which tells
-/// whether a cell in a bucket still belongs there. A push is a division and a `Vec::push`; a
-/// bucket is sorted once when its turn comes (about a hundred entries on a large fire, in
-/// cache), and a pop takes the last of it. The rare key that falls in the current bucket (or
-/// below it: such keys come out next) is put in its sorted place.
+/// whether a cell in a bucket still belongs there. A bucket is sorted once when its turn comes
+/// (a few dozen entries, in cache), and a pop takes the last of it. The rare key that falls in
+/// the current bucket (or below it: such keys come out next) is put in its sorted place.
+///
+/// The buckets are grouped in blocks of [`Self::BLOCK`]. Only the current block's buckets
+/// hold cells; a push beyond it goes to its block's list, with its bucket, and the list is
+/// dealt into the buckets when the block's turn comes. On a dry fire most moves land hundreds
+/// of seconds (thousands of buckets) ahead: pushing each straight into its bucket wrote to
+/// thousands of buffers, each out of cache, while the block lists are a few dozen.
 #[derive(Debug)]
 pub(crate) struct BucketQueue {
     /// Key width of one bucket (infinite: one bucket, sorted as it fills).
     width: f64,
-    /// The buckets after the current one: their cells.
+    /// The current block's buckets after the current one, their cells: bucket `b` at
+    /// `b % BLOCK`.
     buckets: Vec<Vec<u32>>,
+    /// The later blocks' cells, each with its bucket.
+    blocks: Vec<Vec<(u32, u32)>>,
     current: usize,
     /// The current bucket's entries, keys (as bits: they are not negative) descending, then
     /// cells descending.
     sorted: Vec<(u64, u32)>,
-    /// Emptied buffers of buckets taken out, for buckets yet to fill (no regrowing each).
+    /// Emptied buffers of buckets and of blocks taken out, for those yet to fill (no
+    /// regrowing each).
     spare: Vec<Vec<u32>>,
+    spare_blocks: Vec<Vec<(u32, u32)>>,
 }
 
 impl BucketQueue {
     /// Buckets across a horizon.
-    const BUCKETS: usize = 8192;
+    const BUCKETS: usize = 32768;
+    /// Buckets in a block (a power of two that divides [`Self::BUCKETS`]).
+    const BLOCK: usize = 1024;
 
     /// A queue for keys in 0–`horizon` (larger keys share the last bucket).
     pub(crate) fn new(horizon: f64) -> Self {
-        let width = if horizon.is_finite() && horizon > 0.0 {
-            horizon / Self::BUCKETS as f64
-        } else {
-            f64::INFINITY
-        };
         Self {
-            width,
-            buckets: std::iter::repeat_with(Vec::new)
-                .take(Self::BUCKETS)
+            width: Self::width(horizon),
+            buckets: std::iter::repeat_with(Vec::new).take(Self::BLOCK).collect(),
+            blocks: std::iter::repeat_with(Vec::new)
+                .take(Self::BUCKETS / Self::BLOCK)
                 .collect(),
             current: 0,
             sorted: Vec::new(),
             spare: Vec::new(),
+            spare_blocks: Vec::new(),
+        }
+    }
+
+    /// Bytes held on the heap: the buckets' and blocks' buffers and the spare ones.
+    pub(crate) fn heap_bytes(&self) -> usize {
+        let cells = |v: &Vec<u32>| v.capacity() * size_of::<u32>();
+        let pairs = |v: &Vec<(u32, u32)>| v.capacity() * size_of::<(u32, u32)>();
+        (self.buckets.capacity() + self.spare.capacity()) * size_of::<Vec<u32>>()
+            + (self.blocks.capacity() + self.spare_blocks.capacity()) * size_of::<Vec<(u32, u32)>>()
+            + self
+                .buckets
+                .iter()
+                .chain(&self.spare)
+                .map(cells)
+                .sum::<usize>()
+            + (self.blocks.iter().chain(&self.spare_blocks))
+                .map(pairs)
+                .sum::<usize>()
+            + self.sorted.capacity() * size_of::<(u64, u32)>()
+    }
+
+    fn width(horizon: f64) -> f64 {
+        if horizon.is_finite() && horizon > 0.0 {
+            horizon / Self::BUCKETS as f64
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// This queue emptied, for keys in 0–`horizon`: its buffers are kept, so that a search
+    /// after another does not grow each bucket's anew (some 40 000 regrowths a dry update).
+    pub(crate) fn reset(&mut self, horizon: f64) {
+        self.width = Self::width(horizon);
+        self.current = 0;
+        self.sorted.clear();
+        for bucket in &mut self.buckets {
+            if bucket.capacity() > 0 {
+                bucket.clear();
+                self.spare.push(std::mem::take(bucket));
+            }
+        }
+        for block in &mut self.blocks {
+            if block.capacity() > 0 {
+                block.clear();
+                self.spare_blocks.push(std::mem::take(block));
+            }
         }
     }
 
@@ -156,13 +211,23 @@ impl BucketQueue {
         }
         let new_stamp = b as u32;
         if stamp != new_stamp {
-            let bucket = &mut self.buckets[b];
-            if bucket.capacity() == 0
-                && let Some(buffer) = self.spare.pop()
-            {
-                *bucket = buffer;
+            if b / Self::BLOCK == self.current / Self::BLOCK {
+                let bucket = &mut self.buckets[b % Self::BLOCK];
+                if bucket.capacity() == 0
+                    && let Some(buffer) = self.spare.pop()
+                {
+                    *bucket = buffer;
+                }
+                bucket.push(node);
+            } else {
+                let block = &mut self.blocks[b / Self::BLOCK];
+                if block.capacity() == 0
+                    && let Some(buffer) = self.spare_blocks.pop()
+                {
+                    *block = buffer;
+                }
+                block.push((node, new_stamp));
             }
-            bucket.push(node);
         }
         new_stamp
     }
@@ -176,7 +241,10 @@ impl BucketQueue {
                 return false;
             }
             self.current += 1;
-            let mut next = std::mem::take(&mut self.buckets[self.current]);
+            if self.current.is_multiple_of(Self::BLOCK) {
+                self.deal(self.current / Self::BLOCK);
+            }
+            let mut next = std::mem::take(&mut self.buckets[self.current % Self::BLOCK]);
             let b = self.current as u32;
             self.sorted.extend(
                 next.iter()
@@ -189,6 +257,27 @@ impl BucketQueue {
             self.sorted.sort_unstable_by(|a, b| b.cmp(a));
         }
         true
+    }
+
+    /// Deals block `k`'s cells into its buckets, its turn come.
+    fn deal(&mut self, k: usize) {
+        let Some(block) = self.blocks.get_mut(k) else {
+            return;
+        };
+        let mut cells = std::mem::take(block);
+        for &(node, b) in &cells {
+            let bucket = &mut self.buckets[b as usize % Self::BLOCK];
+            if bucket.capacity() == 0
+                && let Some(buffer) = self.spare.pop()
+            {
+                *bucket = buffer;
+            }
+            bucket.push(node);
+        }
+        cells.clear();
+        if cells.capacity() > 0 {
+            self.spare_blocks.push(cells);
+        }
     }
 
     /// The entry of smallest key, with its key (`key_of` as for [`Self::advance`]; it is asked
@@ -313,7 +402,9 @@ mod tests {
         nodes.queue(&mut q, 60.501, 1); // the same bucket: not queued twice
         nodes.t[1] = 60.5005; // bettered again in its bucket, without a push
         assert_eq!(nodes.stamp[1], stamp);
-        assert_eq!(q.buckets.iter().map(Vec::len).sum::<usize>(), 3);
+        let queued = q.buckets.iter().map(Vec::len).sum::<usize>()
+            + q.blocks.iter().map(Vec::len).sum::<usize>();
+        assert_eq!(queued, 3);
         nodes.queue(&mut q, 30.0, 5);
         nodes.queue(&mut q, 30.0, 2);
         nodes.queue(&mut q, 95.0, 3);

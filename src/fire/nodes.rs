@@ -109,15 +109,21 @@ impl Nodes {
         self.written[page >> 6] |= 1 << (page & 63);
     }
 
-    /// Cell `i`'s rate and time, from one read of its record (the rate asked of the field the
-    /// first time).
+    /// Cell `i`'s record, for [`Self::rate_and_time_of`].
     #[inline]
-    pub(crate) fn rate_and_time<F: SpreadField>(
+    pub(crate) fn record(&self, i: usize) -> [u64; 4] {
+        self.records[i]
+    }
+
+    /// Cell `i`'s rate and time from its record `node` (the rate asked of the field the first
+    /// time).
+    #[inline]
+    pub(crate) fn rate_and_time_of<F: SpreadField>(
         &mut self,
         field: &mut F,
         i: usize,
+        node: [u64; 4],
     ) -> (CellRate, f64) {
-        let node = self.records[i];
         let t = f64::from_bits(node[0] ^ INF_BITS);
         match self.known_rate_of(node) {
             Some(r) => (r, t),

@@ -143,7 +143,14 @@ pub fn arrival_in<F: SpreadField>(
 /// The per-cell records one search leaves for the next on a map of the same size, cleared
 /// where it wrote them: new ones cost a page fault for each page the search touches.
 #[derive(Default)]
-pub struct SearchScratch(Option<Nodes>);
+pub struct SearchScratch {
+    nodes: Option<Nodes>,
+    /// The queue, its buckets' buffers grown by the last search.
+    queue: Option<BucketQueue>,
+    /// The last search's bare cells, and the cells near one: the same in every update of a
+    /// run (they hang on the fuel alone), and a few milliseconds to find.
+    near_bare: Option<(BitGrid, u32, BitGrid)>,
+}
 
 /// A copy starts with records of its own (a forecast member's model is a copy).
 impl Clone for SearchScratch {
@@ -160,7 +167,9 @@ impl std::fmt::Debug for SearchScratch {
 
 impl SearchScratch {
     pub fn heap_bytes(&self) -> usize {
-        self.0.as_ref().map_or(0, Nodes::heap_bytes)
+        self.nodes.as_ref().map_or(0, Nodes::heap_bytes)
+            + self.queue.as_ref().map_or(0, BucketQueue::heap_bytes)
+            + (self.near_bare.as_ref()).map_or(0, |(b, _, n)| b.heap_bytes() + n.heap_bytes())
     }
 }
 
@@ -181,7 +190,7 @@ pub fn arrival_into<F: SpreadField>(
     let (w, h) = field.size();
     let (width, height) = (w as usize, h as usize);
     let n = width * height;
-    let mut nodes = match scratch.0.take() {
+    let mut nodes = match scratch.nodes.take() {
         Some(nodes) => nodes.cleared(n),
         None => Nodes::new(n),
     };
@@ -194,7 +203,13 @@ pub fn arrival_into<F: SpreadField>(
         .map(|&(_, t)| t)
         .filter(|t| t.is_finite())
         .fold(f64::INFINITY, f64::min);
-    let mut heap = BucketQueue::new(until_s - t0);
+    let mut heap = match scratch.queue.take() {
+        Some(mut queue) => {
+            queue.reset(until_s - t0);
+            queue
+        }
+        None => BucketQueue::new(until_s - t0),
+    };
     let mut anchoring = false;
     for &(cell, t) in sources {
         if cell.x >= w || cell.y >= h || !t.is_finite() {
@@ -221,9 +236,13 @@ pub fn arrival_into<F: SpreadField>(
     // cell each move passes over.
     let bare = field.bare_cells().cloned();
     let open_moves = window.map(|_| OpenMoves::of(&moves));
-    let near_bare = (bare.as_ref())
-        .zip(open_moves.as_ref())
-        .map(|(b, o)| b.spread_at_least(o.crossed_reach()));
+    let near_bare = (bare.as_ref()).zip(open_moves.as_ref()).map(|(b, o)| {
+        let reach = o.crossed_reach();
+        match scratch.near_bare.take() {
+            Some((was, r, near)) if r == reach && was == *b => near,
+            _ => b.spread_at_least(reach),
+        }
+    });
     let windows = match (window, &open_moves, &bare, &near_bare) {
         (Some(window), Some(open_moves), Some(bare), Some(near_bare)) => Some(Windows {
             window,
@@ -243,6 +262,10 @@ pub fn arrival_into<F: SpreadField>(
     // Rates the field computed ahead of the front, taken every few cells.
     let mut ahead = Vec::new();
     let mut pops = 0u32;
+    // Per move of a chunk, what the first of the two passes over a cell's moves finds: the far
+    // cell's record, and the time the move gives it.
+    let mut far = [[0u64; 4]; 64];
+    let mut t_news = [0.0f64; 64];
     let landed = std::thread::scope(|scope| {
         // Made in here, so that its end closes the channel the thread beside waits on.
         let mut embers = sampler.map(EmberQueue::new);
@@ -274,7 +297,13 @@ pub fn arrival_into<F: SpreadField>(
                     });
                     for &(j, t_spot) in &spots {
                         let j = j as usize;
-                        if t_spot < nodes.t(j) && nodes.rate(field, j).burns() {
+                        // With the bare cells known, the rate waits until the cell is taken
+                        // out, by when the thread beside has most likely computed it.
+                        let burns = match &bare {
+                            Some(bare) => !bare.get_index(j),
+                            None => nodes.rate(field, j).burns(),
+                        };
+                        if t_spot < nodes.t(j) && burns {
                             if nodes.t(j).is_infinite() {
                                 reached.push(j as u32);
                                 field.reached(j, (j % width) as u32, (j / width) as u32);
@@ -339,7 +368,7 @@ pub fn arrival_into<F: SpreadField>(
             // one chunk); otherwise each move tested here.
             for base in (0..moves.len()).step_by(64) {
                 let chunk = &moves[base..moves.len().min(base + 64)];
-                let mut live = match fast {
+                let live = match fast {
                     Some((ws, closed)) => {
                         let (x, y) = (cx as usize, cy as usize);
                         let closed_w = ws.window.read(closed, width, x, y);
@@ -371,20 +400,48 @@ pub fn arrival_into<F: SpreadField>(
                         live
                     }
                 };
-                while live != 0 {
-                    let k = live.trailing_zeros() as usize;
-                    live &= live - 1;
+                // First each move's time alone, with no branch on what it gives, so that the
+                // far cells' records load together rather than one after another; then, in the
+                // moves' order, the cells it betters.
+                // The records first, a loop of loads alone, so that all of them are in flight
+                // at once (the loop below is too long for the processor to look that far ahead).
+                let mut rest = live;
+                while rest != 0 {
+                    let k = rest.trailing_zeros() as usize;
+                    rest &= rest - 1;
+                    far[k & 63] = nodes.record((i as isize + chunk[k].step) as usize);
+                }
+                // Bit k: move k betters its cell; its cell's time was infinite; its cell is of
+                // this cell's class; the line from the anchor may better it (decided below).
+                let (mut better, mut fresh, mut same, mut lines) = (0u64, 0u64, 0u64, 0u64);
+                let mut rest = live;
+                while rest != 0 {
+                    let k = rest.trailing_zeros() as usize;
+                    rest &= rest - 1;
                     let m = &chunk[k];
                     let j = (i as isize + m.step) as usize;
-                    let (rj, t_j) = nodes.rate_and_time(field, j);
-                    if !rj.burns() {
-                        continue;
-                    }
+                    let (rj, t_j) = nodes.rate_and_time_of(field, j, far[k & 63]);
                     let s_i = ri.slowness(m.east, m.south);
                     let slowness = 0.5 * (f64::from(s_i) + f64::from(rj.slowness(m.east, m.south)));
-                    let mut t_new = t_from + m.length_m * slowness;
+                    let t_new = t_from + m.length_m * slowness;
+                    t_news[k & 63] = t_new;
+                    let burns = rj.burns();
+                    let line = burns & (class_a != 0) & (rj.class == class_a);
+                    lines |= u64::from(line) << k;
+                    better |= u64::from(burns & !line & (t_new < t_j) & (t_new <= until_s)) << k;
+                    fresh |= u64::from(t_j.is_infinite()) << k;
+                    same |= u64::from(rj.class == ri.class) << k;
+                }
+                let mut todo = better | lines;
+                while todo != 0 {
+                    let k = todo.trailing_zeros() as usize;
+                    todo &= todo - 1;
+                    let m = &chunk[k];
+                    let j = (i as isize + m.step) as usize;
+                    let mut t_new = t_news[k & 63];
                     let mut via = None;
-                    if class_a != 0 && rj.class == class_a {
+                    if lines >> k & 1 == 1 {
+                        let t_j = nodes.t(j);
                         // From the far cell back to the anchor.
                         let (vx, vy) = (-ux - i64::from(m.dx), -uy - i64::from(m.dy));
                         // Two ways the straight line from the anchor may be taken: from a neighbour on
@@ -418,29 +475,26 @@ pub fn arrival_into<F: SpreadField>(
                                 (t_new, via) = (straight.min(t_new), Some(a));
                             }
                         }
-                    }
-                    if t_new < t_j && t_new <= until_s {
-                        if t_j.is_infinite() {
-                            reached.push(j as u32);
-                            let (x, y) = (cx + i64::from(m.dx), cy + i64::from(m.dy));
-                            field.reached(j, x as u32, y as u32);
+                        if !(t_new < t_j && t_new <= until_s) {
+                            continue;
                         }
-                        // A cell entered from another class, or by a long move, starts a new line.
-                        let anchor = match via {
-                            Some(a) => Some(a),
-                            None if anchoring
-                                && m.neighbour
-                                && ri.class != 0
-                                && ri.class == rj.class =>
-                            {
-                                Some(i)
-                            }
-                            None => None,
-                        };
-                        nodes.better(j, t_new, anchor);
-                        let stamp = heap.push((t_new - t0).max(floor), j as u32, nodes.stamp(j));
-                        nodes.set_stamp(j, stamp);
                     }
+                    if fresh >> k & 1 == 1 {
+                        reached.push(j as u32);
+                        let (x, y) = (cx + i64::from(m.dx), cy + i64::from(m.dy));
+                        field.reached(j, x as u32, y as u32);
+                    }
+                    // A cell entered from another class, or by a long move, starts a new line.
+                    let anchor = match via {
+                        Some(a) => Some(a),
+                        None if anchoring && m.neighbour && ri.class != 0 && same >> k & 1 == 1 => {
+                            Some(i)
+                        }
+                        None => None,
+                    };
+                    nodes.better(j, t_new, anchor);
+                    let stamp = heap.push((t_new - t0).max(floor), j as u32, nodes.stamp(j));
+                    nodes.set_stamp(j, stamp);
                 }
             }
             if embers.is_some() {
@@ -472,7 +526,10 @@ pub fn arrival_into<F: SpreadField>(
         lit.set_index(j as usize, true);
     }
     let spot_fires: Vec<u32> = lit.ones().map(|j| j as u32).collect();
-    scratch.0 = Some(nodes);
+    scratch.nodes = Some(nodes);
+    scratch.queue = Some(heap);
+    let reach = open_moves.as_ref().map(OpenMoves::crossed_reach);
+    scratch.near_bare = (bare.zip(reach).zip(near_bare)).map(|((b, r), near)| (b, r, near));
     Arrival {
         time_s,
         spot_fires,

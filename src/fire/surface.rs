@@ -213,8 +213,15 @@ impl RothermelModel {
         });
         self.spot_fires = merge_ascending(&alight, &arrival.spot_fires);
         self.arrival_s = arrival.time_s;
-        self.intensity_kw_per_m.as_mut_slice().fill(0.0);
-        self.fire_type.as_mut_slice().fill(0);
+        // Only the cells the last update reached hold a value.
+        for &i in &given {
+            if let Some(v) = self.intensity_kw_per_m.as_mut_slice().get_mut(i as usize) {
+                *v = 0.0;
+            }
+            if let Some(v) = self.fire_type.as_mut_slice().get_mut(i as usize) {
+                *v = 0;
+            }
+        }
         for &i in &arrival.reached {
             if let Some(fire) = field.outcome(i as usize) {
                 self.intensity_kw_per_m.as_mut_slice()[i as usize] = fire.fireline_kw_per_m;
@@ -261,11 +268,20 @@ impl RothermelModel {
     /// The arrival map again from everything burning at `now_s`, under `wind` (what a wind
     /// change does; public for the benchmark).
     pub fn respread(&mut self, now_s: f64, wind: Wind) {
-        let burning: Vec<(Cell, f64)> = self
-            .arrival_s
-            .iter_cells()
-            .filter(|(_, t)| **t <= now_s)
-            .map(|(c, t)| (c, *t))
+        // Only the cells the last update reached have a time (a scan of the whole grid read
+        // 8 MB on the default map); in row-major order, as a scan would give them.
+        let times = self.arrival_s.as_slice();
+        let mut burning: Vec<u32> = (self.reached.iter().copied())
+            .filter(|&i| times.get(i as usize).is_some_and(|&t| t <= now_s))
+            .collect();
+        burning.sort_unstable();
+        let width = self.arrival_s.width() as usize;
+        let burning: Vec<(Cell, f64)> = (burning.into_iter())
+            .map(|i| {
+                let i = i as usize;
+                let cell = Cell::new((i % width) as u32, (i / width) as u32);
+                (cell, times[i])
+            })
             .collect();
         self.wind = wind;
         self.spread_from(&burning, now_s);
