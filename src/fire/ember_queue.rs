@@ -35,6 +35,8 @@ pub(crate) struct EmberQueue {
     batch: Vec<Lofted>,
     /// When the oldest cell handed over and not yet drawn back caught fire, s (∞: none).
     oldest_s: f64,
+    /// When the oldest cell of `batch` caught fire, s (∞: none).
+    batch_oldest_s: f64,
     worker: Option<Worker>,
     /// Firebrands that landed on the map and lit, so far.
     landed: usize,
@@ -49,6 +51,7 @@ impl EmberQueue {
             sampler,
             batch: Vec::with_capacity(BATCH),
             oldest_s: f64::INFINITY,
+            batch_oldest_s: f64::INFINITY,
             worker: None,
             landed: 0,
             jumps: JumpsByClass::default(),
@@ -64,23 +67,44 @@ impl EmberQueue {
     /// fire), starting the thread beside on the first batch.
     pub(crate) fn push<'scope>(&mut self, scope: &'scope Scope<'scope, '_>, job: Lofted) {
         self.oldest_s = self.oldest_s.min(job.t_s);
+        self.batch_oldest_s = self.batch_oldest_s.min(job.t_s);
         self.batch.push(job);
         if self.batch.len() >= BATCH && self.beside() {
-            let jobs = std::mem::replace(&mut self.batch, Vec::with_capacity(BATCH));
-            let worker = self
-                .worker
-                .get_or_insert_with(|| spawn(scope, self.sampler));
-            if let Err(back) = worker.jobs.send(jobs) {
-                // The thread is gone (it panicked, which the scope reports): draw them here.
-                self.batch = back.0;
-            } else {
-                worker.in_flight += 1;
-            }
+            self.hand_over(scope);
         }
     }
 
-    /// Whether spot fires may be due before (or at) `next_s`, the time of the next cell the
-    /// search would take out (`None`: there is none).
+    /// Hands a batch not yet full over to the thread beside once half the least delay has
+    /// passed since its oldest cell caught fire (`next_s`: as for [`Self::due`]), so that its
+    /// spot fires are drawn by the time they are due instead of while the search waits. The
+    /// draws are the same whichever batch a cell goes in.
+    pub(crate) fn hand_over_early<'scope>(
+        &mut self,
+        scope: &'scope Scope<'scope, '_>,
+        next_s: Option<f64>,
+    ) {
+        if !self.batch.is_empty()
+            && self.beside()
+            && next_s.is_none_or(|t| t >= self.batch_oldest_s + 0.5 * self.sampler.min_delay_s())
+        {
+            self.hand_over(scope);
+        }
+    }
+
+    fn hand_over<'scope>(&mut self, scope: &'scope Scope<'scope, '_>) {
+        let jobs = std::mem::replace(&mut self.batch, Vec::with_capacity(BATCH));
+        let worker = self
+            .worker
+            .get_or_insert_with(|| spawn(scope, self.sampler));
+        if let Err(back) = worker.jobs.send(jobs) {
+            // The thread is gone (it panicked, which the scope reports): draw them here.
+            self.batch = back.0;
+        } else {
+            worker.in_flight += 1;
+            self.batch_oldest_s = f64::INFINITY;
+        }
+    }
+
     pub(crate) fn due(&self, next_s: Option<f64>) -> bool {
         self.due_from(self.oldest_s, next_s)
     }
@@ -120,6 +144,7 @@ impl EmberQueue {
                 .land(&job, &mut self.jumps, &mut self.scratch, out);
         }
         self.oldest_s = f64::INFINITY;
+        self.batch_oldest_s = f64::INFINITY;
     }
 
     /// Firebrands that landed on the map and lit (whether or not the fire had got there first).
@@ -226,6 +251,35 @@ mod tests {
             q.landed()
         });
         assert_eq!(q_landed, landed);
+        assert_eq!(got, expected);
+    }
+
+    /// A batch not yet full goes beside once half the delay has passed since its oldest cell,
+    /// not before; the spot fires are the same as when every cell is drawn in turn.
+    #[test]
+    fn a_part_batch_goes_beside_early_with_the_same_draws() {
+        let s = sampler(120.0);
+        let (mut jumps, mut scratch, mut expected) =
+            (JumpsByClass::default(), Vec::new(), Vec::new());
+        for j in jobs().iter().take(BATCH / 2) {
+            s.land(j, &mut jumps, &mut scratch, &mut expected);
+        }
+        let mut got = Vec::new();
+        std::thread::scope(|scope| {
+            let mut q = EmberQueue::new(s);
+            for job in jobs().into_iter().take(BATCH / 2) {
+                q.push(scope, job);
+            }
+            // The oldest cell caught fire at 0 s: half the 120 s delay is 60 s.
+            q.hand_over_early(scope, Some(59.0));
+            assert!(q.worker.is_none() && q.batch.len() == BATCH / 2);
+            q.hand_over_early(scope, Some(60.0));
+            assert!(q.batch.is_empty(), "handed over");
+            assert_eq!(q.worker.as_ref().map(|w| w.in_flight), Some(1));
+            assert!(!q.due(Some(100.0)), "still not due");
+            q.drain(&mut got);
+        });
+        assert!(!expected.is_empty());
         assert_eq!(got, expected);
     }
 

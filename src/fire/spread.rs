@@ -287,6 +287,7 @@ pub fn arrival_into<F: SpreadField>(
                     burnt.clear();
                     burnt_oldest_s = f64::INFINITY;
                 }
+                q.hand_over_early(scope, next_s);
                 if q.due(next_s) {
                     q.drain(&mut spots);
                     // The landings are scattered over the map: first the cells they could light
