@@ -129,6 +129,13 @@ pub trait SpreadField {
     fn lofted(&mut self, _i: usize, _class: u32, _t_s: f64) -> Option<Lofted> {
         None
     }
+    /// [`Self::lofted`] of each of `cells` (cell, class, burning since, s) that lofts, in
+    /// order, onto `out`; a field may look them up together, so that their fetches overlap.
+    fn lofted_all(&mut self, cells: &[(u32, u32, f64)], out: &mut Vec<Lofted>) {
+        for &(i, class, t_s) in cells {
+            out.extend(self.lofted(i as usize, class, t_s));
+        }
+    }
     /// The search gave cell `i`, at (x, y), its first time: a field that computes rates ahead
     /// of the front may start on the cells around it.
     fn reached(&mut self, _i: usize, _x: u32, _y: u32) {}

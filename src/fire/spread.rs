@@ -259,6 +259,7 @@ pub fn arrival_into<F: SpreadField>(
     // Cells taken out whose firebrands are not yet handed over, and the earliest one's time.
     let mut burnt: Vec<(u32, u32, f64)> = Vec::with_capacity(LOFT_BATCH);
     let mut burnt_oldest_s = f64::INFINITY;
+    let mut lofted = Vec::with_capacity(LOFT_BATCH);
     // Rates the field computed ahead of the front, taken every few cells.
     let mut ahead = Vec::new();
     let mut pops = 0u32;
@@ -279,10 +280,9 @@ pub fn arrival_into<F: SpreadField>(
                     // Looked up together rather than one per cell taken out, so that the
                     // memory fetches the classes' lofting in parallel (a tenth of a dry
                     // update's time).
-                    for &(j, class, t_j) in &burnt {
-                        if let Some(job) = field.lofted(j as usize, class, t_j) {
-                            q.push(scope, job);
-                        }
+                    field.lofted_all(&burnt, &mut lofted);
+                    for job in lofted.drain(..) {
+                        q.push(scope, job);
                     }
                     burnt.clear();
                     burnt_oldest_s = f64::INFINITY;
