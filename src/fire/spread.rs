@@ -401,11 +401,10 @@ pub fn arrival_into<F: SpreadField>(
                         live
                     }
                 };
-                // First each move's time alone, with no branch on what it gives, so that the
-                // far cells' records load together rather than one after another; then, in the
-                // moves' order, the cells it betters.
-                // The records first, a loop of loads alone, so that all of them are in flight
-                // at once (the loop below is too long for the processor to look that far ahead).
+                // Two passes: each move's time, with no branch on what it gives, then, in the
+                // moves' order, the cells bettered. The far cells' records are read first in a
+                // loop of loads alone, so that they are all in flight at once (the first pass
+                // is too long for the processor to look that far ahead).
                 let mut rest = live;
                 while rest != 0 {
                     let k = rest.trailing_zeros() as usize;
