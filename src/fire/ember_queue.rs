@@ -5,10 +5,16 @@
 //! It need not be done at once: every spot fire waits at least the ignition delay after its
 //! cell caught fire, so the search hands lofted cells over in batches and goes on taking cells
 //! out until the next one it would take is due that late; only then does it wait for the spot
-//! fires and queue them. Each cell's draws are its own, so the spot fires are those the search
-//! would light drawing them itself, and no spot fire comes after a later cell was taken out.
+//! fires and queue them. It then takes only the batches that may be due, not those handed over
+//! since (waiting for the batch just handed over cost a dry update 4–8 ms); and the batches due
+//! that the thread beside has not started are drawn on the search's thread (the thread beside
+//! shares a core with the classes' thread, [`super::ahead`], and may be waiting for it). Each
+//! cell's draws are its own, so the spot fires are those the search would light drawing them
+//! itself, and no spot fire comes after a later cell was taken out.
 
-use std::sync::mpsc::{Receiver, Sender, channel};
+use std::collections::VecDeque;
+use std::sync::mpsc::{Receiver, channel};
+use std::sync::{Arc, Condvar, Mutex, MutexGuard, PoisonError};
 use std::thread::Scope;
 
 use crate::fire::firebrands::{EmberSampler, JumpsByClass, Lofted};
@@ -23,25 +29,83 @@ const SLACK_S: f64 = 1e-3;
 /// Spot fires drawn, per batch: (cell index, ignition time s), and firebrands that landed.
 type Drawn = (Vec<(u32, f64)>, usize);
 
+/// The batches handed over that the thread beside has not yet taken, numbered in the order
+/// they were handed over, and whether the search is done.
+#[derive(Default)]
+struct Pending {
+    batches: VecDeque<(u64, Vec<Lofted>)>,
+    closed: bool,
+}
+
+#[derive(Default)]
+struct Shared {
+    pending: Mutex<Pending>,
+    /// Rung when a batch is handed over, or the search is done.
+    ready: Condvar,
+}
+
+fn lock(shared: &Shared) -> MutexGuard<'_, Pending> {
+    // A panic beside is reported by the scope; what it left here is still whole.
+    shared
+        .pending
+        .lock()
+        .unwrap_or_else(PoisonError::into_inner)
+}
+
 struct Worker {
-    jobs: Sender<Vec<Lofted>>,
-    drawn: Receiver<Drawn>,
-    in_flight: usize,
+    shared: Arc<Shared>,
+    /// Batches drawn beside, with their numbers.
+    drawn: Receiver<(u64, Drawn)>,
+    /// The batches handed over whose spot fires are not yet taken, in order, each with when
+    /// its oldest cell caught fire (s; the batches' cells come in order of that time).
+    handed: VecDeque<(u64, f64)>,
+    /// Batches drawn (beside or here) whose spot fires are not yet due.
+    ready: Vec<(u64, Drawn)>,
+    /// The next batch's number.
+    next: u64,
+}
+
+impl Worker {
+    fn new(shared: Arc<Shared>, drawn: Receiver<(u64, Drawn)>) -> Self {
+        Worker {
+            shared,
+            drawn,
+            handed: VecDeque::new(),
+            ready: Vec::new(),
+            next: 0,
+        }
+    }
+
+    fn hand(&mut self, jobs: Vec<Lofted>, oldest_s: f64) {
+        lock(&self.shared).batches.push_back((self.next, jobs));
+        self.shared.ready.notify_one();
+        self.handed.push_back((self.next, oldest_s));
+        self.next += 1;
+    }
+}
+
+/// The thread beside stops when the search's side goes.
+impl Drop for Worker {
+    fn drop(&mut self) {
+        lock(&self.shared).closed = true;
+        self.shared.ready.notify_all();
+    }
 }
 
 /// Lofted cells whose spot fires are not yet queued.
 pub(crate) struct EmberQueue {
     sampler: EmberSampler,
     batch: Vec<Lofted>,
-    /// When the oldest cell handed over and not yet drawn back caught fire, s (∞: none).
-    oldest_s: f64,
     /// When the oldest cell of `batch` caught fire, s (∞: none).
     batch_oldest_s: f64,
     worker: Option<Worker>,
     /// Firebrands that landed on the map and lit, so far.
     landed: usize,
-    /// The classes' jumps, for the cells drawn here.
+    /// The classes' jumps, for the cells drawn here in turn (without a thread beside).
     jumps: JumpsByClass,
+    /// The last few classes' jumps, for the batches drawn here that the thread beside had not
+    /// started (that thread keeps every class's).
+    recent_jumps: JumpsByClass,
     scratch: Vec<(f64, f64, f64)>,
 }
 
@@ -50,11 +114,11 @@ impl EmberQueue {
         Self {
             sampler,
             batch: Vec::with_capacity(BATCH),
-            oldest_s: f64::INFINITY,
             batch_oldest_s: f64::INFINITY,
             worker: None,
             landed: 0,
             jumps: JumpsByClass::default(),
+            recent_jumps: JumpsByClass::recent(),
             scratch: Vec::new(),
         }
     }
@@ -66,7 +130,6 @@ impl EmberQueue {
     /// Hands over a burning cell's firebrands (cells come in order of the time they caught
     /// fire), starting the thread beside on the first batch.
     pub(crate) fn push<'scope>(&mut self, scope: &'scope Scope<'scope, '_>, job: Lofted) {
-        self.oldest_s = self.oldest_s.min(job.t_s);
         self.batch_oldest_s = self.batch_oldest_s.min(job.t_s);
         self.batch.push(job);
         if self.batch.len() >= BATCH && self.beside() {
@@ -96,17 +159,15 @@ impl EmberQueue {
         let worker = self
             .worker
             .get_or_insert_with(|| spawn(scope, self.sampler));
-        if let Err(back) = worker.jobs.send(jobs) {
-            // The thread is gone (it panicked, which the scope reports): draw them here.
-            self.batch = back.0;
-        } else {
-            worker.in_flight += 1;
-            self.batch_oldest_s = f64::INFINITY;
-        }
+        worker.hand(jobs, self.batch_oldest_s);
+        self.batch_oldest_s = f64::INFINITY;
     }
 
+    /// Whether spot fires of the cells handed over may be due before (or at) `next_s`, the
+    /// time of the next cell the search would take out (`None`: none).
     pub(crate) fn due(&self, next_s: Option<f64>) -> bool {
-        self.due_from(self.oldest_s, next_s)
+        let handed = (self.worker.as_ref()).and_then(|w| w.handed.front().map(|&(_, t)| t));
+        self.due_from(handed.unwrap_or(self.batch_oldest_s), next_s)
     }
 
     /// Whether a cell that caught fire at `oldest_s` may light spot fires due before (or at)
@@ -116,35 +177,68 @@ impl EmberQueue {
             && next_s.is_none_or(|t| t >= oldest_s + self.sampler.min_delay_s() - SLACK_S)
     }
 
-    /// Every spot fire of the cells handed over, onto `out` (cleared first).
-    pub(crate) fn drain(&mut self, out: &mut Vec<(u32, f64)>) {
+    /// The spot fires of the batches that may be due before (or at) `next_s` (as for
+    /// [`Self::due`]; `None`: all), onto `out` (cleared first), in the order the cells were
+    /// handed over. The batches handed over since are left to be drawn meanwhile: taking them
+    /// too had the search wait for the batch just handed over. The batches due that the thread
+    /// beside has not started are drawn here: it may be waiting for its core (the classes'
+    /// thread shares it), and the search would wait with it.
+    pub(crate) fn drain(&mut self, next_s: Option<f64>, out: &mut Vec<(u32, f64)>) {
         out.clear();
+        let min_delay_s = self.sampler.min_delay_s();
+        let due_from = |oldest_s: f64| {
+            oldest_s.is_finite() && next_s.is_none_or(|t| t >= oldest_s + min_delay_s - SLACK_S)
+        };
         if let Some(worker) = &mut self.worker {
-            // The part batch goes beside too, last (so the spot fires come in the same order),
-            // so that only that thread keeps the classes' jumps.
-            if !self.batch.is_empty() {
-                let jobs = std::mem::take(&mut self.batch);
-                match worker.jobs.send(jobs) {
-                    Ok(()) => worker.in_flight += 1,
-                    Err(back) => self.batch = back.0,
-                }
-            }
-            while worker.in_flight > 0 {
-                let Ok((spots, landed)) = worker.drawn.recv() else {
-                    break;
+            let due = (worker.handed.iter())
+                .take_while(|&&(_, oldest_s)| due_from(oldest_s))
+                .count();
+            if let Some(&(last, _)) = due.checked_sub(1).and_then(|k| worker.handed.get(k)) {
+                let waiting: Vec<(u64, Vec<Lofted>)> = {
+                    let mut pending = lock(&worker.shared);
+                    let k = (pending.batches.iter())
+                        .take_while(|&&(number, _)| number <= last)
+                        .count();
+                    pending.batches.drain(..k).collect()
                 };
-                worker.in_flight -= 1;
-                out.extend_from_slice(&spots);
-                self.landed += landed;
+                for (number, batch) in waiting {
+                    let mut spots = Vec::new();
+                    let landed = (batch.iter())
+                        .map(|job| {
+                            let jumps = &mut self.recent_jumps;
+                            (self.sampler).land(job, jumps, &mut self.scratch, &mut spots)
+                        })
+                        .sum();
+                    worker.ready.push((number, (spots, landed)));
+                }
+                while worker.ready.iter().filter(|&&(n, _)| n <= last).count() < due {
+                    // An error: the thread is gone (it panicked, which the scope reports).
+                    let Ok(batch) = worker.drawn.recv() else {
+                        break;
+                    };
+                    worker.ready.push(batch);
+                }
+                worker.ready.sort_unstable_by_key(|&(number, _)| number);
+                let taken = worker.ready.partition_point(|&(n, _)| n <= last);
+                for (_, (spots, landed)) in worker.ready.drain(..taken) {
+                    out.extend_from_slice(&spots);
+                    self.landed += landed;
+                }
+                worker.handed.drain(..due);
             }
         }
-        for job in self.batch.drain(..) {
-            self.landed += self
-                .sampler
-                .land(&job, &mut self.jumps, &mut self.scratch, out);
+        // The part batch, once due (the batches before it are then due too); beside a thread
+        // that keeps every class's jumps, with the few kept here.
+        if due_from(self.batch_oldest_s) {
+            let jumps = match self.worker {
+                Some(_) => &mut self.recent_jumps,
+                None => &mut self.jumps,
+            };
+            for job in self.batch.drain(..) {
+                self.landed += self.sampler.land(&job, jumps, &mut self.scratch, out);
+            }
+            self.batch_oldest_s = f64::INFINITY;
         }
-        self.oldest_s = f64::INFINITY;
-        self.batch_oldest_s = f64::INFINITY;
     }
 
     /// Firebrands that landed on the map and lit (whether or not the fire had got there first).
@@ -154,27 +248,37 @@ impl EmberQueue {
 }
 
 fn spawn<'scope>(scope: &'scope Scope<'scope, '_>, sampler: EmberSampler) -> Worker {
-    let (jobs, job_rx) = channel::<Vec<Lofted>>();
-    let (drawn_tx, drawn) = channel::<Drawn>();
+    let shared = Arc::new(Shared::default());
+    let (drawn_tx, drawn) = channel::<(u64, Drawn)>();
+    let beside = Arc::clone(&shared);
     scope.spawn(move || {
         let mut scratch = Vec::new();
         let mut jumps = JumpsByClass::default();
-        for batch in job_rx {
+        loop {
+            let (number, batch) = {
+                let mut pending = lock(&beside);
+                loop {
+                    // Done: what is left would be drawn for no one.
+                    if pending.closed {
+                        return;
+                    }
+                    if let Some(next) = pending.batches.pop_front() {
+                        break next;
+                    }
+                    pending = (beside.ready.wait(pending)).unwrap_or_else(PoisonError::into_inner);
+                }
+            };
             let mut spots = Vec::new();
             let landed = batch
                 .iter()
                 .map(|job| sampler.land(job, &mut jumps, &mut scratch, &mut spots))
                 .sum();
-            if drawn_tx.send((spots, landed)).is_err() {
-                break;
+            if drawn_tx.send((number, (spots, landed))).is_err() {
+                return;
             }
         }
     });
-    Worker {
-        jobs,
-        drawn,
-        in_flight: 0,
-    }
+    Worker::new(shared, drawn)
 }
 
 #[cfg(test)]
@@ -246,7 +350,7 @@ mod tests {
                 "the oldest cell's spot fires wait 120 s"
             );
             assert!(q.due(Some(120.0)) && q.due(None));
-            q.drain(&mut got);
+            q.drain(None, &mut got);
             assert!(!q.due(None));
             q.landed()
         });
@@ -275,9 +379,80 @@ mod tests {
             assert!(q.worker.is_none() && q.batch.len() == BATCH / 2);
             q.hand_over_early(scope, Some(60.0));
             assert!(q.batch.is_empty(), "handed over");
-            assert_eq!(q.worker.as_ref().map(|w| w.in_flight), Some(1));
+            assert_eq!(q.worker.as_ref().map(|w| w.handed.len()), Some(1));
             assert!(!q.due(Some(100.0)), "still not due");
-            q.drain(&mut got);
+            q.drain(None, &mut got);
+        });
+        assert!(!expected.is_empty());
+        assert_eq!(got, expected);
+    }
+
+    /// Only the batches whose spot fires may be due are taken, in order; together the parts
+    /// are what drawing every cell in turn gives.
+    #[test]
+    fn only_the_batches_due_are_taken() {
+        let s = sampler(120.0);
+        let (mut jumps, mut scratch) = (JumpsByClass::default(), Vec::new());
+        // Drawn in turn, the spot fires of each full batch of cells and of the rest.
+        let parts: Vec<Vec<(u32, f64)>> = (jobs().chunks(BATCH))
+            .map(|cells| {
+                let mut spots = Vec::new();
+                for j in cells {
+                    s.land(j, &mut jumps, &mut scratch, &mut spots);
+                }
+                spots
+            })
+            .collect();
+        assert_eq!(parts.len(), 4);
+        std::thread::scope(|scope| {
+            let mut q = EmberQueue::new(s);
+            for job in jobs() {
+                q.push(scope, job);
+            }
+            // The cells caught fire at 0, 1, 2, … s; the batches' oldest at 0, 256 and 512 s,
+            // the part batch's at 768 s; each spot fire waits 120 s.
+            let mut got = Vec::new();
+            assert!(q.due(Some(120.0)));
+            q.drain(Some(130.0), &mut got);
+            assert_eq!(got, parts[0], "the first batch alone");
+            assert!(!q.due(Some(375.0)) && q.due(Some(376.0)));
+            q.drain(Some(375.0), &mut got);
+            assert!(got.is_empty(), "nothing due yet");
+            q.drain(Some(700.0), &mut got);
+            assert_eq!(got, [&parts[1][..], &parts[2][..]].concat());
+            assert!(!q.due(Some(887.0)) && q.due(Some(888.0)), "the part batch");
+            q.drain(None, &mut got);
+            assert_eq!(got, parts[3]);
+            assert!(!q.due(None));
+        });
+    }
+
+    /// Batches the thread beside has not started when their spot fires are due are drawn
+    /// here, and the spot fires come in the order the cells were handed over, as drawn in turn.
+    #[test]
+    fn batches_not_started_beside_are_drawn_here() {
+        let s = sampler(120.0);
+        let (mut jumps, mut scratch, mut expected) =
+            (JumpsByClass::default(), Vec::new(), Vec::new());
+        let landed: usize = jobs()
+            .iter()
+            .map(|j| s.land(j, &mut jumps, &mut scratch, &mut expected))
+            .sum();
+        let mut got = Vec::new();
+        std::thread::scope(|scope| {
+            let mut q = EmberQueue::new(s);
+            // A thread beside that never takes a batch (as one held off its core), and never
+            // sends one back: waiting on it would end at once with nothing.
+            let (_, drawn) = channel();
+            q.worker = Some(Worker::new(Arc::new(Shared::default()), drawn));
+            for job in jobs() {
+                q.push(scope, job);
+            }
+            let waiting = q.worker.as_ref().map(|w| lock(&w.shared).batches.len());
+            assert_eq!(waiting, Some(3), "three full batches handed over");
+            q.drain(None, &mut got);
+            assert_eq!(q.worker.as_ref().map(|w| w.handed.len()), Some(0));
+            assert_eq!(q.landed(), landed);
         });
         assert!(!expected.is_empty());
         assert_eq!(got, expected);
@@ -295,7 +470,7 @@ mod tests {
             assert!(q.worker.is_none());
             assert!(q.due(Some(0.0)));
             let mut got = Vec::new();
-            q.drain(&mut got);
+            q.drain(None, &mut got);
             assert!(!got.is_empty());
         });
     }

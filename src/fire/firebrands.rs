@@ -233,10 +233,59 @@ pub struct Lofted {
     pub lofting: Lofting,
 }
 
-/// Each fire class's [`Jumps`], found when one of its cells first lofts (`Some(None)`: it
-/// lights none), kept by whoever draws the firebrands.
-#[derive(Clone, Debug, Default)]
-pub struct JumpsByClass(Vec<Option<Option<Jumps>>>);
+/// Fire classes' [`Jumps`], found when one of their cells first lofts (`None` inside: it lights
+/// none), kept by whoever draws the firebrands: every class's ([`Default`], a slot for each class
+/// up to the highest seen), or the last few classes' ([`JumpsByClass::recent`]).
+#[derive(Clone, Debug)]
+pub struct JumpsByClass(Kept);
+
+#[derive(Clone, Debug)]
+enum Kept {
+    Every(Vec<Option<Option<Jumps>>>),
+    /// Slot `class % RECENT_SLOTS`, with its class.
+    Recent(Vec<Option<(u32, Option<Jumps>)>>),
+}
+
+/// Slots of [`JumpsByClass::recent`].
+const RECENT_SLOTS: usize = 256;
+
+impl Default for JumpsByClass {
+    fn default() -> Self {
+        JumpsByClass(Kept::Every(Vec::new()))
+    }
+}
+
+impl JumpsByClass {
+    /// A few classes' jumps alone (a few dozen kilobytes), for a thread that draws now and then
+    /// beside one that keeps every class's (some 64 bytes for each of up to a million classes).
+    pub fn recent() -> Self {
+        JumpsByClass(Kept::Recent(vec![None; RECENT_SLOTS]))
+    }
+
+    /// Class `class`'s jumps, made by `make` if not kept.
+    fn of(&mut self, class: u32, make: impl FnOnce() -> Option<Jumps>) -> Option<Jumps> {
+        match &mut self.0 {
+            Kept::Every(slots) => {
+                let k = class as usize;
+                if slots.len() <= k {
+                    slots.resize(k + 1, None);
+                }
+                *slots[k].get_or_insert_with(make)
+            }
+            Kept::Recent(slots) => {
+                let slot = &mut slots[class as usize % RECENT_SLOTS];
+                match *slot {
+                    Some((c, jumps)) if c == class => jumps,
+                    _ => {
+                        let jumps = make();
+                        *slot = Some((class, jumps));
+                        jumps
+                    }
+                }
+            }
+        }
+    }
+}
 
 /// Where the firebrands of one search land on its map: what a thread beside the search needs to
 /// turn [`Lofted`] cells into spot fires (each cell's draws are its own, so any thread gives the
@@ -268,12 +317,7 @@ impl EmberSampler {
         scratch: &mut Vec<(f64, f64, f64)>,
         out: &mut Vec<(u32, f64)>,
     ) -> usize {
-        let k = job.class as usize;
-        if jumps.0.len() <= k {
-            jumps.0.resize(k + 1, None);
-        }
-        let Some(class_jumps) = *jumps.0[k].get_or_insert_with(|| self.brands.jumps(&job.lofting))
-        else {
+        let Some(class_jumps) = jumps.of(job.class, || self.brands.jumps(&job.lofting)) else {
             return 0;
         };
         scratch.clear();
@@ -303,7 +347,7 @@ impl EmberSampler {
 }
 
 /// The distributions one fire class's firebrands are drawn from.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Jumps {
     /// Mean firebrands lofted (the Poisson count's λ).
     firebrands_mean: f64,
@@ -341,6 +385,38 @@ mod tests {
         assert!(near > 0.0);
         assert!(albini_max_distance_m(6.0, 5.0, 10.0) > near);
         assert!(albini_max_distance_m(2.0, 10.0, 10.0) > near);
+    }
+
+    /// The last few classes' jumps are every class's, whichever classes share a slot and in
+    /// whatever order they come; a class kept is not made again.
+    #[test]
+    fn recent_jumps_are_every_class_jumps() {
+        let brands = Firebrands {
+            params: SpotParams::default(),
+            wind_heading_rad: 1.0,
+            wind20_mps: 8.0,
+            fine_moisture: 0.04,
+            cell_area_m2: 900.0,
+            seed: 3,
+        };
+        let lofting = |class: u32| Lofting {
+            fireline_kw_per_m: 2_000.0 + 1_500.0 * f64::from(class % 7),
+            heat_per_area_kj_per_m2: 30_000.0,
+            flame_length_m: 3.0 + f64::from(class % 5),
+            cover_height_m: 12.0,
+        };
+        let (mut every, mut recent) = (JumpsByClass::default(), JumpsByClass::recent());
+        let slots = RECENT_SLOTS as u32;
+        for class in [3, 3 + slots, 3, 9, 700, 3 + 2 * slots, 9, 3 + slots] {
+            let made = brands.jumps(&lofting(class));
+            assert!(made.is_some());
+            let make = || brands.jumps(&lofting(class));
+            assert_eq!(recent.of(class, make), made, "class {class}");
+            assert_eq!(every.of(class, make), made, "class {class}");
+        }
+        let kept = brands.jumps(&lofting(9));
+        assert_eq!(recent.of(9, || None), kept, "kept, not made again");
+        assert_eq!(every.of(9, || None), kept);
     }
 
     /// The same seed and cell give the same landings; they lie downwind, and none beyond

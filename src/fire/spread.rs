@@ -289,7 +289,7 @@ pub fn arrival_into<F: SpreadField>(
                 }
                 q.hand_over_early(scope, next_s);
                 if q.due(next_s) {
-                    q.drain(&mut spots);
+                    q.drain(next_s, &mut spots);
                     // The landings are scattered over the map: first the cells they could light
                     // (a loop of reads alone, so that their fetches overlap), then those lit.
                     spots.retain(|&(j, t_spot)| {
