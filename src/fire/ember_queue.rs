@@ -202,14 +202,9 @@ impl EmberQueue {
                     pending.batches.drain(..k).collect()
                 };
                 for (number, batch) in waiting {
-                    let mut spots = Vec::new();
-                    let landed = (batch.iter())
-                        .map(|job| {
-                            let jumps = &mut self.recent_jumps;
-                            (self.sampler).land(job, jumps, &mut self.scratch, &mut spots)
-                        })
-                        .sum();
-                    worker.ready.push((number, (spots, landed)));
+                    let jumps = &mut self.recent_jumps;
+                    let drawn = draw(&self.sampler, &batch, jumps, &mut self.scratch);
+                    worker.ready.push((number, drawn));
                 }
                 while worker.ready.iter().filter(|&&(n, _)| n <= last).count() < due {
                     // An error: the thread is gone (it panicked, which the scope reports).
@@ -247,6 +242,21 @@ impl EmberQueue {
     }
 }
 
+/// The spot fires a batch of lofted cells lights, in the cells' order, and the firebrands that
+/// landed (on either thread).
+fn draw(
+    sampler: &EmberSampler,
+    batch: &[Lofted],
+    jumps: &mut JumpsByClass,
+    scratch: &mut Vec<(f64, f64, f64)>,
+) -> Drawn {
+    let mut spots = Vec::new();
+    let landed = (batch.iter())
+        .map(|job| sampler.land(job, jumps, scratch, &mut spots))
+        .sum();
+    (spots, landed)
+}
+
 fn spawn<'scope>(scope: &'scope Scope<'scope, '_>, sampler: EmberSampler) -> Worker {
     let shared = Arc::new(Shared::default());
     let (drawn_tx, drawn) = channel::<(u64, Drawn)>();
@@ -268,12 +278,8 @@ fn spawn<'scope>(scope: &'scope Scope<'scope, '_>, sampler: EmberSampler) -> Wor
                     pending = (beside.ready.wait(pending)).unwrap_or_else(PoisonError::into_inner);
                 }
             };
-            let mut spots = Vec::new();
-            let landed = batch
-                .iter()
-                .map(|job| sampler.land(job, &mut jumps, &mut scratch, &mut spots))
-                .sum();
-            if drawn_tx.send((number, (spots, landed))).is_err() {
+            let drawn = draw(&sampler, &batch, &mut jumps, &mut scratch);
+            if drawn_tx.send((number, drawn)).is_err() {
                 return;
             }
         }
@@ -322,18 +328,18 @@ mod tests {
             .collect()
     }
 
+    /// The spot fires `cells` light drawn in turn here, and the firebrands that landed.
+    fn drawn_in_turn(s: &EmberSampler, cells: &[Lofted]) -> Drawn {
+        draw(s, cells, &mut JumpsByClass::default(), &mut Vec::new())
+    }
+
     /// Handed over in batches to the thread beside, the cells light the spot fires they light
     /// drawn in turn here, in the same order, with the same count of firebrands landed; and
     /// the spot fires are due no sooner than the ignition delay after the oldest cell.
     #[test]
     fn the_thread_beside_draws_what_drawing_in_turn_draws() {
         let s = sampler(120.0);
-        let (mut jumps, mut scratch, mut expected) =
-            (JumpsByClass::default(), Vec::new(), Vec::new());
-        let landed: usize = jobs()
-            .iter()
-            .map(|j| s.land(j, &mut jumps, &mut scratch, &mut expected))
-            .sum();
+        let (expected, landed) = drawn_in_turn(&s, &jobs());
         assert!(landed > 100 && expected.len() == landed, "{landed}");
         // Every cell caught fire at 0 s or later, and each spot fire waits 120 s.
         assert!(expected.iter().all(|&(_, t)| t >= 120.0));
@@ -363,11 +369,7 @@ mod tests {
     #[test]
     fn a_part_batch_goes_beside_early_with_the_same_draws() {
         let s = sampler(120.0);
-        let (mut jumps, mut scratch, mut expected) =
-            (JumpsByClass::default(), Vec::new(), Vec::new());
-        for j in jobs().iter().take(BATCH / 2) {
-            s.land(j, &mut jumps, &mut scratch, &mut expected);
-        }
+        let (expected, _) = drawn_in_turn(&s, &jobs()[..BATCH / 2]);
         let mut got = Vec::new();
         std::thread::scope(|scope| {
             let mut q = EmberQueue::new(s);
@@ -392,16 +394,9 @@ mod tests {
     #[test]
     fn only_the_batches_due_are_taken() {
         let s = sampler(120.0);
-        let (mut jumps, mut scratch) = (JumpsByClass::default(), Vec::new());
         // Drawn in turn, the spot fires of each full batch of cells and of the rest.
         let parts: Vec<Vec<(u32, f64)>> = (jobs().chunks(BATCH))
-            .map(|cells| {
-                let mut spots = Vec::new();
-                for j in cells {
-                    s.land(j, &mut jumps, &mut scratch, &mut spots);
-                }
-                spots
-            })
+            .map(|cells| drawn_in_turn(&s, cells).0)
             .collect();
         assert_eq!(parts.len(), 4);
         std::thread::scope(|scope| {
@@ -432,12 +427,7 @@ mod tests {
     #[test]
     fn batches_not_started_beside_are_drawn_here() {
         let s = sampler(120.0);
-        let (mut jumps, mut scratch, mut expected) =
-            (JumpsByClass::default(), Vec::new(), Vec::new());
-        let landed: usize = jobs()
-            .iter()
-            .map(|j| s.land(j, &mut jumps, &mut scratch, &mut expected))
-            .sum();
+        let (expected, landed) = drawn_in_turn(&s, &jobs());
         let mut got = Vec::new();
         std::thread::scope(|scope| {
             let mut q = EmberQueue::new(s);
