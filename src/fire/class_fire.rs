@@ -13,8 +13,16 @@ use crate::fire::rate::CellRate;
 use crate::fire::rothermel::WindFromUpslope;
 use crate::units::M_PER_FT;
 
-/// The search's class of the cells in landscape class `k` is `k + FIRST_CLASS` (0: none).
+/// The search's class of the cells in landscape class `k` is `k + FIRST_CLASS` (0: none), with
+/// [`LOFTS`] set where the class lofts firebrands.
 pub(crate) const FIRST_CLASS: u32 = 2;
+
+/// Set in the search's class of a class that lofts firebrands, so that the search hands over
+/// a burning cell's firebrands without reading a table (a cache miss at each cell) to learn
+/// that it lofts none. Only where every class's number fits below it (a landscape of fewer
+/// than 2³¹ classes: always, short of a map of 64 GiB of search records); else unset, and
+/// every burning cell is looked up.
+pub(crate) const LOFTS: u32 = 1 << 31;
 
 /// What an update reports of the cells of one class.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -72,6 +80,8 @@ pub(crate) struct ClassFires<'a> {
     pub ros_factor: f64,
     /// `None` without spotting; else whether surface fires loft firebrands too.
     pub surface_fire_spotting: Option<bool>,
+    /// Whether a class that lofts has [`LOFTS`] set in its search class.
+    flags_lofting: bool,
     /// Per upslope direction class, the wind's heading from it and its own sine and cosine:
     /// the same for every class of that direction, found once per update instead of per class.
     turns: [Turn; ASPECTS as usize],
@@ -96,6 +106,12 @@ impl Turn {
     }
 }
 
+/// Whether the classes of a landscape of `classes` classes can carry [`LOFTS`]: every class's
+/// number `k + FIRST_CLASS` must lie below it.
+fn flags_lofting(classes: usize) -> bool {
+    classes as u64 + u64::from(FIRST_CLASS) <= u64::from(LOFTS)
+}
+
 impl<'a> ClassFires<'a> {
     pub(crate) fn new(
         landscape_classes: &'a LandscapeClasses,
@@ -108,10 +124,23 @@ impl<'a> ClassFires<'a> {
             wind_heading_rad,
             ros_factor,
             surface_fire_spotting,
+            flags_lofting: flags_lofting(landscape_classes.len()),
             turns: std::array::from_fn(|a| {
                 Turn::of(wind_heading_rad, aspect_heading_rad(a as u16))
             }),
         }
+    }
+
+    /// The bits of a search class, one of which is set in every class that lofts firebrands
+    /// (all of them where the classes are not flagged).
+    pub(crate) fn lofting_bits(&self) -> u32 {
+        if self.flags_lofting { LOFTS } else { u32::MAX }
+    }
+
+    /// The landscape class of search class `c` (`None`: no class, bare ground).
+    pub(crate) fn landscape_class(&self, c: u32) -> Option<u32> {
+        let c = if self.flags_lofting { c & !LOFTS } else { c };
+        c.checked_sub(FIRST_CLASS)
     }
 
     /// The fire of landscape class `k`.
@@ -133,15 +162,20 @@ impl<'a> ClassFires<'a> {
             turn.sin_up * cos_a + turn.cos_up * sin_a,
             turn.cos_up * cos_a - turn.sin_up * sin_a,
         );
+        let lofts = self
+            .surface_fire_spotting
+            .is_some_and(|surface| fire.crowns_burn() || surface);
+        let flag = if lofts && self.flags_lofting {
+            LOFTS
+        } else {
+            0
+        };
         let rate = CellRate::of_head(
             fire.head_ros_mps * self.ros_factor,
             fire.eccentricity(),
             head,
-            k as u32 + FIRST_CLASS,
+            (k as u32 + FIRST_CLASS) | flag,
         );
-        let lofts = self
-            .surface_fire_spotting
-            .is_some_and(|surface| fire.crowns_burn() || surface);
         ClassFire {
             rate,
             outcome: rate.burns().then_some(ClassOutcome {
@@ -166,6 +200,17 @@ impl<'a> ClassFires<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The flag is set only where no class's number reaches it, so that a class flagged is
+    /// never taken for another.
+    #[test]
+    fn classes_are_flagged_only_below_the_flag() {
+        let most = (LOFTS - FIRST_CLASS) as usize;
+        assert!(flags_lofting(0) && flags_lofting(most));
+        assert!(!flags_lofting(most + 1));
+        // The largest class number flagged keeps clear of the flag bit.
+        assert_eq!((most as u32 - 1 + FIRST_CLASS) & LOFTS, 0);
+    }
 
     #[test]
     fn outcomes_pack_into_a_nonzero_word_and_back() {

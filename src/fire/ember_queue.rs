@@ -17,9 +17,9 @@ use std::sync::mpsc::{Receiver, channel};
 use std::sync::{Arc, Condvar, Mutex, MutexGuard, PoisonError};
 use std::thread::Scope;
 
-use crate::fire::firebrands::{EmberSampler, JumpsByClass, Lofted};
+use crate::fire::firebrands::{ClassLoftings, EmberSampler, JumpsByClass, Lofted, Lofting};
 
-/// Lofted cells per batch handed over (each 56 bytes).
+/// Lofted cells per batch handed over (each 16 bytes).
 const BATCH: usize = 256;
 /// Below this least delay (s) batching gains nothing: the cells are drawn in turn, here.
 const MIN_USEFUL_DELAY_S: f64 = 1.0;
@@ -30,10 +30,13 @@ const SLACK_S: f64 = 1e-3;
 type Drawn = (Vec<(u32, f64)>, usize);
 
 /// The batches handed over that the thread beside has not yet taken, numbered in the order
-/// they were handed over, and whether the search is done.
+/// they were handed over; the classes' loftings sent since it last took one (by landscape
+/// class: every class of a batch's cells was sent with or before it, and a batch drawn on the
+/// search's thread leaves them here); and whether the search is done.
 #[derive(Default)]
 struct Pending {
     batches: VecDeque<(u64, Vec<Lofted>)>,
+    loftings: Vec<(u32, Lofting)>,
     closed: bool,
 }
 
@@ -76,8 +79,12 @@ impl Worker {
         }
     }
 
-    fn hand(&mut self, jobs: Vec<Lofted>, oldest_s: f64) {
-        lock(&self.shared).batches.push_back((self.next, jobs));
+    fn hand(&mut self, jobs: Vec<Lofted>, oldest_s: f64, loftings: &mut Vec<(u32, Lofting)>) {
+        {
+            let mut pending = lock(&self.shared);
+            pending.batches.push_back((self.next, jobs));
+            pending.loftings.append(loftings);
+        }
         self.shared.ready.notify_one();
         self.handed.push_back((self.next, oldest_s));
         self.next += 1;
@@ -106,6 +113,8 @@ pub(crate) struct EmberQueue {
     /// The last few classes' jumps, for the batches drawn here that the thread beside had not
     /// started (that thread keeps every class's).
     recent_jumps: JumpsByClass,
+    /// Classes' loftings not yet sent to the thread beside (by landscape class).
+    unsent_loftings: Vec<(u32, Lofting)>,
     scratch: Vec<(f64, f64, f64)>,
 }
 
@@ -119,12 +128,24 @@ impl EmberQueue {
             landed: 0,
             jumps: JumpsByClass::default(),
             recent_jumps: JumpsByClass::recent(),
+            unsent_loftings: Vec::new(),
             scratch: Vec::new(),
         }
     }
 
     fn beside(&self) -> bool {
         self.sampler.min_delay_s() >= MIN_USEFUL_DELAY_S
+    }
+
+    /// The loftings of classes kept since last given (landscape class, lofting), taken from
+    /// `new`: they go to the thread beside with the next batch. Every class of a cell pushed
+    /// must have been given first. Drawing here needs none of them (the caller's tables serve).
+    pub(crate) fn add_loftings(&mut self, new: &mut Vec<(u32, Lofting)>) {
+        if self.beside() {
+            self.unsent_loftings.append(new);
+        } else {
+            new.clear();
+        }
     }
 
     /// Hands over a burning cell's firebrands (cells come in order of the time they caught
@@ -159,7 +180,7 @@ impl EmberQueue {
         let worker = self
             .worker
             .get_or_insert_with(|| spawn(scope, self.sampler));
-        worker.hand(jobs, self.batch_oldest_s);
+        worker.hand(jobs, self.batch_oldest_s, &mut self.unsent_loftings);
         self.batch_oldest_s = f64::INFINITY;
     }
 
@@ -182,8 +203,14 @@ impl EmberQueue {
     /// handed over. The batches handed over since are left to be drawn meanwhile: taking them
     /// too had the search wait for the batch just handed over. The batches due that the thread
     /// beside has not started are drawn here: it may be waiting for its core (the classes'
-    /// thread shares it), and the search would wait with it.
-    pub(crate) fn drain(&mut self, next_s: Option<f64>, out: &mut Vec<(u32, f64)>) {
+    /// thread shares it), and the search would wait with it. `lofting_of` gives a landscape
+    /// class's number and lofting for the cells drawn here (the caller's tables).
+    pub(crate) fn drain(
+        &mut self,
+        next_s: Option<f64>,
+        out: &mut Vec<(u32, f64)>,
+        lofting_of: &impl Fn(u32) -> Option<(u32, Lofting)>,
+    ) {
         out.clear();
         let min_delay_s = self.sampler.min_delay_s();
         let due_from = |oldest_s: f64| {
@@ -203,7 +230,7 @@ impl EmberQueue {
                 };
                 for (number, batch) in waiting {
                     let jumps = &mut self.recent_jumps;
-                    let drawn = draw(&self.sampler, &batch, jumps, &mut self.scratch);
+                    let drawn = draw(&self.sampler, &batch, lofting_of, jumps, &mut self.scratch);
                     worker.ready.push((number, drawn));
                 }
                 while worker.ready.iter().filter(|&&(n, _)| n <= last).count() < due {
@@ -230,7 +257,11 @@ impl EmberQueue {
                 None => &mut self.jumps,
             };
             for job in self.batch.drain(..) {
-                self.landed += self.sampler.land(&job, jumps, &mut self.scratch, out);
+                if let Some(lofting) = lofting_of(job.class) {
+                    self.landed += self
+                        .sampler
+                        .land(&job, lofting, jumps, &mut self.scratch, out);
+                }
             }
             self.batch_oldest_s = f64::INFINITY;
         }
@@ -247,12 +278,14 @@ impl EmberQueue {
 fn draw(
     sampler: &EmberSampler,
     batch: &[Lofted],
+    lofting_of: &impl Fn(u32) -> Option<(u32, Lofting)>,
     jumps: &mut JumpsByClass,
     scratch: &mut Vec<(f64, f64, f64)>,
 ) -> Drawn {
     let mut spots = Vec::new();
     let landed = (batch.iter())
-        .map(|job| sampler.land(job, jumps, scratch, &mut spots))
+        .filter_map(|job| Some((job, lofting_of(job.class)?)))
+        .map(|(job, lofting)| sampler.land(job, lofting, jumps, scratch, &mut spots))
         .sum();
     (spots, landed)
 }
@@ -264,6 +297,8 @@ fn spawn<'scope>(scope: &'scope Scope<'scope, '_>, sampler: EmberSampler) -> Wor
     scope.spawn(move || {
         let mut scratch = Vec::new();
         let mut jumps = JumpsByClass::default();
+        let mut loftings = ClassLoftings::default();
+        let mut learned = Vec::new();
         loop {
             let (number, batch) = {
                 let mut pending = lock(&beside);
@@ -273,12 +308,22 @@ fn spawn<'scope>(scope: &'scope Scope<'scope, '_>, sampler: EmberSampler) -> Wor
                         return;
                     }
                     if let Some(next) = pending.batches.pop_front() {
+                        // Swapped with an empty buffer, so that the lock is held for no copy.
+                        std::mem::swap(&mut learned, &mut pending.loftings);
                         break next;
                     }
                     pending = (beside.ready.wait(pending)).unwrap_or_else(PoisonError::into_inner);
                 }
             };
-            let drawn = draw(&sampler, &batch, &mut jumps, &mut scratch);
+            loftings.learn(&learned);
+            learned.clear();
+            let drawn = draw(
+                &sampler,
+                &batch,
+                &|k| loftings.of(k),
+                &mut jumps,
+                &mut scratch,
+            );
             if drawn_tx.send((number, drawn)).is_err() {
                 return;
             }
@@ -312,25 +357,68 @@ mod tests {
         }
     }
 
+    /// Landscape classes 10, 12, … 18 loft; the odd ones between do not.
     fn jobs() -> Vec<Lofted> {
         (0..3 * BATCH as u32 + 17)
             .map(|k| Lofted {
                 cell: 20_100 + k * 7,
                 t_s: f64::from(k),
-                class: k % 5,
-                lofting: Lofting {
-                    fireline_kw_per_m: 5_000.0 + 3_000.0 * f64::from(k % 5),
-                    heat_per_area_kj_per_m2: 40_000.0,
-                    flame_length_m: 8.0 + f64::from(k % 5),
-                    cover_height_m: 15.0,
-                },
+                class: 10 + k % 9,
             })
             .collect()
     }
 
+    /// The classes' loftings, as the search's tables hold them: numbered 0–4 (in the order
+    /// kept, the reverse of their classes').
+    fn lofting_of(k: u32) -> Option<(u32, Lofting)> {
+        (k.is_multiple_of(2) && (10..=18).contains(&k)).then(|| {
+            let n = (18 - k) / 2;
+            let lofting = Lofting {
+                fireline_kw_per_m: 5_000.0 + 3_000.0 * f64::from(n),
+                heat_per_area_kj_per_m2: 40_000.0,
+                flame_length_m: 8.0 + f64::from(n),
+                cover_height_m: 15.0,
+            };
+            (n, lofting)
+        })
+    }
+
+    /// The loftings as the search sends them beside, in the order kept.
+    fn loftings() -> Vec<(u32, Lofting)> {
+        (10..=18u32)
+            .rev()
+            .filter_map(|k| Some((k, lofting_of(k)?.1)))
+            .collect()
+    }
+
+    /// A queue that has been given the classes' loftings.
+    fn queue(s: EmberSampler) -> EmberQueue {
+        let mut q = EmberQueue::new(s);
+        q.add_loftings(&mut loftings());
+        q
+    }
+
     /// The spot fires `cells` light drawn in turn here, and the firebrands that landed.
     fn drawn_in_turn(s: &EmberSampler, cells: &[Lofted]) -> Drawn {
-        draw(s, cells, &mut JumpsByClass::default(), &mut Vec::new())
+        draw(
+            s,
+            cells,
+            &lofting_of,
+            &mut JumpsByClass::default(),
+            &mut Vec::new(),
+        )
+    }
+
+    /// The thread beside learns the loftings sent with the batches: its table numbers the
+    /// classes as the search's does, and knows no class that does not loft.
+    #[test]
+    fn loftings_sent_beside_are_the_searchs() {
+        let mut learned = ClassLoftings::default();
+        learned.learn(&loftings());
+        learned.learn(&loftings()[1..2]);
+        for k in 0..30 {
+            assert_eq!(learned.of(k), lofting_of(k), "class {k}");
+        }
     }
 
     /// Handed over in batches to the thread beside, the cells light the spot fires they light
@@ -345,7 +433,7 @@ mod tests {
         assert!(expected.iter().all(|&(_, t)| t >= 120.0));
         let mut got = Vec::new();
         let q_landed = std::thread::scope(|scope| {
-            let mut q = EmberQueue::new(s);
+            let mut q = queue(s);
             assert!(!q.due(Some(0.0)), "nothing handed over");
             for job in jobs() {
                 q.push(scope, job);
@@ -356,7 +444,7 @@ mod tests {
                 "the oldest cell's spot fires wait 120 s"
             );
             assert!(q.due(Some(120.0)) && q.due(None));
-            q.drain(None, &mut got);
+            q.drain(None, &mut got, &lofting_of);
             assert!(!q.due(None));
             q.landed()
         });
@@ -372,7 +460,7 @@ mod tests {
         let (expected, _) = drawn_in_turn(&s, &jobs()[..BATCH / 2]);
         let mut got = Vec::new();
         std::thread::scope(|scope| {
-            let mut q = EmberQueue::new(s);
+            let mut q = queue(s);
             for job in jobs().into_iter().take(BATCH / 2) {
                 q.push(scope, job);
             }
@@ -383,7 +471,7 @@ mod tests {
             assert!(q.batch.is_empty(), "handed over");
             assert_eq!(q.worker.as_ref().map(|w| w.handed.len()), Some(1));
             assert!(!q.due(Some(100.0)), "still not due");
-            q.drain(None, &mut got);
+            q.drain(None, &mut got, &lofting_of);
         });
         assert!(!expected.is_empty());
         assert_eq!(got, expected);
@@ -400,7 +488,7 @@ mod tests {
             .collect();
         assert_eq!(parts.len(), 4);
         std::thread::scope(|scope| {
-            let mut q = EmberQueue::new(s);
+            let mut q = queue(s);
             for job in jobs() {
                 q.push(scope, job);
             }
@@ -408,15 +496,15 @@ mod tests {
             // the part batch's at 768 s; each spot fire waits 120 s.
             let mut got = Vec::new();
             assert!(q.due(Some(120.0)));
-            q.drain(Some(130.0), &mut got);
+            q.drain(Some(130.0), &mut got, &lofting_of);
             assert_eq!(got, parts[0], "the first batch alone");
             assert!(!q.due(Some(375.0)) && q.due(Some(376.0)));
-            q.drain(Some(375.0), &mut got);
+            q.drain(Some(375.0), &mut got, &lofting_of);
             assert!(got.is_empty(), "nothing due yet");
-            q.drain(Some(700.0), &mut got);
+            q.drain(Some(700.0), &mut got, &lofting_of);
             assert_eq!(got, [&parts[1][..], &parts[2][..]].concat());
             assert!(!q.due(Some(887.0)) && q.due(Some(888.0)), "the part batch");
-            q.drain(None, &mut got);
+            q.drain(None, &mut got, &lofting_of);
             assert_eq!(got, parts[3]);
             assert!(!q.due(None));
         });
@@ -430,7 +518,7 @@ mod tests {
         let (expected, landed) = drawn_in_turn(&s, &jobs());
         let mut got = Vec::new();
         std::thread::scope(|scope| {
-            let mut q = EmberQueue::new(s);
+            let mut q = queue(s);
             // A thread beside that never takes a batch (as one held off its core), and never
             // sends one back: waiting on it would end at once with nothing.
             let (_, drawn) = channel();
@@ -440,7 +528,7 @@ mod tests {
             }
             let waiting = q.worker.as_ref().map(|w| lock(&w.shared).batches.len());
             assert_eq!(waiting, Some(3), "three full batches handed over");
-            q.drain(None, &mut got);
+            q.drain(None, &mut got, &lofting_of);
             assert_eq!(q.worker.as_ref().map(|w| w.handed.len()), Some(0));
             assert_eq!(q.landed(), landed);
         });
@@ -453,14 +541,14 @@ mod tests {
     #[test]
     fn without_a_delay_the_cells_are_drawn_in_turn() {
         std::thread::scope(|scope| {
-            let mut q = EmberQueue::new(sampler(0.0));
+            let mut q = queue(sampler(0.0));
             for job in jobs() {
                 q.push(scope, job);
             }
             assert!(q.worker.is_none());
             assert!(q.due(Some(0.0)));
             let mut got = Vec::new();
-            q.drain(None, &mut got);
+            q.drain(None, &mut got, &lofting_of);
             assert!(!got.is_empty());
         });
     }

@@ -5,9 +5,10 @@
 //! is already computed costs a table lookup.
 //!
 //! Each class keeps its rate as the search reads it ([`CellRate`]: no trigonometry in the
-//! search's inner loop), and the search keeps each cell's once it is asked. The columns the
-//! search and the firebrands read at every cell (rate, whether it lofts) are kept apart from
-//! the rest of a class's fire, so that they stay in cache. On a large map a thread beside the
+//! search's inner loop, and a flag in its class where it lofts), and the search keeps each
+//! cell's once it is asked. The column the search reads at every cell (the rate) is kept apart
+//! from the rest of a class's fire, so that it stays in cache; each class's lofting is also
+//! given once to the thread that draws the firebrands ([`SpreadField::new_loftings`]). On a large map a thread beside the
 //! search computes the classes ahead of the front ([`super::ahead`]); the field keeps what it
 //! sends and hands its cells' rates to the search.
 
@@ -16,7 +17,7 @@ use std::thread::Scope;
 use crate::fire::ahead::Ahead;
 use crate::fire::behavior::FireContext;
 pub use crate::fire::class_fire::ClassOutcome;
-use crate::fire::class_fire::{ClassFire, ClassFires, FIRST_CLASS};
+use crate::fire::class_fire::{ClassFire, ClassFires};
 use crate::fire::classes::LandscapeClasses;
 use crate::fire::firebrands::{EmberSampler, Firebrands, Lofted, Lofting};
 use crate::fire::fuel_models;
@@ -107,8 +108,9 @@ pub struct RothermelField<'a> {
     context: FireContext,
     tables: ClassTables,
     lofting: Vec<Lofting>,
-    /// [`SpreadField::lofted_all`]'s cells with their slots (0: none), kept for the next batch.
-    slots: Vec<(u32, u32, f64)>,
+    /// The loftings of the classes kept since the search last asked (landscape class,
+    /// lofting), for the firebrands' thread.
+    fresh_loftings: Vec<(u32, Lofting)>,
     spotting: Option<Spotting>,
     /// Every cell with a fuel model burns in this update (see [`SpreadField::bare_cells`]).
     fuel_always_burns: bool,
@@ -159,7 +161,7 @@ impl<'a> RothermelField<'a> {
             context,
             tables: tables.zeroed(n),
             lofting: Vec::new(),
-            slots: Vec::new(),
+            fresh_loftings: Vec::new(),
             spotting,
             fuel_always_burns,
             ahead: None,
@@ -204,6 +206,7 @@ impl<'a> RothermelField<'a> {
         if let Some(l) = fire.lofting {
             self.lofting.push(l);
             t.lofts[k] = self.lofting.len() as u32;
+            self.fresh_loftings.push((k as u32, l));
         }
     }
 
@@ -306,50 +309,38 @@ impl SpreadField for RothermelField<'_> {
         })
     }
 
+    fn lofting_class_bits(&self) -> u32 {
+        self.fires.lofting_bits()
+    }
+
     fn lofted_all(&mut self, cells: &[(u32, u32, f64)], out: &mut Vec<Lofted>) {
-        let Some(spotting) = self.spotting else {
-            return;
-        };
-        // First every cell's slot (a loop of reads alone), then the slots' lofting: each
-        // read is a cache miss on a large fire, and so they are in flight together.
-        self.slots.clear();
-        self.slots.extend(cells.iter().map(|&(i, c, t_s)| {
-            let k = c.checked_sub(FIRST_CLASS).map(|k| k as usize);
-            let slot = k
-                .and_then(|k| self.tables.lofts.get(k))
-                .copied()
-                .unwrap_or(0);
-            (i, if t_s < spotting.emit_after_s { 0 } else { slot }, t_s)
-        }));
-        for &(i, slot, t_s) in &self.slots {
-            let Some(slot) = slot.checked_sub(1) else {
-                continue;
-            };
-            if let Some(&lofting) = self.lofting.get(slot as usize) {
-                out.push(Lofted {
-                    cell: i,
-                    t_s,
-                    class: slot,
-                    lofting,
-                });
-            }
-        }
+        out.extend((cells.iter()).filter_map(|&(i, c, t_s)| self.lofted(i as usize, c, t_s)));
     }
 
     fn lofted(&mut self, i: usize, c: u32, t_s: f64) -> Option<Lofted> {
-        if t_s < self.spotting?.emit_after_s {
+        if t_s < self.spotting?.emit_after_s || c & self.fires.lofting_bits() == 0 {
             return None;
         }
-        let k = c.checked_sub(FIRST_CLASS)? as usize;
-        // Numbered in the order the classes were kept: dense, for the firebrands' table of
-        // each class's jumps.
-        let slot = self.tables.lofts.get(k)?.checked_sub(1)?;
-        Some(Lofted {
+        let k = self.fires.landscape_class(c)?;
+        // Flagged, the class lofts; else its table says so.
+        let lofts = self.fires.lofting_bits() != u32::MAX
+            || self.tables.lofts.get(k as usize).is_some_and(|&l| l != 0);
+        lofts.then_some(Lofted {
             cell: i as u32,
             t_s,
-            class: slot,
-            lofting: *self.lofting.get(slot as usize)?,
+            class: k,
         })
+    }
+
+    fn new_loftings(&mut self, out: &mut Vec<(u32, Lofting)>) {
+        out.append(&mut self.fresh_loftings);
+    }
+
+    fn lofting_of(&self, k: u32) -> Option<(u32, Lofting)> {
+        // Numbered in the order the classes were kept: dense, for the firebrands' table of
+        // each class's jumps.
+        let slot = self.tables.lofts.get(k as usize)?.checked_sub(1)?;
+        Some((slot, *self.lofting.get(slot as usize)?))
     }
 }
 

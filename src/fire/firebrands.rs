@@ -224,13 +224,47 @@ impl Firebrands {
 }
 
 /// A burning cell's firebrands, to be drawn on any thread: the cell (row-major index), when it
-/// caught fire, its fire class (cells of one class loft alike) and how that class lofts.
-#[derive(Clone, Copy, Debug)]
+/// caught fire, and its landscape class, whose [`Lofting`] the drawing thread looks up
+/// ([`ClassLoftings`]): the search hands over no table read of its own (they were a tenth of
+/// its dry update, each a cache miss).
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Lofted {
     pub cell: u32,
     pub t_s: f64,
     pub class: u32,
-    pub lofting: Lofting,
+}
+
+/// How each landscape class that lofts does so, as a thread beside the search learns it: the
+/// search sends each class's [`Lofting`] once, when it keeps the class's fire (before any of
+/// its cells can burn), and the thread numbers them in that order for its [`JumpsByClass`].
+#[derive(Clone, Debug, Default)]
+pub struct ClassLoftings {
+    /// By landscape class: 1 + its number (0: not known to loft).
+    number: Vec<u32>,
+    loftings: Vec<Lofting>,
+}
+
+impl ClassLoftings {
+    /// Learns these classes' loftings (landscape class, lofting); a class learned twice keeps
+    /// its first (a class's fire is the same whichever thread computed it).
+    pub fn learn(&mut self, new: &[(u32, Lofting)]) {
+        for &(k, lofting) in new {
+            let k = k as usize;
+            if self.number.len() <= k {
+                self.number.resize(k + 1, 0);
+            }
+            if self.number[k] == 0 {
+                self.loftings.push(lofting);
+                self.number[k] = self.loftings.len() as u32;
+            }
+        }
+    }
+
+    /// Landscape class `k`'s number and lofting, if it lofts.
+    pub fn of(&self, k: u32) -> Option<(u32, Lofting)> {
+        let n = self.number.get(k as usize)?.checked_sub(1)?;
+        Some((n, *self.loftings.get(n as usize)?))
+    }
 }
 
 /// Fire classes' [`Jumps`], found when one of their cells first lofts (`None` inside: it lights
@@ -309,15 +343,17 @@ impl EmberSampler {
 
     /// The spot fires `job` lights, pushed onto `out` as (cell index, ignition time s); the
     /// number of firebrands that landed on the map and lit, whether or not the fire had got
-    /// there first. `scratch` holds the landings meanwhile.
+    /// there first. `lofting`: the job's class's number (the key of `jumps`) and lofting, as
+    /// the drawing thread knows them. `scratch` holds the landings meanwhile.
     pub fn land(
         &self,
         job: &Lofted,
+        (number, lofting): (u32, Lofting),
         jumps: &mut JumpsByClass,
         scratch: &mut Vec<(f64, f64, f64)>,
         out: &mut Vec<(u32, f64)>,
     ) -> usize {
-        let Some(class_jumps) = jumps.of(job.class, || self.brands.jumps(&job.lofting)) else {
+        let Some(class_jumps) = jumps.of(number, || self.brands.jumps(&lofting)) else {
             return 0;
         };
         scratch.clear();

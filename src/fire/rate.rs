@@ -1,7 +1,7 @@
 //! What the arrival-time search ([`super::spread`]) reads of a map: a cell's elliptical spread,
 //! the compact rate the search keeps of it, and the field that answers for each cell.
 
-use crate::fire::firebrands::{EmberSampler, Lofted};
+use crate::fire::firebrands::{EmberSampler, Lofted, Lofting};
 use crate::grid::BitGrid;
 
 /// The elliptical spread of one cell.
@@ -125,8 +125,22 @@ pub trait SpreadField {
     fn ember_sampler(&self) -> Option<EmberSampler> {
         None
     }
+    /// The bits of a cell's class one of which is set where the class may loft firebrands:
+    /// the search hands over only those cells to [`Self::lofted_all`].
+    fn lofting_class_bits(&self) -> u32 {
+        u32::MAX
+    }
     /// The firebrands cell `i` (of fire class `class`, burning since `t_s`) lofts, if any.
     fn lofted(&mut self, _i: usize, _class: u32, _t_s: f64) -> Option<Lofted> {
+        None
+    }
+    /// The loftings (landscape class, lofting) of the classes this field has computed since
+    /// last asked, onto `out`: every class of a cell [`Self::lofted`] gives was given first,
+    /// and a thread drawing firebrands beside the search learns them so.
+    fn new_loftings(&mut self, _out: &mut Vec<(u32, Lofting)>) {}
+    /// Landscape class `k`'s number (dense, in the order its fire was computed) and lofting,
+    /// if it lofts: for the firebrands drawn on the search's thread.
+    fn lofting_of(&self, _k: u32) -> Option<(u32, Lofting)> {
         None
     }
     /// [`Self::lofted`] of each of `cells` (cell, class, burning since, s) that lofts, in

@@ -260,6 +260,10 @@ pub fn arrival_into<F: SpreadField>(
     let mut burnt: Vec<(u32, u32, f64)> = Vec::with_capacity(LOFT_BATCH);
     let mut burnt_oldest_s = f64::INFINITY;
     let mut lofted = Vec::with_capacity(LOFT_BATCH);
+    // Only cells whose class has one of these bits loft (the rest are not handed over).
+    let lofting_bits = field.lofting_class_bits();
+    // The classes' loftings kept since the last hand-over, for the firebrands' thread.
+    let mut new_loftings = Vec::new();
     // Rates the field computed ahead of the front, taken every few cells.
     let mut ahead = Vec::new();
     let mut pops = 0u32;
@@ -277,10 +281,14 @@ pub fn arrival_into<F: SpreadField>(
                 if !burnt.is_empty()
                     && (burnt.len() >= LOFT_BATCH || q.due_from(burnt_oldest_s, next_s))
                 {
-                    // Looked up together rather than one per cell taken out, so that the
-                    // memory fetches the classes' lofting in parallel (a tenth of a dry
-                    // update's time).
+                    // A few dozen at a time: where the field flags the classes that loft, none
+                    // of its tables is read here (the thread beside looks the loftings up);
+                    // else the look-ups overlap.
                     field.lofted_all(&burnt, &mut lofted);
+                    // Before any of their cells: the thread beside learns a class's lofting
+                    // with the batch, or one before it.
+                    field.new_loftings(&mut new_loftings);
+                    q.add_loftings(&mut new_loftings);
                     for job in lofted.drain(..) {
                         q.push(scope, job);
                     }
@@ -289,7 +297,7 @@ pub fn arrival_into<F: SpreadField>(
                 }
                 q.hand_over_early(scope, next_s);
                 if q.due(next_s) {
-                    q.drain(next_s, &mut spots);
+                    q.drain(next_s, &mut spots, &|k| field.lofting_of(k));
                     // The landings are scattered over the map: first the cells they could light
                     // (a loop of reads alone, so that their fetches overlap), then those lit.
                     spots.retain(|&(j, t_spot)| {
@@ -497,7 +505,7 @@ pub fn arrival_into<F: SpreadField>(
                     nodes.set_stamp(j, stamp);
                 }
             }
-            if embers.is_some() {
+            if embers.is_some() && ri.class & lofting_bits != 0 {
                 burnt.push((i as u32, ri.class, t));
                 burnt_oldest_s = burnt_oldest_s.min(t);
             }

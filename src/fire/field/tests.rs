@@ -1,7 +1,8 @@
 //! The Rothermel field's unit tests, and the rough test landscape other tests share.
 
 use super::*;
-use crate::fire::firebrands::SpotParams;
+use crate::fire::class_fire::{FIRST_CLASS, LOFTS};
+use crate::fire::firebrands::{ClassLoftings, SpotParams};
 use crate::fire::landscape::{CanopyCell, CanopyLayers};
 use crate::fire::spread::{Stencil, arrival_in};
 use crate::grid::{Cell, Grid};
@@ -229,11 +230,13 @@ fn bare_cells_told_are_the_bare_rates() {
     assert_eq!(told(0.0), None, "rates scaled to nothing");
 }
 
-/// The firebrands of a batch of cells looked up together are those each cell's look-up gives,
-/// in order: none for a cell that caught fire before the emission window, for bare ground or
-/// for a class not yet computed.
+/// A cell lofts where its class's fire lofts and it caught fire in the emission window, its
+/// class flagged so (the search reads no table to tell): none for a cell that caught fire
+/// before the window, for bare ground or for a class not yet computed. A batch gives what each
+/// cell gives, in order; and every class of a lofting cell was given first in the loftings
+/// for the thread beside, with its fire's lofting, numbered there as the field numbers it.
 #[test]
-fn a_batch_lofts_what_each_cell_lofts() {
+fn cells_loft_where_their_class_lofts() {
     let (landscape, terrain) = rough(128);
     let classes = LandscapeClasses::of(&landscape, &terrain);
     let mut f = field(&landscape, &terrain, &classes);
@@ -254,14 +257,36 @@ fn a_batch_lofts_what_each_cell_lofts() {
             (i, class, f64::from(i % 300))
         })
         .collect();
-    let one_by_one: Vec<String> = (cells.iter())
+    let mut given = Vec::new();
+    f.new_loftings(&mut given);
+    let mut beside = ClassLoftings::default();
+    beside.learn(&given);
+    let one_by_one: Vec<Lofted> = (cells.iter())
         .filter_map(|&(i, class, t_s)| f.lofted(i as usize, class, t_s))
-        .map(|l| format!("{l:?}"))
         .collect();
     let mut together = Vec::new();
     f.lofted_all(&cells, &mut together);
-    let together: Vec<String> = together.iter().map(|l| format!("{l:?}")).collect();
     assert!(one_by_one.len() > 20, "{} cells loft", one_by_one.len());
     assert!(one_by_one.len() < cells.len() / 2);
     assert_eq!(together, one_by_one);
+    let mut context = f.context.clone();
+    for &(i, c, t_s) in &cells {
+        let k = classes.class_of(i as usize);
+        let fire = k.map(|k| f.fires.fire(&mut context, k));
+        let lofting = fire.and_then(|fire| fire.lofting);
+        let lofts = i < 128 * 70 && t_s >= 100.0 && lofting.is_some();
+        let job = f.lofted(i as usize, c, t_s);
+        assert_eq!(job.is_some(), lofts, "cell {i}");
+        if let (Some(job), Some(k), Some(lofting)) = (job, k, lofting) {
+            assert_eq!(job.class, k as u32);
+            assert_eq!(c & LOFTS, LOFTS, "flagged");
+            let (number, kept) = f.lofting_of(job.class).expect("kept");
+            assert_eq!(kept, lofting);
+            assert_eq!(
+                beside.of(job.class),
+                Some((number, lofting)),
+                "given beside"
+            );
+        }
+    }
 }
