@@ -109,26 +109,28 @@ impl Nodes {
         self.written[page >> 6] |= 1 << (page & 63);
     }
 
-    /// Cell `i`'s record, for [`Self::rate_and_time_of`].
+    /// Whether the record `node` holds its cell's rate.
+    #[inline]
+    pub(crate) fn rate_known(node: &[u64; 4]) -> bool {
+        node[1] != 0
+    }
+
+    /// The rate and time of a record that holds its rate ([`Self::rate_known`]).
+    #[inline]
+    pub(crate) fn rate_and_time_known([t, a, b, _]: [u64; 4]) -> (CellRate, f64) {
+        let rate = CellRate {
+            inv_s_per_m: f32::from_bits(a as u32),
+            e_east: f32::from_bits((a >> 32) as u32),
+            e_south: f32::from_bits(b as u32),
+            class: (b >> 32) as u32,
+        };
+        (rate, f64::from_bits(t ^ INF_BITS))
+    }
+
+    /// Cell `i`'s record, for [`Self::rate_and_time_known`].
     #[inline]
     pub(crate) fn record(&self, i: usize) -> [u64; 4] {
         self.records[i]
-    }
-
-    /// Cell `i`'s rate and time from its record `node` (the rate asked of the field the first
-    /// time).
-    #[inline]
-    pub(crate) fn rate_and_time_of<F: SpreadField>(
-        &mut self,
-        field: &mut F,
-        i: usize,
-        node: [u64; 4],
-    ) -> (CellRate, f64) {
-        let t = f64::from_bits(node[0] ^ INF_BITS);
-        match self.known_rate_of(node) {
-            Some(r) => (r, t),
-            None => (self.rate(field, i), t),
-        }
     }
 
     /// A better time for cell `i`, with the cell where the fire entered its patch of one class
@@ -138,6 +140,12 @@ impl Nodes {
         let node = &mut self.records[i];
         node[0] = t.to_bits() ^ INF_BITS;
         node[3] = (node[3] & STAMP) | anchor.map_or(0, |a| a as u64 + 1);
+    }
+
+    /// Cell `i`'s class, once its rate is known.
+    #[inline]
+    pub(crate) fn class_of(&self, i: usize) -> u32 {
+        (self.records[i][2] >> 32) as u32
     }
 
     /// The cell where the fire entered cell `i`'s patch of one class.

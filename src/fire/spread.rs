@@ -10,7 +10,7 @@
 use crate::fire::ember_queue::EmberQueue;
 use crate::fire::nodes::{Nodes, queued};
 pub use crate::fire::rate::{CellRate, CellSpread, SpreadField};
-use crate::fire::stencil::{Move, OpenMoves, Window};
+use crate::fire::stencil::{Move, MoveTable, OpenMoves, Window};
 pub use crate::fire::stencil::{Stencil, heading_of, move_headings};
 use crate::grid::{BitGrid, Cell, Grid};
 use crate::queue::BucketQueue;
@@ -231,6 +231,7 @@ pub fn arrival_into<F: SpreadField>(
     let reach = i64::from(stencil.reach.max(1));
     let window = Window::of(stencil);
     let moves = Move::all(stencil, width, cell_size_m, window);
+    let tables: Vec<MoveTable> = moves.chunks(64).map(MoveTable::of).collect();
     // With the field's bare cells, an interior cell's moves are sorted on bit windows (cells
     // closed: bare or taken out; bare cells, read only near one) instead of the rates of every
     // cell each move passes over.
@@ -270,6 +271,8 @@ pub fn arrival_into<F: SpreadField>(
     // Per move of a chunk, what the first of the two passes over a cell's moves finds: the far
     // cell's record, and the time the move gives it.
     let mut far = [[0u64; 4]; 64];
+    // A time at or below the horizon is below this.
+    let past_horizon_s = until_s.next_up();
     let mut t_news = [0.0f64; 64];
     let landed = std::thread::scope(|scope| {
         // Made in here, so that its end closes the channel the thread beside waits on.
@@ -363,6 +366,7 @@ pub fn arrival_into<F: SpreadField>(
                 CellRate::BARE
             };
             let class_a = rate_a.class;
+            let anchored = if class_a != 0 { u64::MAX } else { 0 };
             let (ax, ay) = ((a % width) as i64, (a / width) as i64);
             let (ux, uy) = (cx - ax, cy - ay);
             let t_a = nodes.t(a).max(restart_s);
@@ -413,33 +417,44 @@ pub fn arrival_into<F: SpreadField>(
                 // moves' order, the cells bettered. The far cells' records are read first in a
                 // loop of loads alone, so that they are all in flight at once (the first pass
                 // is too long for the processor to look that far ahead).
+                let table = &tables[base / 64];
+                let (mut rest, mut unknown) = (live, 0u64);
+                while rest != 0 {
+                    let k = rest.trailing_zeros() as usize & 63;
+                    rest &= rest - 1;
+                    let record = nodes.record((i as isize + table.step[k]) as usize);
+                    unknown |= u64::from(!Nodes::rate_known(&record)) << k;
+                    far[k] = record;
+                }
+                // The far cells whose rates are not yet known, asked of the field (seldom: the
+                // thread beside has computed most), so that the pass below reads them all.
+                while unknown != 0 {
+                    let k = unknown.trailing_zeros() as usize & 63;
+                    unknown &= unknown - 1;
+                    let j = (i as isize + table.step[k]) as usize;
+                    nodes.rate(field, j);
+                    far[k] = nodes.record(j);
+                }
+                // Bit k: move k betters its cell; the line from the anchor may better it
+                // (decided below). A live move's far cell burns (it is not bare).
+                let (mut better, mut lines) = (0u64, 0u64);
                 let mut rest = live;
                 while rest != 0 {
-                    let k = rest.trailing_zeros() as usize;
+                    let k = rest.trailing_zeros() as usize & 63;
                     rest &= rest - 1;
-                    far[k & 63] = nodes.record((i as isize + chunk[k].step) as usize);
+                    let (rj, t_j) = Nodes::rate_and_time_known(far[k]);
+                    let (east, south) = (table.east[k], table.south[k]);
+                    let s_i = ri.slowness(east, south);
+                    let slowness = 0.5 * (f64::from(s_i) + f64::from(rj.slowness(east, south)));
+                    let t_new = t_from + table.length_m[k] * slowness;
+                    t_news[k] = t_new;
+                    lines |= u64::from(rj.class == class_a) << k;
+                    better |= u64::from(t_new < t_j.min(past_horizon_s)) << k;
                 }
-                // Bit k: move k betters its cell; its cell's time was infinite; its cell is of
-                // this cell's class; the line from the anchor may better it (decided below).
-                let (mut better, mut fresh, mut same, mut lines) = (0u64, 0u64, 0u64, 0u64);
-                let mut rest = live;
-                while rest != 0 {
-                    let k = rest.trailing_zeros() as usize;
-                    rest &= rest - 1;
-                    let m = &chunk[k];
-                    let j = (i as isize + m.step) as usize;
-                    let (rj, t_j) = nodes.rate_and_time_of(field, j, far[k & 63]);
-                    let s_i = ri.slowness(m.east, m.south);
-                    let slowness = 0.5 * (f64::from(s_i) + f64::from(rj.slowness(m.east, m.south)));
-                    let t_new = t_from + m.length_m * slowness;
-                    t_news[k & 63] = t_new;
-                    let burns = rj.burns();
-                    let line = burns & (class_a != 0) & (rj.class == class_a);
-                    lines |= u64::from(line) << k;
-                    better |= u64::from(burns & !line & (t_new < t_j) & (t_new <= until_s)) << k;
-                    fresh |= u64::from(t_j.is_infinite()) << k;
-                    same |= u64::from(rj.class == ri.class) << k;
-                }
+                // No line without an anchor's class; a move that may take the line is decided
+                // below.
+                lines &= anchored;
+                better &= !lines;
                 let mut todo = better | lines;
                 while todo != 0 {
                     let k = todo.trailing_zeros() as usize;
@@ -487,7 +502,8 @@ pub fn arrival_into<F: SpreadField>(
                             continue;
                         }
                     }
-                    if fresh >> k & 1 == 1 {
+                    // Its time was infinite: reached now.
+                    if nodes.t(j).is_infinite() {
                         reached.push(j as u32);
                         let (x, y) = (cx + i64::from(m.dx), cy + i64::from(m.dy));
                         field.reached(j, x as u32, y as u32);
@@ -495,7 +511,11 @@ pub fn arrival_into<F: SpreadField>(
                     // A cell entered from another class, or by a long move, starts a new line.
                     let anchor = match via {
                         Some(a) => Some(a),
-                        None if anchoring && m.neighbour && ri.class != 0 && same >> k & 1 == 1 => {
+                        None if anchoring
+                            && m.neighbour
+                            && ri.class != 0
+                            && nodes.class_of(j) == ri.class =>
+                        {
                             Some(i)
                         }
                         None => None,
@@ -563,6 +583,34 @@ mod tests {
         assert!((heading_of(0, -1) - 0.0).abs() < 1e-12);
         assert!((heading_of(1, 0) - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
         assert!((heading_of(0, 1).abs() - std::f64::consts::PI).abs() < 1e-12);
+    }
+
+    /// A cell the fire reaches exactly at the horizon is given that time; one beyond it is not.
+    #[test]
+    fn the_horizon_is_reached_but_not_passed() {
+        let fuel = CellSpread {
+            head_ros_mps: 1.0,
+            head_heading_rad: 0.0,
+            eccentricity: 0.0,
+        };
+        let grid = Grid::new(12, 3, fuel);
+        let t = arrival_times(
+            &grid,
+            1.0,
+            &[(Cell::new(0, 1), 0.0)],
+            Stencil::THIRTY_TWO,
+            3.0,
+        );
+        assert_eq!(t[Cell::new(3, 1)], 3.0);
+        assert!(t[Cell::new(4, 1)].is_infinite());
+        let t = arrival_times(
+            &grid,
+            1.0,
+            &[(Cell::new(0, 1), 0.0)],
+            Stencil::THIRTY_TWO,
+            2.999,
+        );
+        assert!(t[Cell::new(3, 1)].is_infinite());
     }
 
     #[test]

@@ -86,6 +86,34 @@ pub(crate) struct Move {
     pub(crate) over_bits: u64,
 }
 
+/// What the first pass over a cell's moves reads of up to 64 moves, by move (index `k & 63`,
+/// so that reading it needs no bounds check): index step, unit vector and length.
+pub(crate) struct MoveTable {
+    pub(crate) step: [isize; 64],
+    pub(crate) east: [f32; 64],
+    pub(crate) south: [f32; 64],
+    pub(crate) length_m: [f64; 64],
+}
+
+impl MoveTable {
+    /// The table of `moves` (at most 64; the rest of it zero).
+    pub(crate) fn of(moves: &[Move]) -> Self {
+        let mut table = MoveTable {
+            step: [0; 64],
+            east: [0.0; 64],
+            south: [0.0; 64],
+            length_m: [0.0; 64],
+        };
+        for (k, m) in moves.iter().take(64).enumerate() {
+            table.step[k] = m.step;
+            table.east[k] = m.east;
+            table.south[k] = m.south;
+            table.length_m[k] = m.length_m;
+        }
+        table
+    }
+}
+
 /// The 7 × 7 cells around a cell, a bit each, read off a [`BitGrid`] a row at a time: bit
 /// `(dy + 3)·7 + dx + 3` is the cell at offset (dx, dy). Every stencil up to reach 3 fits it,
 /// so a move's far cell and path are tested with one AND each; its size is fixed, so that
