@@ -8,9 +8,9 @@
 //! search's inner loop, and a flag in its class where it lofts), and the search keeps each
 //! cell's once it is asked. The column the search reads at every cell (the rate) is kept apart
 //! from the rest of a class's fire, so that it stays in cache; each class's lofting is also
-//! given once to the thread that draws the firebrands ([`SpreadField::new_loftings`]). On a large map a thread beside the
-//! search computes the classes ahead of the front ([`super::ahead`]); the field keeps what it
-//! sends and hands its cells' rates to the search.
+//! given once to the thread that draws the firebrands ([`SpreadField::new_loftings`]). On a
+//! large map a thread beside the search computes the classes ahead of the front
+//! ([`super::ahead`]); the field keeps what it sends and hands its cells' rates to the search.
 
 use std::thread::Scope;
 
@@ -311,10 +311,6 @@ impl SpreadField for RothermelField<'_> {
 
     fn lofting_class_bits(&self) -> u32 {
         self.fires.lofting_bits()
-    }
-
-    fn lofted_all(&mut self, cells: &[(u32, u32, f64)], out: &mut Vec<Lofted>) {
-        out.extend((cells.iter()).filter_map(|&(i, c, t_s)| self.lofted(i as usize, c, t_s)));
     }
 
     fn lofted(&mut self, i: usize, c: u32, t_s: f64) -> Option<Lofted> {
