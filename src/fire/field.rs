@@ -117,7 +117,7 @@ pub struct RothermelField<'a> {
     /// The thread computing classes ahead of the front, if started, and the rates of cells it
     /// computed that the search has not yet taken.
     ahead: Option<Ahead>,
-    computed_cells: Vec<(u32, CellRate)>,
+    computed_cells: Vec<Vec<(u32, CellRate)>>,
 }
 
 impl<'a> RothermelField<'a> {
@@ -224,7 +224,8 @@ impl<'a> RothermelField<'a> {
             for (k, fire) in &computed.classes {
                 self.keep(*k as usize, fire);
             }
-            self.computed_cells.extend_from_slice(&computed.cells);
+            // Kept as sent (no copy), until the search takes them.
+            self.computed_cells.push(computed.cells);
         }
         self.ahead = Some(ahead);
     }
@@ -234,6 +235,29 @@ impl<'a> RothermelField<'a> {
     pub fn outcome(&self, i: usize) -> Option<ClassOutcome> {
         let k = self.fires.landscape_classes.class_of(i)?;
         ClassOutcome::unpacked(*self.tables.outcomes.get(k)?)
+    }
+
+    /// [`Self::outcome`] of each of `cells` (row-major indices) that has one, given to `each`
+    /// with its cell; and the number of fire classes among them (one pass: each cell's class is
+    /// read once).
+    pub fn outcomes_among(&self, cells: &[u32], mut each: impl FnMut(u32, ClassOutcome)) -> usize {
+        let classes = self.fires.landscape_classes;
+        let mut seen = BitGrid::new(classes.len() as u32, 1);
+        let mut count = 0;
+        for &i in cells {
+            let Some(k) = classes.class_of(i as usize) else {
+                continue;
+            };
+            if !seen.get_index(k) {
+                seen.set_index(k, true);
+                count += 1;
+            }
+            let packed = self.tables.outcomes.get(k).copied().unwrap_or(0);
+            if let Some(outcome) = ClassOutcome::unpacked(packed) {
+                each(i, outcome);
+            }
+        }
+        count
     }
 
     /// The fire classes among `cells` (row-major indices).
@@ -278,9 +302,13 @@ impl SpreadField for RothermelField<'_> {
         }
     }
 
-    fn computed_ahead(&mut self, out: &mut Vec<(u32, CellRate)>) {
+    fn computed_ahead(&mut self, mut keep: impl FnMut(u32, CellRate)) {
         self.take_computed();
-        out.append(&mut self.computed_cells);
+        for cells in self.computed_cells.drain(..) {
+            for (j, r) in cells {
+                keep(j, r);
+            }
+        }
     }
 
     fn bare_cells(&self) -> Option<&BitGrid> {

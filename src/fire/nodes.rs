@@ -127,6 +127,12 @@ impl Nodes {
         (rate, f64::from_bits(t ^ INF_BITS))
     }
 
+    /// Every cell's record (row-major), for [`Self::rate_and_time_known`].
+    #[inline]
+    pub(crate) fn records(&self) -> &[[u64; 4]] {
+        &self.records
+    }
+
     /// Cell `i`'s record, for [`Self::rate_and_time_known`].
     #[inline]
     pub(crate) fn record(&self, i: usize) -> [u64; 4] {

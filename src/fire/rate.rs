@@ -153,9 +153,9 @@ pub trait SpreadField {
     /// The search gave cell `i`, at (x, y), its first time: a field that computes rates ahead
     /// of the front may start on the cells around it.
     fn reached(&mut self, _i: usize, _x: u32, _y: u32) {}
-    /// Rates computed ahead of the front since last asked, (cell, rate) onto `out`, for the
-    /// search to keep before it asks for them.
-    fn computed_ahead(&mut self, _out: &mut Vec<(u32, CellRate)>) {}
+    /// Rates computed ahead of the front since last asked, each (cell, rate) given to `keep`,
+    /// for the search to keep before it asks for them.
+    fn computed_ahead(&mut self, _keep: impl FnMut(u32, CellRate)) {}
     /// Time (s) for fire in the class of `rate` (a cell's of it) to cover (east_m, south_m) in
     /// a straight line.
     fn straight_time_s(&mut self, _rate: &CellRate, _east_m: f64, _south_m: f64) -> f64 {

@@ -10,7 +10,7 @@
 use crate::fire::ember_queue::EmberQueue;
 use crate::fire::nodes::{Nodes, queued};
 pub use crate::fire::rate::{CellRate, CellSpread, SpreadField};
-use crate::fire::stencil::{Move, MoveTable, OpenMoves, Window};
+use crate::fire::stencil::{Move, MoveTable, OpenMoves, Window, WindowBits};
 pub use crate::fire::stencil::{Stencil, heading_of, move_headings};
 use crate::grid::{BitGrid, Cell, Grid};
 use crate::queue::BucketQueue;
@@ -54,7 +54,7 @@ pub fn arrival_times(
 struct Windows<'a> {
     window: Window,
     open_moves: &'a OpenMoves,
-    bare: &'a BitGrid,
+    bare: &'a WindowBits,
     /// Set within [`OpenMoves::crossed_reach`] of a bare cell (and perhaps a few more).
     near_bare: &'a BitGrid,
 }
@@ -147,9 +147,10 @@ pub struct SearchScratch {
     nodes: Option<Nodes>,
     /// The queue, its buckets' buffers grown by the last search.
     queue: Option<BucketQueue>,
-    /// The last search's bare cells, and the cells near one: the same in every update of a
-    /// run (they hang on the fuel alone), and a few milliseconds to find.
-    near_bare: Option<(BitGrid, u32, BitGrid)>,
+    /// The last search's bare cells, the cells near one, and the bare cells laid out for
+    /// window reads: the same in every update of a run (they hang on the fuel alone), and a
+    /// few milliseconds to find.
+    near_bare: Option<(BitGrid, u32, BitGrid, WindowBits)>,
 }
 
 /// A copy starts with records of its own (a forecast member's model is a copy).
@@ -169,7 +170,9 @@ impl SearchScratch {
     pub fn heap_bytes(&self) -> usize {
         self.nodes.as_ref().map_or(0, Nodes::heap_bytes)
             + self.queue.as_ref().map_or(0, BucketQueue::heap_bytes)
-            + (self.near_bare.as_ref()).map_or(0, |(b, _, n)| b.heap_bytes() + n.heap_bytes())
+            + (self.near_bare.as_ref()).map_or(0, |(b, _, n, w)| {
+                b.heap_bytes() + n.heap_bytes() + w.heap_bytes()
+            })
     }
 }
 
@@ -240,20 +243,20 @@ pub fn arrival_into<F: SpreadField>(
     let near_bare = (bare.as_ref()).zip(open_moves.as_ref()).map(|(b, o)| {
         let reach = o.crossed_reach();
         match scratch.near_bare.take() {
-            Some((was, r, near)) if r == reach && was == *b => near,
-            _ => b.spread_at_least(reach),
+            Some((was, r, near, bits)) if r == reach && was == *b => (near, bits),
+            _ => (b.spread_at_least(reach), WindowBits::of(b)),
         }
     });
-    let windows = match (window, &open_moves, &bare, &near_bare) {
-        (Some(window), Some(open_moves), Some(bare), Some(near_bare)) => Some(Windows {
+    let windows = match (window, &open_moves, &near_bare) {
+        (Some(window), Some(open_moves), Some((near_bare, bare_bits))) => Some(Windows {
             window,
             open_moves,
-            bare,
+            bare: bare_bits,
             near_bare,
         }),
         _ => None,
     };
-    let mut closed = windows.and(bare.clone());
+    let mut closed = windows.map(|ws| ws.bare.clone());
     let mut spots = Vec::new();
     let mut floor = 0.0f64;
     let sampler = field.ember_sampler();
@@ -265,8 +268,6 @@ pub fn arrival_into<F: SpreadField>(
     let lofting_bits = field.lofting_class_bits();
     // The classes' loftings kept since the last hand-over, for the firebrands' thread.
     let mut new_loftings = Vec::new();
-    // Rates the field computed ahead of the front, taken every few cells.
-    let mut ahead = Vec::new();
     let mut pops = 0u32;
     // Per move of a chunk, what the first of the two passes over a cell's moves finds: the far
     // cell's record, and the time the move gives it.
@@ -335,10 +336,7 @@ pub fn arrival_into<F: SpreadField>(
             floor = floor.max(key);
             pops += 1;
             if pops.is_multiple_of(TAKE_AHEAD_EVERY) {
-                field.computed_ahead(&mut ahead);
-                for (j, r) in ahead.drain(..) {
-                    nodes.keep_rate(j as usize, r);
-                }
+                field.computed_ahead(|j, r| nodes.keep_rate(j as usize, r));
             }
             let i = i as usize;
             if done.get_index(i) {
@@ -346,7 +344,7 @@ pub fn arrival_into<F: SpreadField>(
             }
             done.set_index(i, true);
             if let Some(closed) = closed.as_mut() {
-                closed.set_index(i, true);
+                closed.set(i % width, i / width);
             }
             let t = nodes.t(i);
             // When this cell's fire starts to spread under this search's wind.
@@ -384,10 +382,10 @@ pub fn arrival_into<F: SpreadField>(
                 let live = match fast {
                     Some((ws, closed)) => {
                         let (x, y) = (cx as usize, cy as usize);
-                        let closed_w = ws.window.read(closed, width, x, y);
+                        let closed_w = ws.window.read(closed, x, y);
                         // A path is blocked only by a bare cell it crosses, near the cell.
                         let bare_w = if ws.near_bare.get_index(i) {
-                            ws.window.read(ws.bare, width, x, y)
+                            ws.window.read(ws.bare, x, y)
                         } else {
                             0
                         };
@@ -418,14 +416,7 @@ pub fn arrival_into<F: SpreadField>(
                 // loop of loads alone, so that they are all in flight at once (the first pass
                 // is too long for the processor to look that far ahead).
                 let table = &tables[base / 64];
-                let (mut rest, mut unknown) = (live, 0u64);
-                while rest != 0 {
-                    let k = rest.trailing_zeros() as usize & 63;
-                    rest &= rest - 1;
-                    let record = nodes.record((i as isize + table.step[k]) as usize);
-                    unknown |= u64::from(!Nodes::rate_known(&record)) << k;
-                    far[k] = record;
-                }
+                let mut unknown = passes::read_far(nodes.records(), i, table, live, &mut far);
                 // The far cells whose rates are not yet known, asked of the field (seldom: the
                 // thread beside has computed most), so that the pass below reads them all.
                 while unknown != 0 {
@@ -435,22 +426,20 @@ pub fn arrival_into<F: SpreadField>(
                     nodes.rate(field, j);
                     far[k] = nodes.record(j);
                 }
-                // Bit k: move k betters its cell; the line from the anchor may better it
-                // (decided below). A live move's far cell burns (it is not bare).
-                let (mut better, mut lines) = (0u64, 0u64);
-                let mut rest = live;
-                while rest != 0 {
-                    let k = rest.trailing_zeros() as usize & 63;
-                    rest &= rest - 1;
-                    let (rj, t_j) = Nodes::rate_and_time_known(far[k]);
-                    let (east, south) = (table.east[k], table.south[k]);
-                    let s_i = ri.slowness(east, south);
-                    let slowness = 0.5 * (f64::from(s_i) + f64::from(rj.slowness(east, south)));
-                    let t_new = t_from + table.length_m[k] * slowness;
-                    t_news[k] = t_new;
-                    lines |= u64::from(rj.class == class_a) << k;
-                    better |= u64::from(t_new < t_j.min(past_horizon_s)) << k;
-                }
+                // A live move's far cell burns (it is not bare).
+                let passes::Times {
+                    mut better,
+                    mut lines,
+                } = passes::move_times(
+                    &ri,
+                    table,
+                    live,
+                    &far,
+                    t_from,
+                    class_a,
+                    past_horizon_s,
+                    &mut t_news,
+                );
                 // No line without an anchor's class; a move that may take the line is decided
                 // below.
                 lines &= anchored;
@@ -545,19 +534,21 @@ pub fn arrival_into<F: SpreadField>(
         _ => Grid::new(w, h, f64::INFINITY),
     };
     let cells = time_s.as_mut_slice();
-    for &j in &reached {
-        cells[j as usize] = nodes.t(j as usize);
-    }
-    // In ascending order without a sort: marked, then read off in order.
+    // The spot fires in ascending order without a sort: marked, then read off in order.
     let mut lit = BitGrid::new(w, h);
-    for &j in reached.iter().filter(|&&j| nodes.spot_lit(j as usize)) {
-        lit.set_index(j as usize, true);
+    for &j in &reached {
+        let j = j as usize;
+        cells[j] = nodes.t(j);
+        if nodes.spot_lit(j) {
+            lit.set_index(j, true);
+        }
     }
     let spot_fires: Vec<u32> = lit.ones().map(|j| j as u32).collect();
     scratch.nodes = Some(nodes);
     scratch.queue = Some(heap);
     let reach = open_moves.as_ref().map(OpenMoves::crossed_reach);
-    scratch.near_bare = (bare.zip(reach).zip(near_bare)).map(|((b, r), near)| (b, r, near));
+    scratch.near_bare =
+        (bare.zip(reach).zip(near_bare)).map(|((b, r), (near, bits))| (b, r, near, bits));
     Arrival {
         time_s,
         spot_fires,
@@ -566,5 +557,6 @@ pub fn arrival_into<F: SpreadField>(
     }
 }
 
+mod passes;
 #[cfg(test)]
 mod tests;

@@ -87,28 +87,33 @@ pub(crate) struct Move {
 }
 
 /// What the first pass over a cell's moves reads of up to 64 moves, by move (index `k & 63`,
-/// so that reading it needs no bounds check): index step, unit vector and length.
+/// so that reading it needs no bounds check): index step, unit vector and half the length
+/// (a move's time is its length times the mean of its two ends' slownesses).
 pub(crate) struct MoveTable {
+    /// Moves in the table.
+    pub(crate) len: usize,
     pub(crate) step: [isize; 64],
     pub(crate) east: [f32; 64],
     pub(crate) south: [f32; 64],
-    pub(crate) length_m: [f64; 64],
+    pub(crate) half_length_m: [f64; 64],
 }
 
 impl MoveTable {
     /// The table of `moves` (at most 64; the rest of it zero).
     pub(crate) fn of(moves: &[Move]) -> Self {
         let mut table = MoveTable {
+            len: moves.len().min(64),
             step: [0; 64],
             east: [0.0; 64],
             south: [0.0; 64],
-            length_m: [0.0; 64],
+            half_length_m: [0.0; 64],
         };
         for (k, m) in moves.iter().take(64).enumerate() {
             table.step[k] = m.step;
             table.east[k] = m.east;
             table.south[k] = m.south;
-            table.length_m[k] = m.length_m;
+            // Halving is exact: `half × (a + b)` is `length × ½ (a + b)` to the bit.
+            table.half_length_m[k] = 0.5 * m.length_m;
         }
         table
     }
@@ -139,14 +144,61 @@ impl Window {
 
     /// The bits of `grid` around (cx, cy), which must lie [`Self::REACH`] cells or more inside it.
     #[inline(always)]
-    pub(crate) fn read(&self, grid: &BitGrid, width: usize, cx: usize, cy: usize) -> u64 {
+    pub(crate) fn read(&self, grid: &WindowBits, cx: usize, cy: usize) -> u64 {
+        let (x0, row_bytes) = (cx - Self::REACH, grid.row_bytes);
+        let shift = x0 & 7;
+        let mut at = (cy - Self::REACH) * row_bytes + (x0 >> 3);
         let mut out = 0u64;
-        let mut start = (cy - Self::REACH) * width + cx - Self::REACH;
         for row in 0..Self::SIDE {
-            out |= grid.run(start, Self::SIDE as u32) << (row * Self::SIDE);
-            start += width;
+            // The row's 7 bits lie in the two bytes from the one holding the first.
+            let pair = match grid.bytes.get(at..at + 2) {
+                Some(&[lo, hi]) => u64::from(u16::from_le_bytes([lo, hi])),
+                _ => 0,
+            };
+            out |= (pair >> shift & Self::ROW_MASK) << (row * Self::SIDE);
+            at += row_bytes;
         }
         out
+    }
+}
+
+/// A bit per cell laid out for [`Window`] reads: each row starts on a byte, so that a row of a
+/// window is one two-byte load and a shift. (On a row-major [`BitGrid`] each row of a window
+/// cost a word index, a shift and perhaps a second word: a few hundred instructions a cell,
+/// a tenth of the search.)
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct WindowBits {
+    /// Row y's cell x is bit `x % 8` of byte `y · row_bytes + x / 8`; one byte more at the end,
+    /// so that the last row's pair is whole.
+    bytes: Vec<u8>,
+    row_bytes: usize,
+}
+
+impl WindowBits {
+    /// The bits of `grid`, laid out so.
+    pub(crate) fn of(grid: &BitGrid) -> Self {
+        let (w, h) = (grid.width() as usize, grid.height() as usize);
+        let row_bytes = w.div_ceil(8);
+        let mut bytes = vec![0u8; row_bytes * h + 1];
+        for (y, row) in bytes.chunks_mut(row_bytes).take(h).enumerate() {
+            for (b, byte) in row.iter_mut().enumerate() {
+                let len = (w - 8 * b).min(8) as u32;
+                *byte = grid.run(y * w + 8 * b, len) as u8;
+            }
+        }
+        WindowBits { bytes, row_bytes }
+    }
+
+    pub(crate) fn heap_bytes(&self) -> usize {
+        self.bytes.capacity()
+    }
+
+    /// Sets the bit of cell (x, y), which must lie on the grid.
+    #[inline]
+    pub(crate) fn set(&mut self, x: usize, y: usize) {
+        if let Some(byte) = self.bytes.get_mut(y * self.row_bytes + (x >> 3)) {
+            *byte |= 1 << (x & 7);
+        }
     }
 }
 
@@ -273,6 +325,7 @@ pub fn move_headings(stencil: Stencil) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::grid::Cell;
     use crate::rng::{Rng as _, SimRng, seeded};
 
     /// The row tables open exactly the moves that testing each move's far cell and path on
@@ -314,6 +367,46 @@ mod tests {
                         alone,
                         "{stencil:?} round {round}"
                     );
+                }
+            }
+        }
+    }
+
+    /// A window read off [`WindowBits`] holds, bit by bit, the cells around its centre, on
+    /// maps whose rows do not fill whole bytes, with cells set before and after laying out.
+    #[test]
+    fn windows_read_the_cells_around_their_centre() {
+        let mut rng = seeded(5);
+        for (w, h) in [(7u32, 7u32), (13, 9), (64, 8), (70, 11)] {
+            let mut grid = BitGrid::new(w, h);
+            for i in 0..(w * h) as usize {
+                grid.set_index(i, rng.random_range(0..3) == 0);
+            }
+            let mut bits = WindowBits::of(&grid);
+            for round in 0..2 {
+                let r = Window::REACH;
+                for cy in r..h as usize - r {
+                    for cx in r..w as usize - r {
+                        let mut want = 0u64;
+                        for dy in -3i32..=3 {
+                            for dx in -3i32..=3 {
+                                let (x, y) = (cx as i32 + dx, cy as i32 + dy);
+                                let set = grid.get(Cell::new(x as u32, y as u32));
+                                want |= u64::from(set) * Window::bit(dx, dy);
+                            }
+                        }
+                        assert_eq!(
+                            Window.read(&bits, cx, cy),
+                            want,
+                            "{w}×{h} at ({cx}, {cy}), round {round}"
+                        );
+                    }
+                }
+                // Then some cells set on both.
+                for _ in 0..20 {
+                    let (x, y) = (rng.random_range(0..w), rng.random_range(0..h));
+                    grid.set(Cell::new(x, y), true);
+                    bits.set(x as usize, y as usize);
                 }
             }
         }

@@ -222,15 +222,17 @@ impl RothermelModel {
                 *v = 0;
             }
         }
-        for &i in &arrival.reached {
-            if let Some(fire) = field.outcome(i as usize) {
-                self.intensity_kw_per_m.as_mut_slice()[i as usize] = fire.fireline_kw_per_m;
-                self.fire_type.as_mut_slice()[i as usize] = fire_type_code(fire.fire_type);
-            }
-        }
+        let (intensity, fire_type) = (
+            self.intensity_kw_per_m.as_mut_slice(),
+            self.fire_type.as_mut_slice(),
+        );
+        let classes = field.outcomes_among(&arrival.reached, |i, fire| {
+            intensity[i as usize] = fire.fireline_kw_per_m;
+            fire_type[i as usize] = fire_type_code(fire.fire_type);
+        });
         self.stats = UpdateStats {
             reached: arrival.reached.len(),
-            classes: field.classes_among(&arrival.reached),
+            classes,
             firebrands_landed: arrival.firebrands_landed,
         };
         self.reached = arrival.reached;

@@ -147,6 +147,15 @@ fn computing_ahead_changes_nothing_the_search_finds() {
                 .iter()
                 .map(|&i| f.outcome(i as usize))
                 .collect();
+            // The one pass over the cells gives each cell's outcome and the classes among them.
+            let mut given = Vec::new();
+            let classes = f.outcomes_among(&arrival.reached, |i, o| given.push((i, o)));
+            let each: Vec<(u32, ClassOutcome)> = (arrival.reached.iter().zip(&outcomes))
+                .filter_map(|(&i, o)| o.map(|o| (i, o)))
+                .collect();
+            assert_eq!(given, each);
+            assert!(!given.is_empty());
+            assert_eq!(classes, f.classes_among(&arrival.reached));
             (arrival, outcomes)
         })
     };
