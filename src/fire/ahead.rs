@@ -20,8 +20,9 @@ use crate::fire::class_fire::{ClassFire, ClassFires};
 use crate::fire::rate::CellRate;
 use crate::grid::BitGrid;
 
-/// A tile's side, cells (a power of two: a cell's tile is two shifts).
-const TILE_SHIFT: u32 = 3;
+/// A tile's side, cells (a power of two: a cell's tile is two shifts); the classes are numbered
+/// by the same tiles, so that a tile's classes lie together in the tables.
+use crate::fire::classes::TILE_SHIFT;
 
 /// What the thread beside computed for one tile: each new class's fire (landscape class, fire),
 /// then the rate of each of the tile's cells (row-major index, rate).
@@ -107,7 +108,20 @@ fn run(
     // The rates of the classes computed here (zero: not yet), by landscape class.
     let mut known: Vec<[u32; 4]> = vec![[0; 4]; fires.landscape_classes.len()];
     let side = 1u32 << TILE_SHIFT;
-    for tile in tile_rx {
+    // Tiles named and not yet computed. The newest first: the search is nearest to it, and an
+    // old one it may already have passed (computing those classes itself meanwhile).
+    let mut pending: Vec<u32> = Vec::new();
+    loop {
+        if pending.is_empty() {
+            match tile_rx.recv() {
+                Ok(tile) => pending.push(tile),
+                Err(_) => return, // the search is over
+            }
+        }
+        pending.extend(tile_rx.try_iter());
+        let Some(tile) = pending.pop() else {
+            continue;
+        };
         let (tx, ty) = (tile % tiles_wide, tile / tiles_wide);
         // The tile itself first: its cells are asked soonest.
         for (dx, dy) in [

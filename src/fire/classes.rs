@@ -22,6 +22,10 @@ const SLOPE_STEP: f64 = 0.01;
 /// Upslope direction class width, degrees.
 const ASPECT_STEP_DEG: f64 = 2.0;
 
+/// Classes are numbered tile by tile, tiles of 2^this cells a side: the tiles the thread
+/// beside the search computes at a time ([`super::ahead`]).
+pub(crate) const TILE_SHIFT: u32 = 3;
+
 /// Upslope direction classes: a key's `aspect` is below this.
 pub const ASPECTS: u16 = (360.0 / ASPECT_STEP_DEG) as u16;
 
@@ -118,14 +122,28 @@ impl LandscapeClasses {
         entries.par_sort_unstable();
         let burnable = entries.partition_point(|&e| e != u128::MAX);
         let entries = &entries[..burnable];
-        // The distinct keys in key order, each with its first cell; then numbered in the order
-        // of those first cells, so that neighbouring cells' classes lie near each other in an
-        // update's tables.
+        // The distinct keys in key order, each with its first cell in the order of tiles;
+        // then numbered in the order of those first cells, so that neighbouring cells' classes
+        // lie near each other in an update's tables: a tile's, and the next tile's, together
+        // (in row order alone, a tile's rows lay a map's row of classes apart, and nearly every
+        // cell of a dry update's tile was a cache miss in each table).
         let starts: Vec<usize> = (0..entries.len())
             .filter(|&n| n == 0 || entries[n] >> 32 != entries[n - 1] >> 32)
             .collect();
+        let tiles_wide = w.div_ceil(1 << TILE_SHIFT);
+        let tile_order = |e: u128| {
+            let i = e as u32 as usize;
+            let (x, y) = (i % w, i / w);
+            let tile = (y >> TILE_SHIFT) * tiles_wide + (x >> TILE_SHIFT);
+            let mask = (1 << TILE_SHIFT) - 1;
+            (tile << (2 * TILE_SHIFT) | (y & mask) << TILE_SHIFT | (x & mask)) as u64
+        };
         let mut firsts: Vec<u64> = (starts.iter().enumerate())
-            .map(|(group, &n)| (entries[n] as u32 as u64) << 32 | group as u64)
+            .map(|(group, &n)| {
+                let end = starts.get(group + 1).copied().unwrap_or(entries.len());
+                let first = entries[n..end].iter().map(|&e| tile_order(e)).min();
+                first.unwrap_or(0) << 32 | group as u64
+            })
             .collect();
         firsts.par_sort_unstable();
         let mut class_of_group = vec![0u32; starts.len()];
@@ -273,5 +291,49 @@ mod tests {
             4,
             "plain, canopy, the slope's foot (15 %), its face (30 %)"
         );
+    }
+
+    /// Classes are numbered tile by tile (the tiles in row order, each tile's cells in row
+    /// order), by the first cell of each: a map whose every cell is a class of its own gives
+    /// 0, 1, 2, … in that order, and a class met again in a later tile keeps its first number.
+    #[test]
+    fn classes_are_numbered_tile_by_tile() {
+        let (w, h) = (19u32, 11u32);
+        let side = 1u32 << TILE_SHIFT;
+        let fuel = Grid::new(w, h, 1u8);
+        let terrain = Heightfield::new(Grid::new(w, h, 0.0f32), 10.0);
+        let mut layers = crate::fire::landscape::CanopyLayers::open(w, h);
+        let canopy = |n: u32| CanopyCell {
+            cover_pct: 50,
+            height_dm: 100 + n as u16,
+            base_height_dm: 20,
+            bulk_density_cg_per_m3: 12,
+        };
+        for y in 0..h {
+            for x in 0..w {
+                layers.set(Cell::new(x, y), canopy(y * w + x));
+            }
+        }
+        // The last cell takes the first cell's canopy: its class is the first's.
+        layers.set(Cell::new(w - 1, h - 1), canopy(0));
+        let landscape = Landscape::surface(fuel).with_canopy(Some(layers));
+        let c = LandscapeClasses::of(&landscape, &terrain);
+        let mut next = 0;
+        for ty in 0..h.div_ceil(side) {
+            for tx in 0..w.div_ceil(side) {
+                for y in (ty * side)..((ty + 1) * side).min(h) {
+                    for x in (tx * side)..((tx + 1) * side).min(w) {
+                        let got = c.class_of((y * w + x) as usize);
+                        if (x, y) == (w - 1, h - 1) {
+                            assert_eq!(got, Some(0), "the first cell's canopy again");
+                        } else {
+                            assert_eq!(got, Some(next), "cell ({x}, {y})");
+                            next += 1;
+                        }
+                    }
+                }
+            }
+        }
+        assert_eq!(c.len(), next);
     }
 }
