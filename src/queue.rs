@@ -111,8 +111,10 @@ impl RadixHeap {
 /// thousands of buffers, each out of cache, while the block lists are a few dozen.
 #[derive(Debug)]
 pub(crate) struct BucketQueue {
-    /// Key width of one bucket (infinite: one bucket, sorted as it fills).
-    width: f64,
+    /// Buckets per unit of key, the inverse of a bucket's width (zero: one bucket, sorted as
+    /// it fills). A product, not a quotient, at every push: any bucket of a key that grows with
+    /// the key takes cells out in the same order (by bucket, then by key within it).
+    per_key: f64,
     /// The current block's buckets after the current one, their cells: bucket `b` at
     /// `b % BLOCK`.
     buckets: Vec<Vec<u32>>,
@@ -137,7 +139,7 @@ impl BucketQueue {
     /// A queue for keys in 0–`horizon` (larger keys share the last bucket).
     pub(crate) fn new(horizon: f64) -> Self {
         Self {
-            width: Self::width(horizon),
+            per_key: Self::per_key(horizon),
             buckets: std::iter::repeat_with(Vec::new).take(Self::BLOCK).collect(),
             blocks: std::iter::repeat_with(Vec::new)
                 .take(Self::BUCKETS / Self::BLOCK)
@@ -167,18 +169,18 @@ impl BucketQueue {
             + self.sorted.capacity() * size_of::<(u64, u32)>()
     }
 
-    fn width(horizon: f64) -> f64 {
+    fn per_key(horizon: f64) -> f64 {
         if horizon.is_finite() && horizon > 0.0 {
-            horizon / Self::BUCKETS as f64
+            Self::BUCKETS as f64 / horizon
         } else {
-            f64::INFINITY
+            0.0
         }
     }
 
     /// This queue emptied, for keys in 0–`horizon`: its buffers are kept, so that a search
     /// after another does not grow each bucket's anew (some 40 000 regrowths a dry update).
     pub(crate) fn reset(&mut self, horizon: f64) {
-        self.width = Self::width(horizon);
+        self.per_key = Self::per_key(horizon);
         self.current = 0;
         self.sorted.clear();
         for bucket in &mut self.buckets {
@@ -202,7 +204,7 @@ impl BucketQueue {
     pub(crate) fn push(&mut self, key: f64, node: u32, stamp: u32) -> u32 {
         debug_assert!(key >= 0.0, "bucket queue keys must not be negative");
         // NaN goes to the first bucket, as `as` saturates.
-        let b = ((key / self.width) as usize).min(Self::BUCKETS - 1);
+        let b = ((key * self.per_key) as usize).min(Self::BUCKETS - 1);
         if b <= self.current {
             let bits = key.to_bits();
             let at = self.sorted.partition_point(|&e| e > (bits, node));

@@ -256,11 +256,11 @@ impl EmberQueue {
                 Some(_) => &mut self.recent_jumps,
                 None => &mut self.jumps,
             };
+            let terms = self.sampler.brands.terms();
             for job in self.batch.drain(..) {
                 if let Some(lofting) = lofting_of(job.class) {
-                    self.landed += self
-                        .sampler
-                        .land(&job, lofting, jumps, &mut self.scratch, out);
+                    self.landed +=
+                        (self.sampler).land(&terms, &job, lofting, jumps, &mut self.scratch, out);
                 }
             }
             self.batch_oldest_s = f64::INFINITY;
@@ -282,10 +282,12 @@ fn draw(
     jumps: &mut JumpsByClass,
     scratch: &mut Vec<(f64, f64, f64)>,
 ) -> Drawn {
-    let mut spots = Vec::new();
+    // A few spot fires a cell (grown as needed).
+    let mut spots = Vec::with_capacity(4 * batch.len());
+    let terms = sampler.brands.terms();
     let landed = (batch.iter())
         .filter_map(|job| Some((job, lofting_of(job.class)?)))
-        .map(|(job, lofting)| sampler.land(job, lofting, jumps, scratch, &mut spots))
+        .map(|(job, lofting)| sampler.land(&terms, job, lofting, jumps, scratch, &mut spots))
         .sum();
     (spots, landed)
 }

@@ -20,7 +20,7 @@
 use rand_distr::{Distribution, LogNormal, Normal, Poisson};
 use serde::Deserialize;
 
-use crate::fire::spot::{Location, Source, Terrain, spotting};
+use crate::fire::spot::{Location, Source, Terrain, spotting_with, surface_fire_wind_factor};
 use crate::rng::{self, Rng as _};
 use crate::units::FT_PER_M;
 
@@ -80,11 +80,25 @@ pub fn expected_firebrands(per_gj: f64, heat_per_area_kj_per_m2: f64, cell_area_
 
 /// Mean downwind jump `E[ΔX] = m (I / 1000)^a (U / 5)^b`, I in kW/m, U the 20-ft wind in m/s, m.
 pub fn mean_jump_m(params: &SpotParams, fireline_kw_per_m: f64, wind20_mps: f64) -> f64 {
+    mean_jump_with_m(
+        params,
+        fireline_kw_per_m,
+        jump_wind_factor(params, wind20_mps),
+    )
+}
+
+/// The wind's factor `(U / 5)^b` of [`mean_jump_m`], U the 20-ft wind in m/s.
+pub fn jump_wind_factor(params: &SpotParams, wind20_mps: f64) -> f64 {
+    (wind20_mps / 5.0).max(0.0).powf(params.wind_exponent)
+}
+
+/// [`mean_jump_m`] with its wind factor known ([`jump_wind_factor`]), m.
+pub fn mean_jump_with_m(params: &SpotParams, fireline_kw_per_m: f64, wind_factor: f64) -> f64 {
     params.mean_jump_m
         * (fireline_kw_per_m / 1000.0)
             .max(0.0)
             .powf(params.intensity_exponent)
-        * (wind20_mps / 5.0).max(0.0).powf(params.wind_exponent)
+        * wind_factor
 }
 
 /// The lognormal's (μ, σ) with mean `m` and variance `v`: `σ² = ln(1 + v/m²)`, `μ = ln m − σ²/2`.
@@ -110,12 +124,24 @@ pub fn ignition_probability(temperature_c: f64, moisture: f64) -> f64 {
 /// Albini's maximum spotting distance over flat ground from a surface fire with flames
 /// `flame_length_m` long, the 20-ft wind `wind20_mps` and cover `cover_height_m` tall, m.
 pub fn albini_max_distance_m(flame_length_m: f64, wind20_mps: f64, cover_height_m: f64) -> f64 {
+    let factor = surface_fire_wind_factor(wind20_mps * MPH_PER_MPS);
+    albini_max_distance_with_m(flame_length_m, wind20_mps, cover_height_m, factor)
+}
+
+/// [`albini_max_distance_m`] with the wind's factor known ([`surface_fire_wind_factor`] of the
+/// 20-ft wind in mph), m.
+pub fn albini_max_distance_with_m(
+    flame_length_m: f64,
+    wind20_mps: f64,
+    cover_height_m: f64,
+    wind_factor: f64,
+) -> f64 {
     let flat = Terrain {
         location: Location::RidgeTop,
         ridge_to_valley_mi: 0.0,
         ridge_to_valley_ft: 0.0,
     };
-    let s = spotting(
+    let s = spotting_with(
         &Source::SurfaceFire {
             flame_length_ft: flame_length_m * FT_PER_M,
         },
@@ -123,6 +149,7 @@ pub fn albini_max_distance_m(flame_length_m: f64, wind20_mps: f64, cover_height_
         cover_height_m * FT_PER_M,
         false,
         &flat,
+        wind_factor,
     );
     let d = s.flat_distance_mi * M_PER_MI;
     if d.is_finite() { d.max(0.0) } else { 0.0 }
@@ -152,10 +179,40 @@ pub struct Firebrands {
     pub seed: u64,
 }
 
+/// What every class's firebrands share in one search (they hang on the wind and the weather
+/// alone), found once for many cells: three powers and an exponential of each class's ten.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SearchTerms {
+    /// [`Firebrands::downwind`].
+    pub downwind: (f64, f64),
+    /// Schroeder's ignition probability.
+    p_ignite: f64,
+    /// [`jump_wind_factor`].
+    jump_wind_factor: f64,
+    /// [`surface_fire_wind_factor`] of the 20-ft wind in mph.
+    spot_wind_factor: f64,
+}
+
 impl Firebrands {
+    /// What every class's firebrands share under this wind and weather.
+    pub fn terms(&self) -> SearchTerms {
+        let p = &self.params;
+        SearchTerms {
+            downwind: self.downwind(),
+            p_ignite: ignition_probability(p.temperature_c, self.fine_moisture),
+            jump_wind_factor: jump_wind_factor(p, self.wind20_mps),
+            spot_wind_factor: surface_fire_wind_factor(self.wind20_mps * MPH_PER_MPS),
+        }
+    }
+
     /// What the firebrands of a cell lofting as `lofting` does draw from (the same for every
     /// cell of a fire class): `None` when none can light a spot fire.
     pub fn jumps(&self, lofting: &Lofting) -> Option<Jumps> {
+        self.jumps_with(&self.terms(), lofting)
+    }
+
+    /// [`Self::jumps`] with this search's [`Self::terms`] known.
+    pub fn jumps_with(&self, terms: &SearchTerms, lofting: &Lofting) -> Option<Jumps> {
         let p = &self.params;
         if self.wind20_mps <= 0.0 || lofting.heat_per_area_kj_per_m2 <= 0.0 {
             return None;
@@ -165,13 +222,14 @@ impl Firebrands {
             lofting.heat_per_area_kj_per_m2,
             self.cell_area_m2,
         );
-        let mean = mean_jump_m(p, lofting.fireline_kw_per_m, self.wind20_mps);
-        let max_m = albini_max_distance_m(
+        let mean = mean_jump_with_m(p, lofting.fireline_kw_per_m, terms.jump_wind_factor);
+        let max_m = albini_max_distance_with_m(
             lofting.flame_length_m,
             self.wind20_mps,
             lofting.cover_height_m,
+            terms.spot_wind_factor,
         );
-        let p_ignite = ignition_probability(p.temperature_c, self.fine_moisture);
+        let p_ignite = terms.p_ignite;
         if !(lambda > 0.0 && mean > 0.0 && max_m > 0.0 && p_ignite > 0.0) {
             return None;
         }
@@ -195,8 +253,26 @@ impl Firebrands {
         }
     }
 
+    /// The downwind unit vector's components (sine and cosine of the wind's heading), for
+    /// [`Self::landings_toward`]: the same for every cell of a search.
+    pub fn downwind(&self) -> (f64, f64) {
+        self.wind_heading_rad.sin_cos()
+    }
+
     /// [`Firebrands::landings`] with the cell's [`Jumps`] known.
     pub fn landings_from(&self, cell_index: usize, jumps: &Jumps, out: &mut Vec<(f64, f64, f64)>) {
+        self.landings_toward(cell_index, jumps, self.downwind(), out);
+    }
+
+    /// [`Self::landings_from`] with the wind's [`Self::downwind`] known (found once for many
+    /// cells: it was a twentieth of the firebrands' thread).
+    pub fn landings_toward(
+        &self,
+        cell_index: usize,
+        jumps: &Jumps,
+        (sin_h, cos_h): (f64, f64),
+        out: &mut Vec<(f64, f64, f64)>,
+    ) {
         // One generator per cell, its seed mixed from the run's and the cell's number.
         let mut rng =
             rng::seeded(self.seed ^ (cell_index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
@@ -206,7 +282,6 @@ impl Firebrands {
             return;
         };
         let count = poisson.sample(&mut rng) as u64;
-        let (sin_h, cos_h) = self.wind_heading_rad.sin_cos();
         for _ in 0..count.min(10_000) {
             let along: f64 = jumps.along.sample(&mut rng);
             let across: f64 = jumps.across.sample(&mut rng);
@@ -344,21 +419,24 @@ impl EmberSampler {
     /// The spot fires `job` lights, pushed onto `out` as (cell index, ignition time s); the
     /// number of firebrands that landed on the map and lit, whether or not the fire had got
     /// there first. `lofting`: the job's class's number (the key of `jumps`) and lofting, as
-    /// the drawing thread knows them. `scratch` holds the landings meanwhile.
+    /// the drawing thread knows them; `terms` the search's ([`Firebrands::terms`]).
+    /// `scratch` holds the landings meanwhile.
     pub fn land(
         &self,
+        terms: &SearchTerms,
         job: &Lofted,
         (number, lofting): (u32, Lofting),
         jumps: &mut JumpsByClass,
         scratch: &mut Vec<(f64, f64, f64)>,
         out: &mut Vec<(u32, f64)>,
     ) -> usize {
-        let Some(class_jumps) = jumps.of(number, || self.brands.jumps(&lofting)) else {
+        let Some(class_jumps) = jumps.of(number, || self.brands.jumps_with(terms, &lofting)) else {
             return 0;
         };
         scratch.clear();
         let i = job.cell as usize;
-        self.brands.landings_from(i, &class_jumps, scratch);
+        self.brands
+            .landings_toward(i, &class_jumps, terms.downwind, scratch);
         let (w, h) = (f64::from(self.width), f64::from(self.height));
         let (cx, cy) = (
             (i % self.width as usize) as f64,
@@ -366,8 +444,12 @@ impl EmberSampler {
         );
         let mut landed = 0;
         for &(east, south, delay) in scratch.iter() {
-            let x = (cx + 0.5 + east / self.cell_size_m).floor();
-            let y = (cy + 0.5 + south / self.cell_size_m).floor();
+            // The cell a landing lies in: its coordinates' floors, which off the map's negative
+            // side are never wanted, so a truncation (no `floor` call: the baseline x86-64 has
+            // no rounding instruction) on the rest; against the map's (whole) width and height
+            // a coordinate and its floor compare alike.
+            let x = cx + 0.5 + east / self.cell_size_m;
+            let y = cy + 0.5 + south / self.cell_size_m;
             if x < 0.0 || y < 0.0 || x >= w || y >= h {
                 continue;
             }
@@ -421,6 +503,59 @@ mod tests {
         assert!(near > 0.0);
         assert!(albini_max_distance_m(6.0, 5.0, 10.0) > near);
         assert!(albini_max_distance_m(2.0, 10.0, 10.0) > near);
+    }
+
+    /// A search's terms, found once, give each class the very jumps its quantities give one by
+    /// one under that wind and weather (the mean jump, Albini's maximum, the ignition
+    /// probability), to the bit.
+    #[test]
+    fn terms_found_once_give_each_class_its_own_jumps() {
+        let p = SpotParams::default();
+        for (wind20_mps, fine_moisture) in [(0.7, 0.03), (4.0, 0.06), (8.0, 0.03), (17.0, 0.12)] {
+            let brands = Firebrands {
+                params: p,
+                wind_heading_rad: 0.4,
+                wind20_mps,
+                fine_moisture,
+                cell_area_m2: 900.0,
+                seed: 1,
+            };
+            let terms = brands.terms();
+            assert_eq!(terms.downwind, 0.4f64.sin_cos());
+            for class in 0..12u32 {
+                let lofting = Lofting {
+                    fireline_kw_per_m: 300.0 + 2_500.0 * f64::from(class),
+                    heat_per_area_kj_per_m2: 8_000.0 + 4_000.0 * f64::from(class % 4),
+                    flame_length_m: 0.5 + 1.5 * f64::from(class),
+                    cover_height_m: [0.6, 8.0, 25.0][class as usize % 3],
+                };
+                let Some(j) = brands.jumps_with(&terms, &lofting) else {
+                    panic!("class {class} under {wind20_mps} m/s lofts");
+                };
+                assert_eq!(
+                    j.max_m,
+                    albini_max_distance_m(
+                        lofting.flame_length_m,
+                        wind20_mps,
+                        lofting.cover_height_m
+                    )
+                );
+                assert_eq!(
+                    j.p_ignite,
+                    ignition_probability(p.temperature_c, fine_moisture)
+                );
+                let mean = mean_jump_m(&p, lofting.fireline_kw_per_m, wind20_mps);
+                let by_hand = p.mean_jump_m
+                    * (lofting.fireline_kw_per_m / 1000.0).powf(p.intensity_exponent)
+                    * (wind20_mps / 5.0).powf(p.wind_exponent);
+                assert_eq!(mean, by_hand);
+                let (mu, sigma) = lognormal_from_moments(mean, p.jump_variance_to_mean_m * mean);
+                assert_eq!(
+                    j.along,
+                    LogNormal::new(mu, sigma.max(1e-9)).expect("finite")
+                );
+            }
+        }
     }
 
     /// The last few classes' jumps are every class's, whichever classes share a slot and in

@@ -218,6 +218,12 @@ fn torching_firebrand(
     (z, flame_h, ratio, duration)
 }
 
+/// The wind's factor `f = 322 (0.474 U)^−1.01` relating a surface fire's intensity to its
+/// firebrands' height, U the 20-ft wind in mph (Albini 1983).
+pub fn surface_fire_wind_factor(wind20_mph: f64) -> f64 {
+    322.0 * (0.474 * wind20_mph).powf(-1.01)
+}
+
 /// Maximum spotting distance from `source` with a 20-ft wind, over cover `cover_height_ft` tall
 /// downwind (halved when the canopy there is open).
 pub fn spotting(
@@ -226,6 +232,30 @@ pub fn spotting(
     cover_height_ft: f64,
     open_canopy: bool,
     terrain: &Terrain,
+) -> Spotting {
+    let factor = match source {
+        Source::SurfaceFire { .. } => surface_fire_wind_factor(wind20_mph),
+        _ => f64::NAN,
+    };
+    spotting_with(
+        source,
+        wind20_mph,
+        cover_height_ft,
+        open_canopy,
+        terrain,
+        factor,
+    )
+}
+
+/// [`spotting`] with a surface fire's [`surface_fire_wind_factor`] known (read for a surface
+/// fire alone): found once for the many cells of one wind.
+pub fn spotting_with(
+    source: &Source,
+    wind20_mph: f64,
+    cover_height_ft: f64,
+    open_canopy: bool,
+    terrain: &Terrain,
+    surface_wind_factor: f64,
 ) -> Spotting {
     let cover = if open_canopy {
         cover_height_ft * 0.5
@@ -262,7 +292,7 @@ pub fn spotting(
                 return out;
             }
             // Byram's intensity back from the flame length; f relates it to the wind (Albini 1983).
-            let f = 322.0 * (0.474 * wind20_mph).powf(-1.01);
+            let f = surface_wind_factor;
             let intensity = (flame_length_ft / 0.45).powf(1.0 / 0.46);
             let z = 1.055 * (f * intensity).sqrt();
             drift_mi = 0.000278 * wind20_mph * z.powf(0.643);
