@@ -260,8 +260,10 @@ impl<'a> RothermelField<'a> {
         count
     }
 
-    /// The fire classes among `cells` (row-major indices).
-    pub fn classes_among(&self, cells: &[u32]) -> usize {
+    /// The fire classes among `cells` (row-major indices), counted alone: the tests' check of
+    /// [`Self::outcomes_among`]'s count.
+    #[cfg(test)]
+    pub(crate) fn classes_among(&self, cells: &[u32]) -> usize {
         let classes = self.fires.landscape_classes;
         let mut seen = BitGrid::new(classes.len() as u32, 1);
         let mut count = 0;
