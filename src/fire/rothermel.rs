@@ -415,7 +415,7 @@ impl Bed {
         slope_fraction: f64,
     ) -> f64 {
         let (px, py) = self.factor_vector(phi_w, wind, slope_fraction);
-        self.no_wind_ros_ft_per_min * (1.0 + px.hypot(py))
+        self.no_wind_ros_ft_per_min * (1.0 + factor_length(px, py))
     }
 
     /// The head fire for the wind factor `phi_w`: wind and slope add as vectors (Rothermel 1983;
@@ -434,7 +434,7 @@ impl Bed {
         } else {
             (0.0, 0.0)
         };
-        let phi_e = factor.0.hypot(factor.1);
+        let phi_e = factor_length(factor.0, factor.1);
         let ros = self.no_wind_ros_ft_per_min * (1.0 + phi_e); // R = R_0 (1 + φ_e) (R72 eq 52)
         let effective_wind_mph = self.effective_wind_ft_per_min(phi_e) / FT_PER_MIN_PER_MPH;
         let heat_per_area = self.heat_per_unit_area_btu_per_ft2;
@@ -447,6 +447,15 @@ impl Bed {
             fireline_btu_per_ft_s: fireline_intensity_btu_per_ft_s(heat_per_area, ros),
         }
     }
+}
+
+/// The length `φ_e = √(x² + y²)` of the combined wind and slope factor (x along upslope, y
+/// across), as behave's vector addition finds it. Not `f64::hypot`: its guard against
+/// overflow and underflow (factors are far from either) made it a quarter of a fire class's
+/// cost, the plain root a fraction of that.
+#[inline]
+fn factor_length(x: f64, y: f64) -> f64 {
+    (x * x + y * y).sqrt()
 }
 
 fn bed(fuel: &FuelModel, moisture: &Moisture) -> Bed {
