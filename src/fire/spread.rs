@@ -190,6 +190,38 @@ pub fn arrival_into<F: SpreadField>(
     earlier: Option<(Grid<f64>, &[u32])>,
     scratch: &mut SearchScratch,
 ) -> Arrival {
+    let none: Option<fn(&mut F, &[u32])> = None;
+    let (arrival, _) = arrival_into_beside(
+        field,
+        cell_size_m,
+        sources,
+        restart_s,
+        stencil,
+        until_s,
+        earlier,
+        scratch,
+        none,
+    );
+    arrival
+}
+
+/// [`arrival_into`], with `after` given the field and the cells reached (as in
+/// [`Arrival::reached`]) once the search is over, while a thread beside fills the time grid: a
+/// caller's own outputs per cell reached (a model's intensity and fire type) are written at the
+/// same time as the times instead of after them, on the core the search's threads beside have
+/// left idle (both are scattered writes over the map, a few milliseconds each in a dry update).
+#[allow(clippy::too_many_arguments)]
+pub fn arrival_into_beside<F: SpreadField, A: FnOnce(&mut F, &[u32]) -> R, R>(
+    field: &mut F,
+    cell_size_m: f64,
+    sources: &[(Cell, f64)],
+    restart_s: f64,
+    stencil: Stencil,
+    until_s: f64,
+    earlier: Option<(Grid<f64>, &[u32])>,
+    scratch: &mut SearchScratch,
+    after: Option<A>,
+) -> (Arrival, Option<R>) {
     let (w, h) = field.size();
     let (width, height) = (w as usize, h as usize);
     let n = width * height;
@@ -521,6 +553,47 @@ pub fn arrival_into<F: SpreadField>(
         }
         embers.as_ref().map_or(0, EmberQueue::landed)
     });
+    let ((time_s, spot_fires), nodes, after_out) = match after {
+        None => (times_of(&nodes, w, h, earlier, &reached), nodes, None),
+        Some(after) => std::thread::scope(|scope| {
+            let reached = reached.as_slice();
+            // The records, read for the times, are cleared there too for the next search
+            // (else its first step, on its critical path).
+            let times = scope.spawn(move || {
+                let times = times_of(&nodes, w, h, earlier, reached);
+                (times, nodes.cleared(n))
+            });
+            let out = after(field, reached);
+            // A panic beside is this thread's, as the scope would report it.
+            let (times, nodes) = times
+                .join()
+                .unwrap_or_else(|p| std::panic::resume_unwind(p));
+            (times, nodes, Some(out))
+        }),
+    };
+    scratch.nodes = Some(nodes);
+    scratch.queue = Some(heap);
+    let reach = open_moves.as_ref().map(OpenMoves::crossed_reach);
+    scratch.near_bare =
+        (bare.zip(reach).zip(near_bare)).map(|((b, r), (near, bits))| (b, r, near, bits));
+    let arrival = Arrival {
+        time_s,
+        spot_fires,
+        firebrands_landed: landed,
+        reached,
+    };
+    (arrival, after_out)
+}
+
+/// The time grid of a search's `reached` cells (in `earlier`'s grid where given, its own
+/// cells cleared first), and the cells whose time is a spot fire's, ascending.
+fn times_of(
+    nodes: &Nodes,
+    w: u32,
+    h: u32,
+    earlier: Option<(Grid<f64>, &[u32])>,
+    reached: &[u32],
+) -> (Grid<f64>, Vec<u32>) {
     let mut time_s = match earlier {
         Some((mut grid, given)) if (grid.width(), grid.height()) == (w, h) => {
             let cells = grid.as_mut_slice();
@@ -536,25 +609,14 @@ pub fn arrival_into<F: SpreadField>(
     let cells = time_s.as_mut_slice();
     // The spot fires in ascending order without a sort: marked, then read off in order.
     let mut lit = BitGrid::new(w, h);
-    for &j in &reached {
+    for &j in reached {
         let j = j as usize;
         cells[j] = nodes.t(j);
         if nodes.spot_lit(j) {
             lit.set_index(j, true);
         }
     }
-    let spot_fires: Vec<u32> = lit.ones().map(|j| j as u32).collect();
-    scratch.nodes = Some(nodes);
-    scratch.queue = Some(heap);
-    let reach = open_moves.as_ref().map(OpenMoves::crossed_reach);
-    scratch.near_bare =
-        (bare.zip(reach).zip(near_bare)).map(|((b, r), (near, bits))| (b, r, near, bits));
-    Arrival {
-        time_s,
-        spot_fires,
-        firebrands_landed: landed,
-        reached,
-    }
+    (time_s, lit.ones().map(|j| j as u32).collect())
 }
 
 mod passes;

@@ -13,7 +13,7 @@ use crate::fire::landscape::Landscape;
 use crate::fire::model::{
     FireModel, Ignition, MemberSpec, MemoryPerCell, REFERENCE_INTENSITY_KW_PER_M, clamp_weight,
 };
-use crate::fire::spread::{SearchScratch, Stencil, arrival_into};
+use crate::fire::spread::{SearchScratch, Stencil, arrival_into_beside};
 use crate::grid::{Cell, Grid};
 use crate::terrain::Heightfield;
 use crate::weather::Wind;
@@ -190,8 +190,30 @@ impl RothermelModel {
         let (landscape, terrain, classes) = (&self.landscape, &*self.terrain, &*self.classes);
         let (wind_mps, ros_factor, horizon_s) =
             (self.wind.speed_mps, self.ros_factor, self.horizon_s);
+        let (intensity, fire_type) = (
+            self.intensity_kw_per_m.as_mut_slice(),
+            self.fire_type.as_mut_slice(),
+        );
+        // Once the search is over, beside the time grid's filling: the intensity and fire type
+        // of the cells reached (only the cells the last update reached hold a value: cleared
+        // first), and the fire classes among them.
+        let outcomes = |field: &mut RothermelField, reached: &[u32]| {
+            field.stop_ahead();
+            for &i in &given {
+                if let Some(v) = intensity.get_mut(i as usize) {
+                    *v = 0.0;
+                }
+                if let Some(v) = fire_type.get_mut(i as usize) {
+                    *v = 0;
+                }
+            }
+            field.outcomes_among(reached, |i, fire| {
+                intensity[i as usize] = fire.fireline_kw_per_m;
+                fire_type[i as usize] = fire_type_code(fire.fire_type);
+            })
+        };
         // The scope ends with the thread that computes classes ahead of the search.
-        let (arrival, field) = std::thread::scope(|scope| {
+        let (arrival, classes, field) = std::thread::scope(|scope| {
             let mut field = RothermelField::new(
                 landscape,
                 terrain,
@@ -205,31 +227,22 @@ impl RothermelModel {
             );
             field.compute_ahead(scope);
             let earlier = Some((earlier, given.as_slice()));
-            let arrival = arrival_into(
-                &mut field, cell_m, burning, now_s, STENCIL, horizon_s, earlier, scratch,
+            let (arrival, classes) = arrival_into_beside(
+                &mut field,
+                cell_m,
+                burning,
+                now_s,
+                STENCIL,
+                horizon_s,
+                earlier,
+                scratch,
+                Some(outcomes),
             );
             field.stop_ahead();
-            (arrival, field)
+            (arrival, classes.unwrap_or(0), field)
         });
         self.spot_fires = merge_ascending(&alight, &arrival.spot_fires);
         self.arrival_s = arrival.time_s;
-        // Only the cells the last update reached hold a value.
-        for &i in &given {
-            if let Some(v) = self.intensity_kw_per_m.as_mut_slice().get_mut(i as usize) {
-                *v = 0.0;
-            }
-            if let Some(v) = self.fire_type.as_mut_slice().get_mut(i as usize) {
-                *v = 0;
-            }
-        }
-        let (intensity, fire_type) = (
-            self.intensity_kw_per_m.as_mut_slice(),
-            self.fire_type.as_mut_slice(),
-        );
-        let classes = field.outcomes_among(&arrival.reached, |i, fire| {
-            intensity[i as usize] = fire.fireline_kw_per_m;
-            fire_type[i as usize] = fire_type_code(fire.fire_type);
-        });
         self.stats = UpdateStats {
             reached: arrival.reached.len(),
             classes,
