@@ -51,3 +51,59 @@ fn a_fuel_break_stops_long_moves() {
     assert!(t[Cell::new(3, 4)].is_finite());
     assert!(t[Cell::new(6, 4)].is_infinite(), "fire jumped the break");
 }
+
+/// A search whose caller writes its own outputs beside the time grid's filling finds what a
+/// search alone finds, gives the caller the cells reached and the field, and leaves its records
+/// cleared for the next search on the same scratch, which again finds the same.
+#[test]
+fn writing_beside_the_time_grid_changes_nothing_the_search_finds() {
+    // Rates and heads varying over the map, a strip of bare ground across it.
+    let cells = (0..60 * 50)
+        .map(|i| {
+            let (x, y) = (i % 60, i / 60);
+            if x == 30 && y > 10 {
+                CellSpread::default()
+            } else {
+                CellSpread {
+                    head_ros_mps: 0.2 + 0.01 * f64::from((x * 7 + y * 3) % 11),
+                    head_heading_rad: 0.1 * f64::from(y % 7),
+                    eccentricity: 0.6,
+                }
+            }
+        })
+        .collect();
+    let grid = Grid::from_vec(60, 50, cells).expect("60 × 50 cells");
+    let sources = [(Cell::new(10, 25), 0.0), (Cell::new(45, 5), 20.0)];
+    let alone = arrival_in(
+        &mut Known { spread: &grid },
+        30.0,
+        &sources,
+        f64::NEG_INFINITY,
+        Stencil::THIRTY_TWO,
+        4000.0,
+    );
+    assert!(alone.reached.len() > 500, "{} reached", alone.reached.len());
+    let mut scratch = SearchScratch::default();
+    for _ in 0..2 {
+        let mut field = Known { spread: &grid };
+        let after = |field: &mut Known, reached: &[u32]| (field.size(), reached.to_vec());
+        let (arrival, given) = arrival_into_beside(
+            &mut field,
+            30.0,
+            &sources,
+            f64::NEG_INFINITY,
+            Stencil::THIRTY_TWO,
+            4000.0,
+            None,
+            &mut scratch,
+            Some(after),
+        );
+        assert_eq!(arrival, alone);
+        assert_eq!(given, Some(((60, 50), alone.reached.clone())));
+        let nodes = scratch.nodes.as_ref().expect("the records are kept");
+        assert!(
+            (0..60 * 50).all(|i| nodes.t(i).is_infinite() && nodes.known_rate(i).is_none()),
+            "the records are cleared for the next search"
+        );
+    }
+}
