@@ -14,6 +14,7 @@ use crate::fire::stencil::{Move, MoveTable, OpenMoves, Window, WindowBits};
 pub use crate::fire::stencil::{Stencil, heading_of, move_headings};
 use crate::grid::{BitGrid, Cell, Grid};
 use crate::queue::BucketQueue;
+pub use scratch::SearchScratch;
 
 /// A field whose every cell's spread is known beforehand.
 struct Known<'a> {
@@ -128,7 +129,8 @@ pub fn arrival_in<F: SpreadField>(
     until_s: f64,
 ) -> Arrival {
     let mut scratch = SearchScratch::default();
-    arrival_into(
+    let no_after: Option<fn(&mut F, &[u32])> = None;
+    let (arrival, _) = arrival_into(
         field,
         cell_size_m,
         sources,
@@ -137,81 +139,21 @@ pub fn arrival_in<F: SpreadField>(
         until_s,
         None,
         &mut scratch,
-    )
-}
-
-/// The per-cell records one search leaves for the next on a map of the same size, cleared
-/// where it wrote them: new ones cost a page fault for each page the search touches.
-#[derive(Default)]
-pub struct SearchScratch {
-    nodes: Option<Nodes>,
-    /// The queue, its buckets' buffers grown by the last search.
-    queue: Option<BucketQueue>,
-    /// The last search's bare cells, the cells near one, and the bare cells laid out for
-    /// window reads: the same in every update of a run (they hang on the fuel alone), and a
-    /// few milliseconds to find.
-    near_bare: Option<(BitGrid, u32, BitGrid, WindowBits)>,
-}
-
-/// A copy starts with records of its own (a forecast member's model is a copy).
-impl Clone for SearchScratch {
-    fn clone(&self) -> Self {
-        SearchScratch::default()
-    }
-}
-
-impl std::fmt::Debug for SearchScratch {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str("SearchScratch")
-    }
-}
-
-impl SearchScratch {
-    pub fn heap_bytes(&self) -> usize {
-        self.nodes.as_ref().map_or(0, Nodes::heap_bytes)
-            + self.queue.as_ref().map_or(0, BucketQueue::heap_bytes)
-            + (self.near_bare.as_ref()).map_or(0, |(b, _, n, w)| {
-                b.heap_bytes() + n.heap_bytes() + w.heap_bytes()
-            })
-    }
-}
-
-/// [`arrival_in`], its times written into an earlier search's grid where given, with the
-/// cells that search gave a time (the grid is infinite everywhere else: only those are
-/// cleared), and its records kept in `scratch` for the next.
-#[allow(clippy::too_many_arguments)]
-pub fn arrival_into<F: SpreadField>(
-    field: &mut F,
-    cell_size_m: f64,
-    sources: &[(Cell, f64)],
-    restart_s: f64,
-    stencil: Stencil,
-    until_s: f64,
-    earlier: Option<(Grid<f64>, &[u32])>,
-    scratch: &mut SearchScratch,
-) -> Arrival {
-    let none: Option<fn(&mut F, &[u32])> = None;
-    let (arrival, _) = arrival_into_beside(
-        field,
-        cell_size_m,
-        sources,
-        restart_s,
-        stencil,
-        until_s,
-        earlier,
-        scratch,
-        none,
+        no_after,
     );
     arrival
 }
 
-/// [`arrival_into`], with `after` given the field and the cells reached (as in
-/// [`Arrival::reached`]) once the search is over, while a thread beside fills the time grid: a
-/// caller's own outputs per cell reached (a model's intensity and fire type) are written at the
-/// same time as the times instead of after them, on the core the search's threads beside have
-/// left idle (both are scattered writes over the map, a few milliseconds each in a dry update).
+/// [`arrival_in`], its times written into an earlier search's grid where given, with the
+/// cells that search gave a time (the grid is infinite everywhere else: only those are
+/// cleared), and its records kept in `scratch` for the next. Where `after` is given, it is
+/// given the field and the cells reached (as in [`Arrival::reached`]) once the search is over,
+/// while a thread beside fills the time grid and clears the records: a caller's own outputs
+/// per cell reached (a model's intensity and fire type) are written at the same time as the
+/// times instead of after them, on the core the search's threads beside have left idle (both
+/// are scattered writes over the map, a few milliseconds each in a dry update).
 #[allow(clippy::too_many_arguments)]
-pub fn arrival_into_beside<F: SpreadField, A: FnOnce(&mut F, &[u32]) -> R, R>(
+pub fn arrival_into<F: SpreadField, A: FnOnce(&mut F, &[u32]) -> R, R>(
     field: &mut F,
     cell_size_m: f64,
     sources: &[(Cell, f64)],
@@ -620,5 +562,6 @@ fn times_of(
 }
 
 mod passes;
+mod scratch;
 #[cfg(test)]
 mod tests;

@@ -13,7 +13,7 @@ use crate::fire::landscape::Landscape;
 use crate::fire::model::{
     FireModel, Ignition, MemberSpec, MemoryPerCell, REFERENCE_INTENSITY_KW_PER_M, clamp_weight,
 };
-use crate::fire::spread::{SearchScratch, Stencil, arrival_into_beside};
+use crate::fire::spread::{SearchScratch, Stencil, arrival_into};
 use crate::grid::{Cell, Grid};
 use crate::terrain::Heightfield;
 use crate::weather::Wind;
@@ -227,7 +227,7 @@ impl RothermelModel {
             );
             field.compute_ahead(scope);
             let earlier = Some((earlier, given.as_slice()));
-            let (arrival, classes) = arrival_into_beside(
+            let (arrival, classes) = arrival_into(
                 &mut field,
                 cell_m,
                 burning,

@@ -87,7 +87,7 @@ fn writing_beside_the_time_grid_changes_nothing_the_search_finds() {
     for _ in 0..2 {
         let mut field = Known { spread: &grid };
         let after = |field: &mut Known, reached: &[u32]| (field.size(), reached.to_vec());
-        let (arrival, given) = arrival_into_beside(
+        let (arrival, given) = arrival_into(
             &mut field,
             30.0,
             &sources,
