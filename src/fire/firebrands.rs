@@ -249,7 +249,7 @@ impl Firebrands {
     /// they do not depend on the order the cells burn in): (east m, south m, delay s).
     pub fn landings(&self, cell_index: usize, lofting: &Lofting, out: &mut Vec<(f64, f64, f64)>) {
         if let Some(jumps) = self.jumps(lofting) {
-            self.landings_from(cell_index, &jumps, out);
+            self.landings_toward(cell_index, &jumps, self.downwind(), out);
         }
     }
 
@@ -259,13 +259,9 @@ impl Firebrands {
         self.wind_heading_rad.sin_cos()
     }
 
-    /// [`Firebrands::landings`] with the cell's [`Jumps`] known.
-    pub fn landings_from(&self, cell_index: usize, jumps: &Jumps, out: &mut Vec<(f64, f64, f64)>) {
-        self.landings_toward(cell_index, jumps, self.downwind(), out);
-    }
-
-    /// [`Self::landings_from`] with the wind's [`Self::downwind`] known (found once for many
-    /// cells: it was a twentieth of the firebrands' thread).
+    /// [`Self::landings`] with the cell's [`Jumps`] and the wind's [`Self::downwind`] known
+    /// (found once for many cells: the downwind vector was a twentieth of the firebrands'
+    /// thread).
     pub fn landings_toward(
         &self,
         cell_index: usize,

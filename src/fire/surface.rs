@@ -238,7 +238,7 @@ impl RothermelModel {
                 scratch,
                 Some(outcomes),
             );
-            field.stop_ahead();
+            // `outcomes` stopped the thread beside, for the scope to end.
             (arrival, classes.unwrap_or(0), field)
         });
         self.spot_fires = merge_ascending(&alight, &arrival.spot_fires);
