@@ -21,6 +21,9 @@ use emberpath::weather::Wind;
 
 const NOW_S: f64 = 600.0;
 const HORIZON_S: f64 = 3600.0;
+/// A later wind change, when the burned area is large: an update's sources are every cell
+/// burning by then.
+const LATER_S: f64 = 2400.0;
 
 fn main() {
     let dry = std::env::var_os("EMBERPATH_BENCH_DRY").is_some();
@@ -126,6 +129,27 @@ fn main() {
         // Back to the first wind's fire, so that each update starts from the same perimeter.
         model.respread(0.0, first);
     }
+    let (later_burning, mut later_ms) = {
+        let mut late = RothermelModel::on(
+            landscape.clone(),
+            scenario.terrain.clone(),
+            &ignitions,
+            first,
+            LATER_S + HORIZON_S,
+            Some((SpotParams::default(), 1)),
+        );
+        let burning = (late.arrival_s().iter_cells())
+            .filter(|(_, t)| **t <= LATER_S)
+            .count();
+        let mut ms = Vec::new();
+        for &wind in &winds {
+            let t = Instant::now();
+            late.respread(LATER_S, wind);
+            ms.push(t.elapsed().as_secs_f64() * 1e3);
+            late.respread(0.0, first);
+        }
+        (burning, ms)
+    };
     let burning: Vec<(Cell, f64)> = {
         let mut m = RothermelModel::on(
             landscape.clone(),
@@ -164,6 +188,11 @@ fn main() {
         median(&mut lazy_ms),
         lazy_ms.last().copied().unwrap_or(0.0),
         median(&mut eager_ms)
+    );
+    println!(
+        "later what-if winds (at {LATER_S} s, {later_burning} cells burning, 1 h ahead): update median {:.1} ms (max {:.1})",
+        median(&mut later_ms),
+        later_ms.last().copied().unwrap_or(0.0)
     );
 }
 

@@ -231,6 +231,16 @@ pub fn arrival_into<F: SpreadField, A: FnOnce(&mut F, &[u32]) -> R, R>(
         _ => None,
     };
     let mut closed = windows.map(|ws| ws.bare.clone());
+    // A source lit by `restart_s` is final from the start: every move spreads from then or
+    // later, so none betters it. Closed now, the moves from one burning cell into another
+    // (none of them useful; a late update's sources are the whole burned area) are not tried.
+    if let Some(closed) = closed.as_mut() {
+        for &(cell, t) in sources {
+            if cell.x < w && cell.y < h && t <= restart_s {
+                closed.set(cell.x as usize, cell.y as usize);
+            }
+        }
+    }
     let mut spots = Vec::new();
     let mut floor = 0.0f64;
     let sampler = field.ember_sampler();

@@ -107,3 +107,98 @@ fn writing_beside_the_time_grid_changes_nothing_the_search_finds() {
         );
     }
 }
+
+/// A field that also tells its bare cells, so that the search sorts moves on bit windows.
+struct KnownBare<'a> {
+    spread: &'a Grid<CellSpread>,
+    bare: BitGrid,
+}
+
+impl SpreadField for KnownBare<'_> {
+    fn size(&self) -> (u32, u32) {
+        (self.spread.width(), self.spread.height())
+    }
+
+    fn rate(&mut self, i: usize) -> CellRate {
+        CellRate::of(&self.spread.as_slice()[i], 0)
+    }
+
+    fn bare_cells(&self) -> Option<&BitGrid> {
+        Some(&self.bare)
+    }
+}
+
+/// Restarted from a burned area, the search that closes the cells burning by the restart at
+/// once (bit windows) finds what the search that tests every move finds; a source lit after
+/// the restart is still bettered where the fire gets there sooner.
+#[test]
+fn sources_burning_by_the_restart_are_final() {
+    let (w, h) = (80u32, 60u32);
+    let cells = (0..w * h)
+        .map(|i| {
+            let (x, y) = (i % w, i / w);
+            if x == 50 && y > 12 {
+                CellSpread::default()
+            } else {
+                CellSpread {
+                    head_ros_mps: 0.3 + 0.02 * f64::from((x * 5 + y * 3) % 13),
+                    head_heading_rad: 0.2 * f64::from(x % 9),
+                    eccentricity: 0.7,
+                }
+            }
+        })
+        .collect();
+    let grid = Grid::from_vec(w, h, cells).expect("80 × 60 cells");
+    let mut bare = BitGrid::new(w, h);
+    for (i, c) in grid.as_slice().iter().enumerate() {
+        bare.set_index(i, !c.burns());
+    }
+    // What burns by 1500 s of a first spread, and a source lit late (beyond the burned area,
+    // at 1e5 s): the restart at 1500 s reaches it long before.
+    let first = arrival_times(
+        &grid,
+        30.0,
+        &[(Cell::new(20, 30), 0.0)],
+        Stencil::THIRTY_TWO,
+        1e6,
+    );
+    let restart_s = 1500.0;
+    let mut sources: Vec<(Cell, f64)> = (first.iter_cells())
+        .filter(|(_, t)| **t <= restart_s)
+        .map(|(c, t)| (c, *t))
+        .collect();
+    assert!(sources.len() > 200, "{} cells burning", sources.len());
+    let late = Cell::new(40, 30);
+    assert!(first[late] > restart_s);
+    sources.push((late, 1e5));
+    let tested = arrival_in(
+        &mut Known { spread: &grid },
+        30.0,
+        &sources,
+        restart_s,
+        Stencil::THIRTY_TWO,
+        1e6,
+    );
+    let mut windowed_field = KnownBare {
+        spread: &grid,
+        bare,
+    };
+    let windowed = arrival_in(
+        &mut windowed_field,
+        30.0,
+        &sources,
+        restart_s,
+        Stencil::THIRTY_TWO,
+        1e6,
+    );
+    assert_eq!(windowed, tested);
+    let t = &windowed.time_s;
+    assert!(t[late] < 1e5 && t[late] > restart_s, "{}", t[late]);
+    for &(c, s) in &sources[..sources.len() - 1] {
+        assert_eq!(t[c], s, "a cell burning by the restart keeps its time");
+    }
+    assert!(
+        (t.iter_cells()).any(|(c, t)| c.x > 50 && t.is_finite()),
+        "the fire goes round the break"
+    );
+}
