@@ -236,7 +236,7 @@ pub fn arrival_into<F: SpreadField, A: FnOnce(&mut F, &[u32]) -> R, R>(
     // (none of them useful; a late update's sources are the whole burned area) are not tried.
     if let Some(closed) = closed.as_mut() {
         for &(cell, t) in sources {
-            if cell.x < w && cell.y < h && t <= restart_s {
+            if cell.x < w && cell.y < h && t.is_finite() && t <= restart_s {
                 closed.set(cell.x as usize, cell.y as usize);
             }
         }

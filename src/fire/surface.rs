@@ -100,7 +100,8 @@ pub fn fire_type_code(t: FireType) -> u8 {
 
 impl RothermelModel {
     /// Surface fire on `fuel` with no canopy and no spotting. `ignitions`: cells and the time
-    /// they start burning; `horizon_s`: how far ahead arrival times are computed.
+    /// they start burning; `horizon_s`: the time (s, on the ignitions' clock) up to which
+    /// arrival times are computed, by this spread and by every later update.
     pub fn new(
         fuel: impl Into<Arc<Grid<u8>>>,
         terrain: impl Into<Arc<Heightfield>>,

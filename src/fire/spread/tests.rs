@@ -171,6 +171,10 @@ fn sources_burning_by_the_restart_are_final() {
     let late = Cell::new(40, 30);
     assert!(first[late] > restart_s);
     sources.push((late, 1e5));
+    // A source with no time is no source: its cell is reached as any other.
+    let timeless = Cell::new(30, 40);
+    assert!(first[timeless] > restart_s);
+    sources.push((timeless, f64::NEG_INFINITY));
     let tested = arrival_in(
         &mut Known { spread: &grid },
         30.0,
@@ -194,7 +198,8 @@ fn sources_burning_by_the_restart_are_final() {
     assert_eq!(windowed, tested);
     let t = &windowed.time_s;
     assert!(t[late] < 1e5 && t[late] > restart_s, "{}", t[late]);
-    for &(c, s) in &sources[..sources.len() - 1] {
+    assert!(t[timeless].is_finite() && t[timeless] > restart_s);
+    for &(c, s) in &sources[..sources.len() - 2] {
         assert_eq!(t[c], s, "a cell burning by the restart keeps its time");
     }
     assert!(
