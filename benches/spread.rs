@@ -106,6 +106,10 @@ fn main() {
             s.firebrands_landed
         );
     }
+    if dry {
+        shipped_dry_scenario();
+        without_spotting(&landscape, &scenario, &ignitions, first);
+    }
     let mut lazy_ms = Vec::new();
     for &wind in &winds {
         let t = Instant::now();
@@ -193,6 +197,97 @@ fn main() {
         "later what-if winds (at {LATER_S} s, {later_burning} cells burning, 1 h ahead): update median {:.1} ms (max {:.1})",
         median(&mut later_ms),
         later_ms.last().copied().unwrap_or(0.0)
+    );
+}
+
+/// The shipped what-if on the default scene, `assets/scenarios/dry_crown_fire.toml` (4/5/6/40/70 %
+/// moisture, its own spotting parameters), at its own wind change (1200 s: 5 → 7 m/s, 250° →
+/// 280°), 1 h ahead: the model built as a run builds it.
+fn shipped_dry_scenario() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios/dry_crown_fire.toml");
+    let scenario = Scenario::load(&path).expect("the shipped dry scenario");
+    let fire = &scenario.file.fire;
+    let mut landscape = Landscape::surface(scenario.fuel.clone());
+    landscape.foliar_moisture = fire.foliar_moisture_pct / 100.0;
+    if let Some(m) = fire.moisture_pct {
+        landscape.moisture = emberpath::fire::rothermel::Moisture {
+            one_hour: m[0] / 100.0,
+            ten_hour: m[1] / 100.0,
+            hundred_hour: m[2] / 100.0,
+            live_herb: m[3] / 100.0,
+            live_woody: m[4] / 100.0,
+        };
+    }
+    let landscape = landscape.with_canopy(scenario.canopy.clone());
+    let ignitions: Vec<(Cell, f64)> = (scenario.sources.iter())
+        .map(|s| (Cell::new(s.x, s.y), s.start_s))
+        .collect();
+    let weather = &scenario.file.weather;
+    let wind_at = |k: usize| weather[k].wind();
+    let change_s = weather[1].time_s;
+    let mut model = RothermelModel::on(
+        landscape,
+        scenario.terrain.clone(),
+        &ignitions,
+        wind_at(0),
+        change_s + HORIZON_S,
+        Some((scenario.file.spotting, 1)),
+    );
+    let mut ms = Vec::new();
+    for _ in 0..5 {
+        model.respread(0.0, wind_at(0));
+        let t = Instant::now();
+        model.respread(change_s, wind_at(1));
+        ms.push(t.elapsed().as_secs_f64() * 1e3);
+    }
+    ms.sort_by(f64::total_cmp);
+    let s = model.last_update();
+    let crowning = (model.fire_types().iter_cells())
+        .filter(|(_, t)| **t == 4)
+        .count();
+    println!(
+        "the shipped dry_crown_fire.toml at its own wind change ({change_s} s: {} → {} m/s), 1 h ahead: median {:.1} ms of 5 (target ≤ 100 ms), {} cells reached, {} fire classes, {} firebrands lit, {} spot fires, {crowning} crowning",
+        weather[0].wind_speed_mps,
+        weather[1].wind_speed_mps,
+        ms[ms.len() / 2],
+        s.reached,
+        s.classes,
+        s.firebrands_landed,
+        model.spot_fires().len()
+    );
+}
+
+/// A dry what-if with spotting off: what the firebrands add to an update.
+fn without_spotting(
+    landscape: &Landscape,
+    scenario: &Scenario,
+    ignitions: &[(Cell, f64)],
+    first: Wind,
+) {
+    let wind = Wind {
+        speed_mps: 6.0,
+        from_deg: 278.0,
+    };
+    let mut model = RothermelModel::on(
+        landscape.clone(),
+        scenario.terrain.clone(),
+        ignitions,
+        first,
+        NOW_S + HORIZON_S,
+        None,
+    );
+    let mut ms = Vec::new();
+    for _ in 0..5 {
+        model.respread(0.0, first);
+        let t = Instant::now();
+        model.respread(NOW_S, wind);
+        ms.push(t.elapsed().as_secs_f64() * 1e3);
+    }
+    ms.sort_by(f64::total_cmp);
+    println!(
+        "  wind 6 m/s from 278° without spotting: median {:.1} ms of 5, {} cells reached (the firebrands' spot fires carry the dry fire: see the same wind below)",
+        ms[ms.len() / 2],
+        model.last_update().reached
     );
 }
 
