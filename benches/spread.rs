@@ -231,7 +231,11 @@ fn shipped_dry_scenario() {
         &ignitions,
         wind_at(0),
         change_s + HORIZON_S,
-        Some((scenario.file.spotting, 1)),
+        // The firebrands' seed a run of the scenario gives them (`sim::fire_model`).
+        Some((
+            scenario.file.spotting,
+            emberpath::rng::substream(scenario.file.run.seed, 0x5B07),
+        )),
     );
     let mut ms = Vec::new();
     for _ in 0..5 {
