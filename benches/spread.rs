@@ -210,13 +210,7 @@ fn shipped_dry_scenario() {
     let mut landscape = Landscape::surface(scenario.fuel.clone());
     landscape.foliar_moisture = fire.foliar_moisture_pct / 100.0;
     if let Some(m) = fire.moisture_pct {
-        landscape.moisture = emberpath::fire::rothermel::Moisture {
-            one_hour: m[0] / 100.0,
-            ten_hour: m[1] / 100.0,
-            hundred_hour: m[2] / 100.0,
-            live_herb: m[3] / 100.0,
-            live_woody: m[4] / 100.0,
-        };
+        landscape.moisture = emberpath::fire::rothermel::Moisture::from_pct(m);
     }
     let landscape = landscape.with_canopy(scenario.canopy.clone());
     let ignitions: Vec<(Cell, f64)> = (scenario.sources.iter())

@@ -167,13 +167,7 @@ fn parse_moisture(text: &str) -> anyhow::Result<Moisture> {
     if one <= 0.0 {
         bail!("--moisture {text:?}: 1-h moisture must be above 0 %");
     }
-    Ok(Moisture {
-        one_hour: one / 100.0,
-        ten_hour: ten / 100.0,
-        hundred_hour: hundred / 100.0,
-        live_herb: herb / 100.0,
-        live_woody: woody / 100.0,
-    })
+    Ok(Moisture::from_pct([one, ten, hundred, herb, woody]))
 }
 
 pub fn run(args: FireBehaviorArgs) -> anyhow::Result<ExitCode> {

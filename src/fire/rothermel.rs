@@ -91,6 +91,18 @@ impl Moisture {
         live_herb: 0.60,
         live_woody: 0.90,
     };
+
+    /// From percentages in the order scenarios and the command line give them: 1-h, 10-h,
+    /// 100-h dead, live herbaceous, live woody.
+    pub fn from_pct([one_hour, ten_hour, hundred_hour, live_herb, live_woody]: [f64; 5]) -> Self {
+        Moisture {
+            one_hour: one_hour / 100.0,
+            ten_hour: ten_hour / 100.0,
+            hundred_hour: hundred_hour / 100.0,
+            live_herb: live_herb / 100.0,
+            live_woody: live_woody / 100.0,
+        }
+    }
 }
 
 /// The spread of a surface head fire.

@@ -55,13 +55,7 @@ pub(super) fn build_fire_model(
                 ..Landscape::surface(scenario.fuel.clone())
             };
             if let Some(m) = scenario.file.fire.moisture_pct {
-                landscape.moisture = Moisture {
-                    one_hour: m[0] / 100.0,
-                    ten_hour: m[1] / 100.0,
-                    hundred_hour: m[2] / 100.0,
-                    live_herb: m[3] / 100.0,
-                    live_woody: m[4] / 100.0,
-                };
+                landscape.moisture = Moisture::from_pct(m);
             }
             let landscape = landscape.with_canopy(scenario.canopy.clone());
             // Firebrands from the run's own stream, apart from the paper fire's and the smoke's.
