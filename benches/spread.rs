@@ -16,6 +16,7 @@ use emberpath::fire::spread::{CellSpread, Stencil, arrival_times};
 use emberpath::fire::surface::RothermelModel;
 use emberpath::grid::{Cell, Grid};
 use emberpath::scenario::{DEFAULT_TOML, Scenario};
+use emberpath::sim::{RothermelInputs, rothermel_inputs};
 use emberpath::units::FT_PER_MIN_PER_MPS;
 use emberpath::weather::Wind;
 
@@ -206,16 +207,12 @@ fn main() {
 fn shipped_dry_scenario() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios/dry_crown_fire.toml");
     let scenario = Scenario::load(&path).expect("the shipped dry scenario");
-    let fire = &scenario.file.fire;
-    let mut landscape = Landscape::surface(scenario.fuel.clone());
-    landscape.foliar_moisture = fire.foliar_moisture_pct / 100.0;
-    if let Some(m) = fire.moisture_pct {
-        landscape.moisture = emberpath::fire::rothermel::Moisture::from_pct(m);
-    }
-    let landscape = landscape.with_canopy(scenario.canopy.clone());
-    let ignitions: Vec<(Cell, f64)> = (scenario.sources.iter())
-        .map(|s| (Cell::new(s.x, s.y), s.start_s))
-        .collect();
+    // The model built as a run builds it (its firebrands' seed included).
+    let RothermelInputs {
+        landscape,
+        ignitions,
+        spotting,
+    } = rothermel_inputs(&scenario);
     let weather = &scenario.file.weather;
     let wind_at = |k: usize| weather[k].wind();
     let change_s = weather[1].time_s;
@@ -225,11 +222,7 @@ fn shipped_dry_scenario() {
         &ignitions,
         wind_at(0),
         change_s + HORIZON_S,
-        // The firebrands' seed a run of the scenario gives them (`sim::fire_model`).
-        Some((
-            scenario.file.spotting,
-            emberpath::rng::substream(scenario.file.run.seed, 0x5B07),
-        )),
+        Some(spotting),
     );
     let mut ms = Vec::new();
     for _ in 0..5 {

@@ -2,6 +2,7 @@
 //! Rothermel spread on the scenario's landscape (fuel, canopy, foliar moisture) with its
 //! firebrands seeded from the run's own stream.
 
+use crate::fire::firebrands::SpotParams;
 use crate::fire::landscape::Landscape;
 use crate::fire::model::FireModel;
 use crate::fire::paper::{PaperFire, PaperFireParams, PaperModel, Source};
@@ -45,24 +46,11 @@ pub(super) fn build_fire_model(
             ))
         }
         FireModelKind::Rothermel => {
-            let ignitions: Vec<(Cell, f64)> = scenario
-                .sources
-                .iter()
-                .map(|s| (Cell::new(s.x, s.y), s.start_s))
-                .collect();
-            let mut landscape = Landscape {
-                foliar_moisture: scenario.file.fire.foliar_moisture_pct / 100.0,
-                ..Landscape::surface(scenario.fuel.clone())
-            };
-            if let Some(m) = scenario.file.fire.moisture_pct {
-                landscape.moisture = Moisture::from_pct(m);
-            }
-            let landscape = landscape.with_canopy(scenario.canopy.clone());
-            // Firebrands from the run's own stream, apart from the paper fire's and the smoke's.
-            let spotting = (
-                scenario.file.spotting,
-                crate::rng::substream(run.seed, 0x5B07),
-            );
+            let RothermelInputs {
+                landscape,
+                ignitions,
+                spotting,
+            } = rothermel_inputs(scenario);
             Box::new(RothermelModel::on(
                 landscape,
                 scenario.terrain.clone(),
@@ -72,6 +60,40 @@ pub(super) fn build_fire_model(
                 Some(spotting),
             ))
         }
+    }
+}
+
+/// What a run's Rothermel model is built from, besides the wind and the horizon.
+pub struct RothermelInputs {
+    /// The scenario's fuel and canopy, with its fuel and foliar moisture.
+    pub landscape: Landscape,
+    /// Each source's cell and start time, s.
+    pub ignitions: Vec<(Cell, f64)>,
+    /// The scenario's spotting settings and the firebrands' seed.
+    pub spotting: (SpotParams, u64),
+}
+
+/// The Rothermel model's inputs as a run of `scenario` builds them (the spread benchmark
+/// builds the shipped dry scenario from them too).
+pub fn rothermel_inputs(scenario: &Scenario) -> RothermelInputs {
+    let ignitions = (scenario.sources.iter())
+        .map(|s| (Cell::new(s.x, s.y), s.start_s))
+        .collect();
+    let mut landscape = Landscape {
+        foliar_moisture: scenario.file.fire.foliar_moisture_pct / 100.0,
+        ..Landscape::surface(scenario.fuel.clone())
+    };
+    if let Some(m) = scenario.file.fire.moisture_pct {
+        landscape.moisture = Moisture::from_pct(m);
+    }
+    RothermelInputs {
+        landscape: landscape.with_canopy(scenario.canopy.clone()),
+        ignitions,
+        // Firebrands from the run's own stream, apart from the paper fire's and the smoke's.
+        spotting: (
+            scenario.file.spotting,
+            crate::rng::substream(scenario.file.run.seed, 0x5B07),
+        ),
     }
 }
 

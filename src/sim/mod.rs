@@ -37,6 +37,7 @@ use crate::smoke::{Smoke, SmokeParams};
 use crate::weather::{Weather, Wind};
 
 pub use event::{Event, EventKind};
+pub use fire_model::{RothermelInputs, rothermel_inputs};
 pub use fire_state::FireState;
 
 /// How a run ended.
