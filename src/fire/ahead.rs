@@ -24,6 +24,9 @@ use crate::grid::BitGrid;
 /// by the same tiles, so that a tile's classes lie together in the tables.
 use crate::fire::classes::TILE_SHIFT;
 
+/// Cells in a tile.
+const TILE_CELLS: usize = 1 << (2 * TILE_SHIFT);
+
 /// What the thread beside computed for one tile: each new class's fire (landscape class, fire),
 /// then the rate of each of the tile's cells (row-major index, rate).
 pub(crate) struct Computed {
@@ -151,23 +154,44 @@ fn run(
                 classes: Vec::new(),
                 cells: Vec::with_capacity((side * side) as usize),
             };
+            // The tile's cells, their classes and those classes' rates as known now, first, in
+            // a loop of loads alone: a class met in an earlier tile lies anywhere in the table,
+            // and read one at a time between the fires computed, each such read was a cache
+            // miss the thread waited on (three quarters of its time outside the fires).
+            let mut tile_cells = [(0u32, usize::MAX, [0u32; 4]); TILE_CELLS];
+            // The keys of the classes not yet known, read in the same loop (as far apart).
+            let mut keys = [None; TILE_CELLS];
+            let mut n = 0;
             for y in (uy * side)..((uy + 1) * side).min(height) {
                 for x in (ux * side)..((ux + 1) * side).min(width) {
-                    let i = (y * width + x) as usize;
-                    let rate = match fires.landscape_classes.class_of(i) {
-                        None => CellRate::BARE,
-                        Some(k) => match known[k] {
-                            [0, ..] => {
-                                let fire = fires.fire(&mut context, k);
-                                known[k] = fire.rate.bits();
-                                out.classes.push((k as u32, fire));
-                                fire.rate
-                            }
-                            bits => CellRate::from_bits(bits),
-                        },
-                    };
-                    out.cells.push((i as u32, rate));
+                    let i = y * width + x;
+                    let k = fires.landscape_classes.class_of(i as usize);
+                    let bits = k.map_or([0; 4], |k| known[k]);
+                    if let Some(k) = k.filter(|_| bits[0] == 0) {
+                        keys[n] = Some(fires.landscape_classes.key(k));
+                    }
+                    tile_cells[n] = (i, k.unwrap_or(usize::MAX), bits);
+                    n += 1;
                 }
+            }
+            for (&(i, k, bits), key) in tile_cells[..n].iter().zip(keys) {
+                let rate = if k == usize::MAX {
+                    CellRate::BARE
+                } else if bits[0] != 0 {
+                    CellRate::from_bits(bits)
+                } else if known[k][0] != 0 {
+                    // Computed for an earlier cell of this tile.
+                    CellRate::from_bits(known[k])
+                } else {
+                    let fire = match key {
+                        Some(key) => fires.fire_of(&mut context, k, key),
+                        None => fires.fire(&mut context, k),
+                    };
+                    known[k] = fire.rate.bits();
+                    out.classes.push((k as u32, fire));
+                    fire.rate
+                };
+                out.cells.push((i, rate));
             }
             if computed.send(out).is_err() {
                 return; // the search is over

@@ -5,7 +5,7 @@
 //! give the same bits.
 
 use crate::fire::behavior::{FireContext, search_fire_in};
-use crate::fire::classes::{ASPECTS, LandscapeClasses, aspect_heading_rad};
+use crate::fire::classes::{ASPECTS, ClassKey, LandscapeClasses, aspect_heading_rad};
 use crate::fire::crown::FireType;
 use crate::fire::firebrands::Lofting;
 use crate::fire::fuel_models;
@@ -145,7 +145,12 @@ impl<'a> ClassFires<'a> {
 
     /// The fire of landscape class `k`.
     pub(crate) fn fire(&self, context: &mut FireContext, k: usize) -> ClassFire {
-        let key = self.landscape_classes.key(k);
+        self.fire_of(context, k, self.landscape_classes.key(k))
+    }
+
+    /// [`Self::fire`] with the class's key already read (a caller reading many keys reads
+    /// them together, so that their cache misses overlap).
+    pub(crate) fn fire_of(&self, context: &mut FireContext, k: usize, key: ClassKey) -> ClassFire {
         let Some(fuel) = fuel_models::by_number(key.fuel) else {
             return ClassFire {
                 rate: CellRate::BARE,

@@ -23,6 +23,8 @@ use crate::fire::firebrands::{ClassLoftings, EmberSampler, JumpsByClass, Lofted,
 const BATCH: usize = 256;
 /// Below this least delay (s) batching gains nothing: the cells are drawn in turn, here.
 const MIN_USEFUL_DELAY_S: f64 = 1.0;
+/// Lofted cells whose loftings are looked up together before their firebrands are drawn.
+const GATHER: usize = 64;
 /// Slack (s) on the due time, for the rounding of times into heap keys.
 const SLACK_S: f64 = 1e-3;
 
@@ -38,12 +40,15 @@ struct Pending {
     batches: VecDeque<(u64, Vec<Lofted>)>,
     loftings: Vec<(u32, Lofting)>,
     closed: bool,
+    /// The thread beside waits for a batch: only then is it woken (a wake is a system call,
+    /// made at each hand-over before: hundreds an update).
+    waiting: bool,
 }
 
 #[derive(Default)]
 struct Shared {
     pending: Mutex<Pending>,
-    /// Rung when a batch is handed over, or the search is done.
+    /// Rung when a batch is handed over while the thread beside waits, or the search is done.
     ready: Condvar,
 }
 
@@ -80,12 +85,15 @@ impl Worker {
     }
 
     fn hand(&mut self, jobs: Vec<Lofted>, oldest_s: f64, loftings: &mut Vec<(u32, Lofting)>) {
-        {
+        let waiting = {
             let mut pending = lock(&self.shared);
             pending.batches.push_back((self.next, jobs));
             pending.loftings.append(loftings);
+            pending.waiting
+        };
+        if waiting {
+            self.shared.ready.notify_one();
         }
-        self.shared.ready.notify_one();
         self.handed.push_back((self.next, oldest_s));
         self.next += 1;
     }
@@ -259,8 +267,15 @@ impl EmberQueue {
             let terms = self.sampler.brands.terms();
             for job in self.batch.drain(..) {
                 if let Some(lofting) = lofting_of(job.class) {
-                    self.landed +=
-                        (self.sampler).land(&terms, &job, lofting, jumps, &mut self.scratch, out);
+                    self.landed += (self.sampler).land(
+                        &terms,
+                        &job,
+                        lofting,
+                        None,
+                        jumps,
+                        &mut self.scratch,
+                        out,
+                    );
                 }
             }
             self.batch_oldest_s = f64::INFINITY;
@@ -285,10 +300,24 @@ fn draw(
     // A few spot fires a cell (grown as needed).
     let mut spots = Vec::with_capacity(4 * batch.len());
     let terms = sampler.brands.terms();
-    let landed = (batch.iter())
-        .filter_map(|job| Some((job, lofting_of(job.class)?)))
-        .map(|(job, lofting)| sampler.land(&terms, job, lofting, jumps, scratch, &mut spots))
-        .sum();
+    let mut landed = 0;
+    for chunk in batch.chunks(GATHER) {
+        // The cells' loftings first, in a loop of look-ups alone: a class's lies anywhere in
+        // the tables, and looked up between one cell's draws and the next's, each look-up was a
+        // cache miss the thread waited on (a third of its time outside the draws). Their
+        // classes' jumps too, where kept.
+        let mut loftings = [None; GATHER];
+        let mut kept = [None; GATHER];
+        for ((lofting, kept), job) in loftings.iter_mut().zip(&mut kept).zip(chunk) {
+            *lofting = lofting_of(job.class);
+            *kept = lofting.and_then(|(number, _)| jumps.kept(number));
+        }
+        for ((job, lofting), kept) in chunk.iter().zip(loftings).zip(kept) {
+            if let Some(lofting) = lofting {
+                landed += sampler.land(&terms, job, lofting, kept, jumps, scratch, &mut spots);
+            }
+        }
+    }
     (spots, landed)
 }
 
@@ -314,7 +343,9 @@ fn spawn<'scope>(scope: &'scope Scope<'scope, '_>, sampler: EmberSampler) -> Wor
                         std::mem::swap(&mut learned, &mut pending.loftings);
                         break next;
                     }
+                    pending.waiting = true;
                     pending = (beside.ready.wait(pending)).unwrap_or_else(PoisonError::into_inner);
+                    pending.waiting = false;
                 }
             };
             loftings.learn(&learned);

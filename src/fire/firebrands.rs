@@ -367,6 +367,18 @@ impl JumpsByClass {
         JumpsByClass(Kept::Recent(vec![None; RECENT_SLOTS]))
     }
 
+    /// Class `class`'s jumps if kept (`Some(None)`: it lights none), `None` if not yet made: a
+    /// look-up alone, for a caller that reads many slots together before it draws.
+    pub fn kept(&self, class: u32) -> Option<Option<Jumps>> {
+        match &self.0 {
+            Kept::Every(slots) => slots.get(class as usize).copied().flatten(),
+            Kept::Recent(slots) => match slots[class as usize % RECENT_SLOTS] {
+                Some((c, jumps)) if c == class => Some(jumps),
+                _ => None,
+            },
+        }
+    }
+
     /// Class `class`'s jumps, made by `make` if not kept.
     fn of(&mut self, class: u32, make: impl FnOnce() -> Option<Jumps>) -> Option<Jumps> {
         match &mut self.0 {
@@ -416,17 +428,24 @@ impl EmberSampler {
     /// number of firebrands that landed on the map and lit, whether or not the fire had got
     /// there first. `lofting`: the job's class's number (the key of `jumps`) and lofting, as
     /// the drawing thread knows them; `terms` the search's ([`Firebrands::terms`]).
-    /// `scratch` holds the landings meanwhile.
+    /// `kept`: the class's jumps as [`JumpsByClass::kept`] read them, if read before (else
+    /// looked up here). `scratch` holds the landings meanwhile.
+    #[allow(clippy::too_many_arguments)]
     pub fn land(
         &self,
         terms: &SearchTerms,
         job: &Lofted,
         (number, lofting): (u32, Lofting),
+        kept: Option<Option<Jumps>>,
         jumps: &mut JumpsByClass,
         scratch: &mut Vec<(f64, f64, f64)>,
         out: &mut Vec<(u32, f64)>,
     ) -> usize {
-        let Some(class_jumps) = jumps.of(number, || self.brands.jumps_with(terms, &lofting)) else {
+        let class_jumps = match kept {
+            Some(kept) => kept,
+            None => jumps.of(number, || self.brands.jumps_with(terms, &lofting)),
+        };
+        let Some(class_jumps) = class_jumps else {
             return 0;
         };
         scratch.clear();

@@ -76,7 +76,8 @@ fn terms_found_once_give_each_class_its_own_jumps() {
 }
 
 /// The last few classes' jumps are every class's, whichever classes share a slot and in
-/// whatever order they come; a class kept is not made again.
+/// whatever order they come; a class kept is not made again, and [`JumpsByClass::kept`] reads
+/// what is kept (a class not yet made, or whose slot another took, is not).
 #[test]
 fn recent_jumps_are_every_class_jumps() {
     let brands = Firebrands {
@@ -95,13 +96,23 @@ fn recent_jumps_are_every_class_jumps() {
     };
     let (mut every, mut recent) = (JumpsByClass::default(), JumpsByClass::recent());
     let slots = RECENT_SLOTS as u32;
+    assert_eq!((every.kept(3), recent.kept(3)), (None, None), "none made yet");
     for class in [3, 3 + slots, 3, 9, 700, 3 + 2 * slots, 9, 3 + slots] {
         let made = brands.jumps(&lofting(class));
         assert!(made.is_some());
         let make = || brands.jumps(&lofting(class));
         assert_eq!(recent.of(class, make), made, "class {class}");
         assert_eq!(every.of(class, make), made, "class {class}");
+        assert_eq!(recent.kept(class), Some(made), "class {class}");
+        assert_eq!(every.kept(class), Some(made), "class {class}");
     }
+    // Class 3's slot holds 3 + slots now; every class's table keeps both.
+    assert_eq!(recent.kept(3), None);
+    assert_eq!(every.kept(3), Some(brands.jumps(&lofting(3))));
+    assert_eq!(every.kept(701), None, "past the highest seen");
+    // A class that lights none is kept as such.
+    assert_eq!(every.of(40, || None), None);
+    assert_eq!(every.kept(40), Some(None));
     let kept = brands.jumps(&lofting(9));
     assert_eq!(recent.of(9, || None), kept, "kept, not made again");
     assert_eq!(every.of(9, || None), kept);
