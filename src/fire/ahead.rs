@@ -4,7 +4,7 @@
 //! look-up of the cell's class and, for a class not yet computed, the class's Rothermel and
 //! crown fire: together a third of a dry update's search. The fire moves a few cells at a time,
 //! so the cells it will ask next lie around those it has just reached. The search names the
-//! 8 × 8 tile of each cell it reaches; this thread computes the rates of every cell in that tile
+//! 16 × 16 tile of each cell it reaches; this thread computes the rates of every cell in that tile
 //! and the eight around it (each tile once) and sends them back, with the fire of each class it
 //! computed, to be kept in the search's records before it asks. A class's fire depends only on
 //! its key and the wind, so the search's times are the same bits whichever thread computed it;

@@ -23,8 +23,11 @@ const SLOPE_STEP: f64 = 0.01;
 const ASPECT_STEP_DEG: f64 = 2.0;
 
 /// Classes are numbered tile by tile, tiles of 2^this cells a side: the tiles the thread
-/// beside the search computes at a time ([`super::ahead`]).
-pub(crate) const TILE_SHIFT: u32 = 3;
+/// beside the search computes at a time ([`super::ahead`]). 16 × 16: in one process beside
+/// 8 × 8 tiles (the dry what-ifs, the two in turn), 3.5 % less time and CPU over the 12 (fewer
+/// tiles to name, hand over and look up; small updates compute more around the front for
+/// nothing, on the thread beside); 4 × 4 took 9 % more, 32 × 32 as much as 8 × 8.
+pub(crate) const TILE_SHIFT: u32 = 4;
 
 /// Upslope direction classes: a key's `aspect` is below this.
 pub const ASPECTS: u16 = (360.0 / ASPECT_STEP_DEG) as u16;

@@ -95,7 +95,8 @@ fn the_thread_beside_computes_the_tiles_around_a_cell_as_the_field_does() {
     let (cells, class_count) = std::thread::scope(|scope| {
         let ahead = Ahead::spawn(scope, beside.fires, beside.context.clone(), 256, 256);
         let mut ahead = ahead;
-        // Cell (85, 130) lies in tile (10, 16): tiles 9–11 × 15–17, cells 72–95 × 120–143.
+        // Cell (85, 130) and the tiles around its own (for 16-cell tiles, tile (5, 8): tiles
+        // 4–6 × 7–9, cells 64–111 × 112–159).
         ahead.reached(85, 130);
         ahead.reached(86, 131); // the same tile: asked once
         let mut cells = Vec::new();
@@ -112,8 +113,10 @@ fn the_thread_beside_computes_the_tiles_around_a_cell_as_the_field_does() {
     });
     let mut indices: Vec<u32> = cells.iter().map(|&(i, _)| i).collect();
     indices.sort_unstable();
-    let block: Vec<u32> = (120..144)
-        .flat_map(|y| (72..96).map(move |x| y * 256 + x))
+    let side = 1u32 << crate::fire::classes::TILE_SHIFT;
+    let (x0, y0) = ((85 / side - 1) * side, (130 / side - 1) * side);
+    let block: Vec<u32> = (y0..y0 + 3 * side)
+        .flat_map(|y| (x0..x0 + 3 * side).map(move |x| y * 256 + x))
         .collect();
     assert_eq!(
         indices, block,

@@ -96,7 +96,11 @@ fn recent_jumps_are_every_class_jumps() {
     };
     let (mut every, mut recent) = (JumpsByClass::default(), JumpsByClass::recent());
     let slots = RECENT_SLOTS as u32;
-    assert_eq!((every.kept(3), recent.kept(3)), (None, None), "none made yet");
+    assert_eq!(
+        (every.kept(3), recent.kept(3)),
+        (None, None),
+        "none made yet"
+    );
     for class in [3, 3 + slots, 3, 9, 700, 3 + 2 * slots, 9, 3 + slots] {
         let made = brands.jumps(&lofting(class));
         assert!(made.is_some());
