@@ -183,10 +183,9 @@ fn run(
                     // Computed for an earlier cell of this tile.
                     CellRate::from_bits(known[k])
                 } else {
-                    let fire = match key {
-                        Some(key) => fires.fire_of(&mut context, k, key),
-                        None => fires.fire(&mut context, k),
-                    };
+                    // The key read above (every class unknown then has one).
+                    let key = key.unwrap_or_else(|| fires.landscape_classes.key(k));
+                    let fire = fires.fire_of(&mut context, k, key);
                     known[k] = fire.rate.bits();
                     out.classes.push((k as u32, fire));
                     fire.rate
