@@ -38,6 +38,7 @@ pub mod grid;
 pub mod io;
 pub mod limits;
 pub mod plan;
+mod prefetch;
 mod queue;
 #[cfg(feature = "app")]
 pub mod record;

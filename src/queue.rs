@@ -292,6 +292,13 @@ impl BucketQueue {
         self.sorted.pop().map(|(k, n)| (f64::from_bits(k), n))
     }
 
+    /// The node to be taken out next as things stand (the current bucket's; none between
+    /// buckets).
+    #[inline]
+    pub(crate) fn peek_node(&self) -> Option<u32> {
+        self.sorted.last().map(|&(_, n)| n)
+    }
+
     /// The smallest key, leaving it in (`key_of` as for [`Self::pop`]).
     pub(crate) fn min_key(&mut self, key_of: &impl Fn(u32, u32) -> Option<f64>) -> Option<f64> {
         if !self.advance(key_of) {
@@ -342,6 +349,26 @@ mod tests {
             }
             popped
         }
+    }
+
+    /// Within a bucket the node peeked at is the one taken out next; between buckets none is.
+    #[test]
+    fn a_bucket_queue_peeks_at_its_next_node() {
+        let mut q = BucketQueue::new(100.0);
+        let mut nodes = Nodes::new(8);
+        assert_eq!(q.peek_node(), None);
+        for (k, key) in [3.0002, 3.0, 3.0001, 60.0].into_iter().enumerate() {
+            nodes.queue(&mut q, key, k as u32);
+        }
+        // Nothing is peeked at before the queue moves into the first bucket.
+        assert_eq!(q.peek_node(), None);
+        assert_eq!(nodes.pop(&mut q), Some((3.0, 1)));
+        assert_eq!(q.peek_node(), Some(2));
+        assert_eq!(nodes.pop(&mut q), Some((3.0001, 2)));
+        assert_eq!(q.peek_node(), Some(0));
+        assert_eq!(nodes.pop(&mut q), Some((3.0002, 0)));
+        assert_eq!(q.peek_node(), None);
+        assert_eq!(nodes.pop(&mut q), Some((60.0, 3)));
     }
 
     /// Keys come out in order, whether they land in later buckets, in the current one, below

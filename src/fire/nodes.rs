@@ -64,6 +64,18 @@ impl Nodes {
         self
     }
 
+    /// Asks for the records of the cells within `reach` of cell `i` (on a map `width` cells
+    /// wide) ahead of their reads ([`crate::prefetch`]); rows off the map are left out.
+    #[inline]
+    pub(crate) fn prefetch_window(&self, i: usize, width: usize, reach: usize) {
+        let (x, y) = (i % width, i / width);
+        let (x0, y0) = (x.saturating_sub(reach), y.saturating_sub(reach));
+        let len = (x + reach + 1).min(width) - x0;
+        for row in y0..=y + reach {
+            crate::prefetch::prefetch_run(&self.records, row * width + x0, len);
+        }
+    }
+
     #[inline]
     pub(crate) fn t(&self, i: usize) -> f64 {
         f64::from_bits(self.records[i][0] ^ INF_BITS)
@@ -204,6 +216,26 @@ pub(crate) fn queued<'a>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Asking for a window's records anywhere on the map, its corners and edges included, reads
+    /// and changes nothing.
+    #[test]
+    fn prefetching_a_window_changes_nothing() {
+        let (w, h) = (9usize, 5usize);
+        let mut nodes = Nodes::new(w * h);
+        nodes.set_t(7, 12.5);
+        for i in 0..w * h {
+            for reach in [1, 3, 8] {
+                nodes.prefetch_window(i, w, reach);
+            }
+        }
+        assert_eq!(nodes.t(7), 12.5);
+        assert!(
+            (0..w * h)
+                .filter(|&i| i != 7)
+                .all(|i| nodes.t(i).is_infinite())
+        );
+    }
 
     /// Cleared records read as new ones: every record written is zero again.
     #[test]

@@ -326,6 +326,11 @@ pub fn arrival_into<F: SpreadField, A: FnOnce(&mut F, &[u32]) -> R, R>(
             if done.get_index(i) {
                 continue;
             }
+            // The next cell's window of records asked for now, so that it arrives while this
+            // cell's moves are worked out (the cells taken out one after the other lie far apart).
+            if let Some(next) = heap.peek_node() {
+                nodes.prefetch_window(next as usize, width, reach as usize);
+            }
             done.set_index(i, true);
             if let Some(closed) = closed.as_mut() {
                 closed.set(i % width, i / width);
