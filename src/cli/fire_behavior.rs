@@ -96,6 +96,20 @@ fn canopy(args: &FireBehaviorArgs) -> anyhow::Result<Option<Canopy>> {
         100.0,
         "must be a percentage from 0 to 100",
     )?;
+    // Checked wherever given, so that a value out of range is never passed over in silence
+    // (in the open, cover 0, neither enters the wind adjustment).
+    if let Some(r) = args.crown_ratio {
+        check_number("--crown-ratio", r, 0.0, 1.0, "must be from 0 to 1")?;
+    }
+    if let Some(h) = args.canopy_height_ft {
+        check_number(
+            "--canopy-height-ft",
+            h,
+            0.0,
+            400.0,
+            "must be a height from 0 to 400 ft",
+        )?;
+    }
     if args.canopy_cover_pct == 0.0 {
         return Ok(None);
     }

@@ -112,6 +112,29 @@ fn fire_behavior_rejects_bad_input() {
             vec!["--fuel-model", "1", "--moisture", "6,7,8"],
             "five numbers",
         ),
+        // Out of range even where, in the open, they would not enter the wind adjustment.
+        (
+            vec![
+                "--fuel-model",
+                "10",
+                "--wind20-mph",
+                "5",
+                "--crown-ratio",
+                "1.5",
+            ],
+            "--crown-ratio 1.5",
+        ),
+        (
+            vec![
+                "--fuel-model",
+                "10",
+                "--wind20-mph",
+                "5",
+                "--canopy-height-ft",
+                "-40",
+            ],
+            "--canopy-height-ft -40",
+        ),
         (
             vec!["--fuel-model", "1", "--moisture", "6,x,8,60,90"],
             "five numbers",
