@@ -96,8 +96,8 @@ fn canopy(args: &FireBehaviorArgs) -> anyhow::Result<Option<Canopy>> {
         100.0,
         "must be a percentage from 0 to 100",
     )?;
-    // Checked wherever given, so that a value out of range is never passed over in silence
-    // (in the open, cover 0, neither enters the wind adjustment).
+    // Checked wherever given (also in the open, cover 0, where neither enters the wind
+    // adjustment), so that a value out of range is never passed over in silence.
     if let Some(r) = args.crown_ratio {
         check_number("--crown-ratio", r, 0.0, 1.0, "must be from 0 to 1")?;
     }
@@ -119,13 +119,6 @@ fn canopy(args: &FireBehaviorArgs) -> anyhow::Result<Option<Canopy>> {
             args.canopy_cover_pct
         );
     };
-    check_number(
-        "--canopy-height-ft",
-        height_ft,
-        0.0,
-        400.0,
-        "must be a height from 0 to 400 ft",
-    )?;
     let crown_ratio = match (args.crown_ratio, args.canopy_base_height_ft) {
         (Some(r), _) => r,
         (None, Some(base)) => {
@@ -146,13 +139,7 @@ fn canopy(args: &FireBehaviorArgs) -> anyhow::Result<Option<Canopy>> {
             args.canopy_cover_pct
         ),
     };
-    check_number(
-        "--crown-ratio",
-        crown_ratio,
-        0.0,
-        1.0,
-        "must be from 0 to 1",
-    )?;
+    // A ratio from a base height within the canopy lies in 0–1 by its construction.
     Ok(Some(Canopy {
         cover_fraction: args.canopy_cover_pct / 100.0,
         height_ft,
