@@ -1,7 +1,6 @@
 //! The command line as a user meets it: results, JSON, pictures and clear errors on bad input.
 
 use std::path::Path;
-use std::process::Command;
 
 mod common;
 use common::{assert_fails_with, emberpath, scratch, stderr};
@@ -336,9 +335,10 @@ fn help_explains_the_coordinates() {
     );
 }
 
+#[cfg(feature = "app")]
 #[test]
 fn the_app_without_a_display_says_how_to_run_headless() {
-    let o = Command::new(env!("CARGO_BIN_EXE_emberpath"))
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_emberpath"))
         .env_remove("DISPLAY")
         .env_remove("WAYLAND_DISPLAY")
         .env_remove("WAYLAND_SOCKET")
@@ -348,8 +348,36 @@ fn the_app_without_a_display_says_how_to_run_headless() {
     assert_fails_with(&o, &["window", "emberpath simulate"]);
 }
 
+#[cfg(feature = "app")]
 #[test]
 fn the_app_refuses_an_output_folder_that_is_not_there_before_opening() {
     let o = emberpath(&["--out-dir", "no/such/folder", "--frames", "1"]);
     assert_fails_with(&o, &["--out-dir no/such/folder", "not a folder"]);
+}
+
+/// Built without the app feature, the app, `render` and a recording are refused with the reason
+/// and nothing is written; the headless commands work as before.
+#[cfg(not(feature = "app"))]
+#[test]
+fn a_build_without_the_app_says_what_it_lacks() {
+    let dir = scratch("cli-without-app");
+    let png = dir.join("r.png");
+    let rrd = dir.join("run.rrd");
+    let (png_s, rrd_s) = (png.display().to_string(), rrd.display().to_string());
+    for (args, what) in [
+        (&[][..], "the interactive app"),
+        (&["--frames", "1"], "the interactive app"),
+        (&["render", "--out", &png_s], "emberpath render"),
+        (&["simulate", "--rrd", &rrd_s], "a Rerun recording"),
+        (&["simulate", "--spawn"], "a Rerun recording"),
+    ] {
+        let o = emberpath(args);
+        assert_fails_with(
+            &o,
+            &[what, "needs the app feature", "--no-default-features"],
+        );
+    }
+    assert!(!png.exists() && !rrd.exists());
+    let o = emberpath(&["fire-behavior", "--fuel-model", "GR2", "--wind20-mph", "10"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }

@@ -7,11 +7,16 @@ mod detect_fire;
 mod fire_behavior;
 mod import_osm;
 mod plan;
+#[cfg(feature = "app")]
 mod render;
 mod scen;
 pub mod signals;
 mod simulate;
 mod spot_distance;
+#[cfg(not(feature = "app"))]
+mod without_app;
+#[cfg(not(feature = "app"))]
+use without_app as render;
 
 use std::process::ExitCode;
 
@@ -86,25 +91,12 @@ enum Command {
 
 pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     let Some(command) = cli.command else {
-        let a = cli.app;
-        emberpath::app::run(emberpath::app::AppOptions {
-            scenario: a.scenario,
-            frames: a.frames,
-            screenshot: a.screenshot.clone(),
-            play: a.play,
-            out_dir: a.out_dir,
-            rerun_viewer: a.rerun_viewer,
-            ..Default::default()
-        })?;
-        if let Some(path) = a.screenshot
-            && !path.exists()
-        {
-            anyhow::bail!(
-                "the window closed before its screenshot {} was saved",
-                path.display()
-            );
-        }
-        return Ok(ExitCode::SUCCESS);
+        #[cfg(not(feature = "app"))]
+        return Err(without_app::missing(
+            "the interactive app (emberpath with no command)",
+        ));
+        #[cfg(feature = "app")]
+        return run_app(cli.app);
     };
     match command {
         Command::Plan(args) => plan::run(args),
@@ -120,6 +112,29 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::DetectFire(args) => detect_fire::run(args),
         Command::Render(args) => render::run(args),
     }
+}
+
+/// The interactive app (no command).
+#[cfg(feature = "app")]
+fn run_app(a: AppArgs) -> anyhow::Result<ExitCode> {
+    emberpath::app::run(emberpath::app::AppOptions {
+        scenario: a.scenario,
+        frames: a.frames,
+        screenshot: a.screenshot.clone(),
+        play: a.play,
+        out_dir: a.out_dir,
+        rerun_viewer: a.rerun_viewer,
+        ..Default::default()
+    })?;
+    if let Some(path) = a.screenshot
+        && !path.exists()
+    {
+        anyhow::bail!(
+            "the window closed before its screenshot {} was saved",
+            path.display()
+        );
+    }
+    Ok(ExitCode::SUCCESS)
 }
 
 /// Refuses, before any work, outputs that could not be written: each `(flag, path)` named.

@@ -6,6 +6,9 @@ use std::process::ExitCode;
 use anyhow::{Context, bail};
 use clap::Args;
 
+#[cfg(not(feature = "app"))]
+use super::without_app::{Recorder, Sink};
+#[cfg(feature = "app")]
 use emberpath::record::{Recorder, Sink};
 use emberpath::scenario::MAX_WIND_MPS;
 use emberpath::scenario::Scenario;
@@ -85,6 +88,12 @@ fn parse_wait(text: &str) -> Result<f64, String> {
 }
 
 pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
+    #[cfg(not(feature = "app"))]
+    if args.rrd.is_some() || args.spawn || args.connect.is_some() {
+        return Err(super::without_app::missing(
+            "a Rerun recording (--rrd, --spawn, --connect)",
+        ));
+    }
     super::check_outputs([
         ("--rrd", args.rrd.as_deref()),
         ("--out", args.out.as_deref()),

@@ -75,7 +75,7 @@ fn outputs_are_checked_before_any_work() {
     std::fs::create_dir(dir.join("folder")).expect("mkdir");
     let manifest = env!("CARGO_MANIFEST_DIR");
     let map = format!("{manifest}/assets/demo_roads.png");
-    let cases: [(&[&str], &str, &str); 7] = [
+    let cases: [(&[&str], &str, &str); 5] = [
         (
             &[
                 "compare",
@@ -88,11 +88,6 @@ fn outputs_are_checked_before_any_work() {
             "nowhere",
         ),
         (
-            &["simulate", "--rrd", "folder"],
-            "--rrd folder",
-            "directory",
-        ),
-        (
             &["simulate", "--out", "run.json", "--smoke-max-tif", "folder"],
             "--smoke-max-tif folder",
             "directory",
@@ -101,11 +96,6 @@ fn outputs_are_checked_before_any_work() {
             &["departure", "--out", "d.png", "--geotiff", "/dev/null"],
             "--geotiff /dev/null",
             "character device",
-        ),
-        (
-            &["render", "--out", "nowhere/r.png"],
-            "--out nowhere/r.png",
-            "nowhere",
         ),
         (
             &[
@@ -128,7 +118,23 @@ fn outputs_are_checked_before_any_work() {
             "directory",
         ),
     ];
-    for (args, flag, why) in cases {
+    // A recording and a render need the app feature (a build without it refuses them all).
+    #[cfg(feature = "app")]
+    let app_cases: [(&[&str], &str, &str); 2] = [
+        (
+            &["simulate", "--rrd", "folder"],
+            "--rrd folder",
+            "directory",
+        ),
+        (
+            &["render", "--out", "nowhere/r.png"],
+            "--out nowhere/r.png",
+            "nowhere",
+        ),
+    ];
+    #[cfg(not(feature = "app"))]
+    let app_cases: [(&[&str], &str, &str); 0] = [];
+    for (args, flag, why) in cases.into_iter().chain(app_cases) {
         refused(&dir, args, &[], &[flag, "cannot write there", why]);
     }
     let _ = std::fs::remove_dir_all(dir);
@@ -207,9 +213,21 @@ fn a_full_disk_names_the_path_and_leaves_nothing() {
         while filler.write_all(&[0u8; 4096]).is_ok() {}
         let _ = filler.sync_all();
     }
+    let args = plan_to(&mnt, "route.png");
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    refused(&mnt, &args, &[], &["route.png", "No space left on device"]);
+    #[cfg(feature = "app")]
+    full_disk_recordings(&dir, &mnt);
+    let _ = Command::new("umount").arg(&mnt).status();
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+/// A recording onto the full disk `mnt`: refused at once, and stopped when its writer dies.
+#[cfg(feature = "app")]
+fn full_disk_recordings(dir: &Path, mnt: &Path) {
     let rrd = mnt.join("run.rrd");
     let run = refused(
-        &mnt,
+        mnt,
         &["simulate", "--rrd", &rrd.display().to_string()],
         &[],
         &["run.rrd", "No space left on device"],
@@ -219,16 +237,13 @@ fn a_full_disk_names_the_path_and_leaves_nothing() {
         "{}",
         run.stderr
     );
-    let args = plan_to(&mnt, "route.png");
-    let args: Vec<&str> = args.iter().map(String::as_str).collect();
-    refused(&mnt, &args, &[], &["route.png", "No space left on device"]);
     // With room for the start of a recording only, a run of 10⁷ steps stops when its writer
     // dies, not at its end (the watchdog would see).
     std::fs::write(mnt.join("filler"), vec![0u8; 800 << 10]).expect("refill");
     let long = dir.join("long.toml");
     std::fs::write(&long, LONG_RUN).expect("write");
     refused(
-        &mnt,
+        mnt,
         &[
             "simulate",
             "--scenario",
@@ -239,8 +254,6 @@ fn a_full_disk_names_the_path_and_leaves_nothing() {
         &[],
         &["run.rrd", "No space left on device"],
     );
-    let _ = Command::new("umount").arg(&mnt).status();
-    let _ = std::fs::remove_dir_all(dir);
 }
 
 /// The paths of OSM extracts in ../shared/data/osm, or `None` (and a skip line) when one is
