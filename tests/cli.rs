@@ -378,6 +378,8 @@ fn a_build_without_the_app_says_what_it_lacks() {
         );
     }
     assert!(!png.exists() && !rrd.exists());
+    let help = emberpath(&["--help"]);
+    assert!(String::from_utf8_lossy(&help.stdout).contains("This build has no app feature"));
     let o = emberpath(&["fire-behavior", "--fuel-model", "GR2", "--wind20-mph", "10"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }

@@ -39,6 +39,12 @@ use emberpath::Cell;
     propagate_version = true,
     args_conflicts_with_subcommands = true
 )]
+#[cfg_attr(
+    not(feature = "app"),
+    command(
+        after_help = "This build has no app feature (--no-default-features): the app (no command), `render` and Rerun recordings are not in it."
+    )
+)]
 pub struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
